@@ -1,0 +1,17 @@
+# Every tests/*_test.cpp is one GoogleTest executable linking the project's libraries;
+# ctest discovers its cases. Tests that need the binaries get their paths as definitions.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(test_source ${TEST_SOURCES})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE changemon_daemon GTest::gtest GTest::gtest_main
+                                             changemon_warnings)
+  target_compile_definitions(${test_name} PRIVATE
+    CHANGEMON_BIN="$<TARGET_FILE:changemon>" CHANGEMOND_BIN="$<TARGET_FILE:changemond>"
+    CHANGEMON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${test_name} changemon changemond)
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
