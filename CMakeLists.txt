@@ -65,3 +65,28 @@ if(CHANGEMON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# --- install and package ---------------------------------------------------------------------
+include(GNUInstallDirs)
+install(FILES config/changemond.yaml DESTINATION /etc/changemon)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The unit names /usr/bin/changemond; point it at the binary where this prefix installs it.
+file(READ systemd/changemond.service CHANGEMON_UNIT)
+string(REPLACE "/usr/bin/changemond" "${CMAKE_INSTALL_FULL_BINDIR}/changemond" CHANGEMON_UNIT
+               "${CHANGEMON_UNIT}")
+file(WRITE ${CMAKE_BINARY_DIR}/systemd/changemond.service "${CHANGEMON_UNIT}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS systemd/changemond.service)
+install(FILES ${CMAKE_BINARY_DIR}/systemd/changemond.service DESTINATION /lib/systemd/system)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME changemon)
+set(CPACK_PACKAGE_CONTACT "changemon developers <changemon@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Change-monitoring daemon for indoor scanning rigs")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "liboctomap1.9, liblcm1, libopencv-core406, libopencv-imgcodecs406, libopencv-imgproc406, libspdlog1.10, libfmt9, libyaml-cpp0.7, libsystemd0, libglib2.0-0")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "liblcm-bin")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION TRUE)
+include(CPack)

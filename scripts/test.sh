@@ -5,5 +5,6 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh
 scripts/check-format.sh
+scripts/check-unit.sh
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
