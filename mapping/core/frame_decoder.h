@@ -3,6 +3,8 @@
 // rejection has a named reason with its own counter (see RejectReason).
 
 #include <array>
+#include <cstddef>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -10,6 +12,11 @@
 #include "mapping/core/frame.h"
 
 namespace changemon {
+
+// Largest accepted width or height of the depth and label images.
+constexpr int32_t kMaxFrameDimension = 4096;
+// Most segments a frame may carry: DecodedFrame::segment_index is int16_t with -1 = unlabelled.
+constexpr size_t kMaxFrameSegments = 32767;
 
 enum class RejectReason : int {
   kBadDimensions = 0,       // width/height zero, negative or above 4096 (depth or labels)
@@ -37,18 +44,31 @@ struct DecodeResult {
   bool ok() const { return frame.has_value(); }
 };
 
-// Stateless checks and conversion of one frame (everything except per-rig ordering).
+// Stateless checks and conversion of one frame (everything except per-rig ordering), in this
+// order: depth dimensions, depth_format, camera_axes, intrinsics, pose, depth size, confidence
+// size, label dimensions, label size, label aspect, segment count, duplicate segment ids. An
+// accepted frame is decoded in one pass over the pixels: invalid depth becomes 0, confidence
+// levels above kHigh become kLow, labels are sampled nearest-neighbour onto the depth grid and
+// ids that are 0 or not in the segment table become -1 (the latter counted). Labels may be absent
+// (label_width = label_height = 0, no bytes): every pixel is then unlabelled.
 DecodeResult decodeFrame(const RawFrame& raw);
 
-// Per-rig ordering on top of decodeFrame: a frame whose utime is older than the newest
-// accepted frame of its rig is rejected with kTimeWentBackwards. One instance per input stream.
+// Per-rig ordering on top of decodeFrame: a frame whose utime is strictly older than the newest
+// accepted frame of its rig is rejected with kTimeWentBackwards (checked first, so such a frame
+// costs no pixel pass). An equal utime is accepted: it is not time going backwards, and sensor
+// clocks with coarse ticks can stamp two frames alike. Rejected frames never move the rig's
+// clock. Rigs are independent. One instance per input stream.
 class FrameDecoder {
  public:
   DecodeResult decode(const RawFrame& raw);
   const std::array<int64_t, static_cast<int>(RejectReason::kCount)>& rejectCounts() const {
     return reject_counts_;
   }
+  int64_t rejectCount(RejectReason reason) const {
+    return reject_counts_[static_cast<int>(reason)];
+  }
   int64_t accepted() const { return accepted_; }
+  int64_t rejected() const;
 
  private:
   std::map<std::string, int64_t> last_utime_by_rig_;
