@@ -309,9 +309,15 @@ TEST(StateStore, SigkillDuringSavesAlwaysLeavesALoadableState) {
     EXPECT_TRUE(isConsistent(r.snapshot, kTreeSize)) << "round " << round;
     EXPECT_GE(r.generation, last_generation);
     EXPECT_GE(r.snapshot.meta.last_event_seq, last_tag);
-    EXPECT_LE(store.generations().size(), 2u);
     last_generation = r.generation;
     last_tag = r.snapshot.meta.last_event_seq;
+    // A kill between the rename and the removal of the oldest generation leaves one extra file;
+    // the restarted writer's next save trims back to two.
+    SaveResult resumed = store.save(makeSnapshot(++last_tag, kTreeSize));
+    ASSERT_TRUE(resumed.ok) << resumed.error;
+    EXPECT_GT(resumed.generation, last_generation);
+    EXPECT_EQ(store.generations().size(), 2u);
+    last_generation = resumed.generation;
   }
   // The kills really hit saves in progress (a temporary existed just before the kill).
   EXPECT_GT(killed_mid_write, 0);
