@@ -27,11 +27,16 @@ struct GroundTruthObject {
   Eigen::Vector3d bbox_min = Eigen::Vector3d::Zero();  // world, metres
   Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();
   std::vector<std::string> present_in;  // sessions in which the object is in the scene
-  std::string change;                   // "no_change", "removed", "added" or "moved"
+  // "no_change", "removed", "added" or "moved". With more than two sessions the evaluation
+  // derives each pass pair's truth from present_in; "moved" says the object is at bbox in the
+  // first session of present_in and at moved_to from the next session of present_in on.
+  std::string change;
   // For "moved": the box at the new place (the move is a removal here plus an addition there).
   std::optional<Eigen::Vector3d> moved_to_min, moved_to_max;
   // Per session: share of the object's surface (for an absent object: of its former volume's
-  // visible surface) that the pass's frames observed.
+  // visible surface) that the pass's frames observed. For a moved object these per-session
+  // measures describe the old place (bbox_min/max): in the pass after the move, how well its
+  // former volume was seen, which is what scoring the removal needs.
   std::map<std::string, double> visible_fraction;
   // Per session: sensor time and frame index (within the pass) of the first frame that observed
   // the object (or its former volume); absent if no frame did.
