@@ -9,12 +9,31 @@ namespace changemon {
 struct DetectionConfig {
   std::string detector = "visibility";  // "visibility" (changemon) or "knn" (paper, §3.4)
   // --- paper, Table 2 (knn detector) ---
-  int n_change = 5;       // fewer fresh points than this in the box: removed at once
-  int k_change = 30;      // neighbours in the label-match ratio
-  double r_change = 0.1;  // label-match ratio below this: removed
-  // --- visibility detector ---
-  double min_coverage = 0.5;    // share of the footprint that must be observed before REMOVED
-  int min_evidence_frames = 3;  // frames with evidence before any decision
+  int n_change = 5;                  // fewer fresh points than this in the box: removed at once
+  int k_change = 30;                 // neighbours in the label-match ratio
+  double r_change = 0.1;             // label-match ratio below this: removed
+  int knn_every_frames = 0;          // 0: decide at the end of each session only
+  int knn_max_fresh_points = 20000;  // per instance and session (reservoir beyond that)
+  // --- visibility detector: decision ---
+  double min_coverage = 0.5;          // share of the footprint that must be observed before REMOVED
+  int min_evidence_frames = 3;        // frames with evidence before any decision
+  double removed_confidence = 0.95;   // P(absent) that decides REMOVED
+  double returned_support = 0.6;      // support share of a frame's evidence that means "present"
+  double logodds_seen_through = 1.0;  // per frame, times the seen-through share of the evidence
+  double logodds_other_class = 0.6;   // per frame, times the other-class share (segmenter noise)
+  double logodds_support = 1.0;       // per frame, times the support share
+  double logodds_min = -2.0;          // clamp: how "sure present" an instance can get
+  double logodds_max = 4.0;           // clamp: how "sure absent" a removed instance can get
+  int min_frame_voxels = 4;           // observed voxels a frame needs to count as evidence
+  int max_footprint_voxels = 256;     // footprint subsample per instance (bounds the work)
+  double added_min_empty_fraction = 0.3;  // share of a new instance's footprint seen empty before
+  // --- visibility detector: sensor and registration tolerances ---
+  double depth_noise_sigmas = 2.5;        // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
+  double registration_tolerance = 0.015;  // m
+  int evidence_min_confidence = 1;        // lowest ARKit confidence used as evidence
+  double evidence_min_range = 0.1;        // m
+  double evidence_max_range = 5.0;        // m
+  int mask_bleed_px = 1;                  // pixel radius searched for the instance's class
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -24,11 +43,61 @@ struct DetectionConfig {
             "points", 0, 1000000);
     v.field("k_change", k_change, "knn: neighbours compared per reference point", "", 1, 1000);
     v.field("r_change", r_change, "knn: label-match ratio below this means removed", "", 0.0, 1.0);
+    v.field("knn_every_frames", knn_every_frames,
+            "knn: also decide every this many frames of a session (0: only at the session's end)",
+            "frames", 0, 100000000);
+    v.field("knn_max_fresh_points", knn_max_fresh_points,
+            "knn: fresh points kept per instance and session (a seeded reservoir beyond that)",
+            "points", 1, 10000000);
     v.field("min_coverage", min_coverage,
             "share of an instance's footprint observed before it may be reported removed", "", 0.0,
             1.0);
     v.field("min_evidence_frames", min_evidence_frames,
             "frames contributing evidence before any decision", "frames", 1, 100000);
+    v.field("removed_confidence", removed_confidence,
+            "probability of absence at which an instance is reported removed", "", 0.5, 0.9999);
+    v.field("returned_support", returned_support,
+            "share of a frame's evidence that must be support to count the instance as seen "
+            "(a removed instance seen that way is reported returned)",
+            "", 0.0, 1.0);
+    v.field("logodds_seen_through", logodds_seen_through,
+            "log-odds of absence added per frame whose evidence is all seen-through voxels", "",
+            0.0, 20.0);
+    v.field("logodds_other_class", logodds_other_class,
+            "log-odds of absence added per frame whose evidence is all another class (lower than "
+            "seen-through: segmenters mislabel)",
+            "", 0.0, 20.0);
+    v.field("logodds_support", logodds_support,
+            "log-odds of absence removed per frame whose evidence is all support", "", 0.0, 20.0);
+    v.field("logodds_min", logodds_min,
+            "lower clamp of the log-odds of absence (bounds how long a long-present instance "
+            "takes to flip)",
+            "", -20.0, 0.0);
+    v.field("logodds_max", logodds_max, "upper clamp of the log-odds of absence", "", 0.0, 20.0);
+    v.field("min_frame_voxels", min_frame_voxels,
+            "observed footprint voxels a frame needs before it counts as evidence", "voxels", 1,
+            100000);
+    v.field("max_footprint_voxels", max_footprint_voxels,
+            "footprint voxels checked per instance and frame (a fixed subsample beyond that)",
+            "voxels", 8, 100000);
+    v.field("added_min_empty_fraction", added_min_empty_fraction,
+            "share of a new instance's footprint that earlier views saw empty before it is "
+            "reported added",
+            "", 0.0, 1.0);
+    v.field("depth_noise_sigmas", depth_noise_sigmas,
+            "depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2", "", 0.0,
+            100.0);
+    v.field("registration_tolerance", registration_tolerance,
+            "pose error between passes added to every depth tolerance", "m", 0.0, 1.0);
+    v.field("evidence_min_confidence", evidence_min_confidence,
+            "lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high", "", 0, 2);
+    v.field("evidence_min_range", evidence_min_range, "voxels nearer than this give no evidence",
+            "m", 0.0, 100.0);
+    v.field("evidence_max_range", evidence_max_range, "voxels farther than this give no evidence",
+            "m", 0.0, 100.0);
+    v.field("mask_bleed_px", mask_bleed_px,
+            "pixel radius searched for the instance's class (segmenter masks bleed 1-2 px)", "px",
+            0, 8);
   }
 };
 

@@ -1,0 +1,164 @@
+#include "detection/evidence/footprint_evidence.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mapping/core/frame_decoder.h"
+
+namespace changemon {
+
+FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfig& config) {
+  FootprintEvidenceParams p;
+  p.depth_noise_sigmas = config.depth_noise_sigmas;
+  p.registration_tolerance = config.registration_tolerance;
+  p.min_confidence = config.evidence_min_confidence;
+  p.min_range = config.evidence_min_range;
+  p.max_range = config.evidence_max_range;
+  p.max_neighbourhood_px = config.mask_bleed_px;
+  return p;
+}
+
+EvidenceFrame::EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params)
+    : frame_(frame), params_(params), camera_T_world_(frame.world_T_camera.inverse()) {}
+
+const std::vector<uint8_t>& EvidenceFrame::categoryMask(const std::string& category) const {
+  for (const auto& [name, mask] : masks_)
+    if (name == category) return mask;
+  std::vector<uint8_t> mask(frame_.segments.size(), 0);
+  for (size_t i = 0; i < frame_.segments.size(); ++i)
+    mask[i] = frame_.segments[i].category == category ? 1 : 0;
+  masks_.emplace_back(category, std::move(mask));
+  return masks_.back().second;
+}
+
+bool EvidenceFrame::boxMayBeInView(const Eigen::AlignedBox3d& world_box) const {
+  if (world_box.isEmpty()) return false;
+  const CameraIntrinsics& k = frame_.camera;
+  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+  int in_front = 0, too_far = 0;
+  for (int c = 0; c < 8; ++c) {
+    Eigen::Vector3d corner = world_box.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+    Eigen::Vector3d p = camera_T_world_ * corner;
+    if (p.z() > params_.max_range) ++too_far;
+    double u, v;
+    if (p.z() < params_.min_range || !cameraToPixel(k, p, &u, &v)) continue;
+    ++in_front;
+    umin = std::min(umin, u), umax = std::max(umax, u);
+    vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  }
+  if (too_far == 8 || in_front == 0) return false;
+  // Some corners behind the camera: the box may straddle the image plane; let the per-voxel
+  // test decide rather than reason about clipped projections.
+  if (in_front < 8) return true;
+  return umax >= -0.5 && vmax >= -0.5 && umin <= k.width - 0.5 && vmin <= k.height - 0.5;
+}
+
+double surfaceTolerance(const FootprintEvidenceParams& params, double depth, double voxel_size) {
+  double sigma = params.depth_noise_base + params.depth_noise_quadratic * depth * depth;
+  return params.depth_noise_sigmas * sigma + 0.5 * voxel_size + params.registration_tolerance;
+}
+
+namespace {
+
+// What the pixels around one voxel's projection say about it.
+struct Neighbourhood {
+  int valid = 0, behind = 0, front = 0;
+  int at_class = 0, at_other = 0, at_unlabelled = 0;
+  bool class_near = false;  // the instance's class somewhere in the neighbourhood, any depth
+  bool centre_valid = false;
+};
+
+VoxelEvidence classify(const Neighbourhood& n) {
+  if (n.at_class > 0) return VoxelEvidence::kSupport;
+  if (n.valid == 0 || (!n.centre_valid && 2 * n.valid < 3)) return VoxelEvidence::kUnobserved;
+  int at = n.at_other + n.at_unlabelled;
+  if (at > 0) {
+    // The surface is at the voxel but not labelled as the instance. With the instance's class
+    // right next to it this is most likely mask bleed: no evidence either way.
+    if (n.class_near || n.at_unlabelled > n.at_other) return VoxelEvidence::kUnlabelledSurface;
+    return VoxelEvidence::kOtherClass;
+  }
+  if (n.front == 0) return VoxelEvidence::kSeenThrough;  // every valid pixel is behind it
+  return VoxelEvidence::kOccluded;                       // something in front (or an edge)
+}
+
+}  // namespace
+
+FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::string& category,
+                                    const std::vector<Eigen::Vector3f>& voxels, double voxel_size,
+                                    std::vector<VoxelEvidence>* per_voxel) {
+  const DecodedFrame& f = frame.frame();
+  const FootprintEvidenceParams& params = frame.params();
+  const std::vector<uint8_t>& mask = frame.categoryMask(category);
+  const int w = f.width(), h = f.height();
+  const bool has_labels = f.segment_index.size() == static_cast<size_t>(w) * h;
+  const bool has_confidence = f.confidence.size() == static_cast<size_t>(w) * h;
+  const Eigen::Isometry3d& T = frame.cameraTWorld();
+  const int r = std::max(0, params.max_neighbourhood_px);
+
+  FootprintEvidence out;
+  if (per_voxel) per_voxel->assign(voxels.size(), VoxelEvidence::kUnobserved);
+  for (size_t i = 0; i < voxels.size(); ++i) {
+    VoxelEvidence e = VoxelEvidence::kUnobserved;
+    Eigen::Vector3d p = T * voxels[i].cast<double>();
+    double u, v;
+    if (p.z() >= params.min_range && p.z() <= params.max_range &&
+        cameraToPixel(f.camera, p, &u, &v)) {
+      const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+      if (iu >= 0 && iv >= 0 && iu < w && iv < h) {
+        const double z = p.z();
+        const double tol = surfaceTolerance(params, z, voxel_size);
+        Neighbourhood n;
+        for (int y = std::max(0, iv - r); y <= std::min(h - 1, iv + r); ++y) {
+          for (int x = std::max(0, iu - r); x <= std::min(w - 1, iu + r); ++x) {
+            const size_t q = static_cast<size_t>(y) * w + x;
+            const int seg = has_labels ? f.segment_index[q] : -1;
+            const bool is_class = seg >= 0 && static_cast<size_t>(seg) < mask.size() && mask[seg];
+            n.class_near |= is_class;
+            const float d = f.depth_m[q];
+            if (!(d > 0) || (has_confidence && f.confidence[q] < params.min_confidence)) continue;
+            ++n.valid;
+            if (x == iu && y == iv) n.centre_valid = true;
+            const double diff = d - z;
+            if (diff > tol) {
+              ++n.behind;
+            } else if (diff < -tol) {
+              ++n.front;
+            } else if (is_class) {
+              ++n.at_class;
+            } else if (seg >= 0) {
+              ++n.at_other;
+            } else {
+              ++n.at_unlabelled;
+            }
+          }
+        }
+        e = classify(n);
+      }
+    }
+    switch (e) {
+      case VoxelEvidence::kUnobserved:
+        ++out.unobserved;
+        break;
+      case VoxelEvidence::kOccluded:
+        ++out.occluded;
+        break;
+      case VoxelEvidence::kSupport:
+        ++out.support;
+        break;
+      case VoxelEvidence::kSeenThrough:
+        ++out.seen_through;
+        break;
+      case VoxelEvidence::kOtherClass:
+        ++out.other_class;
+        break;
+      case VoxelEvidence::kUnlabelledSurface:
+        ++out.unlabelled_surface;
+        break;
+    }
+    if (per_voxel) (*per_voxel)[i] = e;
+  }
+  return out;
+}
+
+}  // namespace changemon

@@ -1,0 +1,90 @@
+#pragma once
+// The per-frame evidence kernel of the visibility detector: projects an instance's footprint
+// (world voxel centres) into one depth image and sorts every voxel into support, contradiction
+// (seen through, or the surface is there but belongs to another class), occluded or unobserved.
+// Only support and contradiction are evidence; occluded and unobserved voxels say nothing.
+//
+// Plain inputs (a DecodedFrame, a category, voxel centres) so it can be tested on hand-built
+// geometry. Cost: a fixed number of pixel reads per voxel; the caller bounds the voxel count.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "detection/detection_config.h"
+#include "mapping/core/frame.h"
+
+namespace changemon {
+
+enum class VoxelEvidence : uint8_t {
+  kUnobserved = 0,     // outside the image, behind the camera, out of range, bad depth
+  kOccluded,           // something is clearly in front of the voxel
+  kSupport,            // surface at the voxel, labelled with the instance's class
+  kSeenThrough,        // the measured surface is clearly behind the voxel: the voxel is empty
+  kOtherClass,         // surface at the voxel, but labelled with another class
+  kUnlabelledSurface,  // surface at the voxel, no label (a segmenter miss): no evidence
+};
+
+// Geometry and sensor tolerances of the kernel (from DetectionConfig, see fromConfig()).
+struct FootprintEvidenceParams {
+  double depth_noise_sigmas = 2.5;  // tolerance in units of the depth noise sigma
+  double depth_noise_base = 0.001;  // m: sigma(d) = base + quadratic * d^2
+  double depth_noise_quadratic = 0.0025;
+  double registration_tolerance = 0.015;  // m: pose error between passes
+  int min_confidence = 1;                 // lowest ARKit confidence used as evidence
+  double min_range = 0.1;                 // m
+  double max_range = 5.0;                 // m
+  int max_neighbourhood_px = 1;           // pixel radius searched around each projection
+
+  static FootprintEvidenceParams fromConfig(const DetectionConfig& config);
+};
+
+struct FootprintEvidence {
+  int32_t support = 0;
+  int32_t seen_through = 0;
+  int32_t other_class = 0;
+  int32_t unlabelled_surface = 0;
+  int32_t occluded = 0;
+  int32_t unobserved = 0;
+
+  // Voxels whose state the frame revealed (present or absent), i.e. that count for coverage.
+  int32_t observed() const { return support + seen_through + other_class + unlabelled_surface; }
+  int32_t contradicted() const { return seen_through + other_class; }
+  int32_t total() const { return observed() + occluded + unobserved; }
+};
+
+// Per-frame data shared by every instance checked against one frame: the inverse pose and,
+// per category, which of the frame's segments carry it.
+class EvidenceFrame {
+ public:
+  EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params);
+
+  const DecodedFrame& frame() const { return frame_; }
+  const FootprintEvidenceParams& params() const { return params_; }
+  const Eigen::Isometry3d& cameraTWorld() const { return camera_T_world_; }
+  // One byte per segment of the frame: 1 where the segment's category equals `category`.
+  const std::vector<uint8_t>& categoryMask(const std::string& category) const;
+  // Conservative frustum test: false only when no part of the box can be in the image within
+  // the range limits (used to skip instances before any per-voxel work).
+  bool boxMayBeInView(const Eigen::AlignedBox3d& world_box) const;
+
+ private:
+  const DecodedFrame& frame_;
+  FootprintEvidenceParams params_;
+  Eigen::Isometry3d camera_T_world_;
+  mutable std::vector<std::pair<std::string, std::vector<uint8_t>>> masks_;
+};
+
+// Depth tolerance used for "the surface is at the voxel" at measured depth `depth` (m).
+double surfaceTolerance(const FootprintEvidenceParams& params, double depth, double voxel_size);
+
+// Sorts every voxel of `voxels` (world centres) into its evidence class for one frame.
+// `per_voxel`, when given, receives one VoxelEvidence per voxel (same order).
+FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::string& category,
+                                    const std::vector<Eigen::Vector3f>& voxels, double voxel_size,
+                                    std::vector<VoxelEvidence>* per_voxel = nullptr);
+
+}  // namespace changemon

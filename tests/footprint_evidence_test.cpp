@@ -1,0 +1,192 @@
+// The per-frame evidence kernel on hand-built geometry: a camera at the origin looking down +z
+// at a wall 3 m away, and a 10 x 10 cm cup footprint (front face) 1.5 m in front of it.
+#include "detection/evidence/footprint_evidence.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/support/synthetic_frame.h"
+
+namespace changemon {
+namespace {
+
+using test::SyntheticFrame;
+using test::voxelBlock;
+
+constexpr int kW = 160, kH = 120;
+constexpr double kFx = 200;
+constexpr double kVoxel = 0.02;
+
+// The cup's footprint: 5 x 5 voxels at z = 1.5 m, centred on the optical axis, which project
+// to about +-5.3 px around the image centre. Pixels of the object: centre +-8 px.
+std::vector<Eigen::Vector3f> cupVoxels() {
+  return voxelBlock({-0.04, -0.04, 1.5}, {0.04, 0.04, 1.5}, kVoxel);
+}
+constexpr int kU0 = 79 - 8, kU1 = 80 + 8, kV0 = 59 - 8, kV1 = 60 + 8;
+
+SyntheticFrame wallFrame() {
+  return SyntheticFrame(kW, kH, kFx, Eigen::Isometry3d::Identity(), 3.0f);
+}
+
+FootprintEvidence evaluate(const DecodedFrame& f, std::vector<VoxelEvidence>* per_voxel = nullptr,
+                           FootprintEvidenceParams params = FootprintEvidenceParams()) {
+  EvidenceFrame ef(f, params);
+  return evaluateFootprint(ef, "cup", cupVoxels(), kVoxel, per_voxel);
+}
+
+TEST(FootprintEvidence, SurfaceOfTheSameClassIsSupport) {
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.5f, "cup");
+  std::vector<VoxelEvidence> per_voxel;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel);
+  EXPECT_EQ(e.support, 25);
+  EXPECT_EQ(e.contradicted(), 0);
+  EXPECT_EQ(e.observed(), 25);
+  ASSERT_EQ(per_voxel.size(), 25u);
+  for (VoxelEvidence v : per_voxel) EXPECT_EQ(v, VoxelEvidence::kSupport);
+}
+
+TEST(FootprintEvidence, DepthNoiseWithinToleranceIsStillSupport) {
+  SyntheticFrame s = wallFrame();
+  // 2 cm behind the voxel centres: within noise + half a voxel + registration tolerance.
+  s.paint(kU0, kU1, kV0, kV1, 1.52f, "cup");
+  EXPECT_EQ(evaluate(s.frame()).support, 25);
+  // 30 cm behind is clearly behind: seen through (the wall-like surface carries the cup label
+  // here, which must not matter: it is not at the voxel).
+  s.paint(kU0, kU1, kV0, kV1, 1.8f, "cup");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.support, 0);
+  EXPECT_EQ(e.seen_through, 25);
+}
+
+TEST(FootprintEvidence, EmptySpaceIsSeenThrough) {
+  SyntheticFrame s = wallFrame();  // nothing at 1.5 m: the wall 1.5 m behind the voxels
+  std::vector<VoxelEvidence> per_voxel;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel);
+  EXPECT_EQ(e.seen_through, 25);
+  EXPECT_EQ(e.support, 0);
+  EXPECT_EQ(e.observed(), 25);
+  for (VoxelEvidence v : per_voxel) EXPECT_EQ(v, VoxelEvidence::kSeenThrough);
+}
+
+TEST(FootprintEvidence, AnotherClassAtTheVoxelIsContradiction) {
+  // The table top where the cup was: a surface at the voxels' depth, labelled table.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 1.505f, "table");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.other_class, 25);
+  EXPECT_EQ(e.support, 0);
+  EXPECT_EQ(e.contradicted(), 25);
+}
+
+TEST(FootprintEvidence, UnlabelledSurfaceIsObservedButNoContradiction) {
+  // A segmenter miss: the cup's surface is there but got no label.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.5f, "");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.unlabelled_surface, 25);
+  EXPECT_EQ(e.contradicted(), 0);
+  EXPECT_EQ(e.observed(), 25);
+}
+
+TEST(FootprintEvidence, MaskBleedAtTheBorderStaysSupport) {
+  // The cup mask shrunk by one pixel on every side (the table label bled over it).
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 1.5f, "table");
+  s.label(74, 85, 54, 65, "cup");  // voxel projections span 74.2 .. 84.8
+  s.label(74, 74, 54, 65, "table");
+  s.label(85, 85, 54, 65, "table");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.support, 25);
+  EXPECT_EQ(e.other_class, 0);
+}
+
+TEST(FootprintEvidence, SomethingInFrontIsOcclusion) {
+  // A person passing between the camera and the cup.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.5f, "cup");
+  s.paint(kU0 - 4, kU1 + 4, kV0 - 4, kV1 + 4, 0.8f, "person");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.occluded, 25);
+  EXPECT_EQ(e.observed(), 0);
+}
+
+TEST(FootprintEvidence, OutOfViewBehindAndOutOfRangeAreUnobserved) {
+  SyntheticFrame s = wallFrame();
+  EvidenceFrame ef(s.frame(), FootprintEvidenceParams());
+  auto beside = voxelBlock({3.0, 0.0, 1.5}, {3.1, 0.0, 1.5}, kVoxel);  // outside the image
+  auto behind = voxelBlock({0.0, 0.0, -1.5}, {0.1, 0.0, -1.5}, kVoxel);
+  auto far = voxelBlock({0.0, 0.0, 7.0}, {0.1, 0.0, 7.0}, kVoxel);  // beyond max_range 5 m
+  for (const auto* voxels : {&beside, &behind, &far}) {
+    FootprintEvidence e = evaluateFootprint(ef, "cup", *voxels, kVoxel);
+    EXPECT_EQ(e.unobserved, static_cast<int>(voxels->size()));
+    EXPECT_EQ(e.observed(), 0);
+  }
+}
+
+TEST(FootprintEvidence, InvalidOrLowConfidenceDepthIsUnobserved) {
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 0.0f, "cup");  // no depth where the cup is
+  EXPECT_EQ(evaluate(s.frame()).unobserved, 25);
+
+  SyntheticFrame low = wallFrame();
+  low.setConfidence(kU0, kU1, kV0, kV1, kConfidenceLow);
+  EXPECT_EQ(evaluate(low.frame()).unobserved, 25);
+  FootprintEvidenceParams accept_low;
+  accept_low.min_confidence = 0;
+  EXPECT_EQ(evaluate(low.frame(), nullptr, accept_low).seen_through, 25);
+}
+
+TEST(FootprintEvidence, HalfRemovedSplitsIntoSupportAndSeenThrough) {
+  // Only the left part of the footprint has the cup's surface (u <= 79); voxel columns at
+  // u = 74.2 and 76.8 support, 79.5 (pixel 80) has the cup one pixel away (support within the
+  // mask bleed radius), and 82.2, 84.8 see the wall.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, 79, kV0, kV1, 1.5f, "cup");
+  std::vector<VoxelEvidence> per_voxel;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel);
+  EXPECT_EQ(e.support, 15);
+  EXPECT_EQ(e.seen_through, 10);
+  auto voxels = cupVoxels();
+  for (size_t i = 0; i < voxels.size(); ++i)
+    EXPECT_EQ(per_voxel[i],
+              voxels[i].x() < 0.01f ? VoxelEvidence::kSupport : VoxelEvidence::kSeenThrough);
+}
+
+TEST(FootprintEvidence, WorksFromAnyPose) {
+  // The same scene seen by a camera 1 m to the right, rotated to look back at the cup.
+  Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
+  world_T_camera.translation() = Eigen::Vector3d(1.0, 0, 0);
+  double yaw = std::atan2(-1.0, 1.5);  // about y: +z axis towards the cup at (0, 0, 1.5)
+  world_T_camera.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  SyntheticFrame s(kW, kH, kFx, world_T_camera, 4.0f);
+  EvidenceFrame ef(s.frame(), FootprintEvidenceParams());
+  FootprintEvidence e = evaluateFootprint(ef, "cup", cupVoxels(), kVoxel);
+  EXPECT_EQ(e.seen_through, 25);  // the wall at 4 m along each ray is behind every voxel
+}
+
+TEST(FootprintEvidence, FrustumTestRejectsBoxesOutOfView) {
+  SyntheticFrame s = wallFrame();
+  EvidenceFrame ef(s.frame(), FootprintEvidenceParams());
+  EXPECT_TRUE(ef.boxMayBeInView(
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.05, -0.05, 1.45), Eigen::Vector3d(0.05, 0.05, 1.55))));
+  EXPECT_FALSE(ef.boxMayBeInView(
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.1, -0.1, -2), Eigen::Vector3d(0.1, 0.1, -1))));
+  EXPECT_FALSE(ef.boxMayBeInView(
+      Eigen::AlignedBox3d(Eigen::Vector3d(5, -0.1, 1), Eigen::Vector3d(5.2, 0.1, 1.2))));
+  EXPECT_FALSE(ef.boxMayBeInView(
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.1, -0.1, 8), Eigen::Vector3d(0.1, 0.1, 9))));
+  // A box around the camera straddles the image plane: possibly in view.
+  EXPECT_TRUE(ef.boxMayBeInView(
+      Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1))));
+}
+
+TEST(FootprintEvidence, ToleranceGrowsWithDepth) {
+  FootprintEvidenceParams p;
+  double near = surfaceTolerance(p, 1.0, kVoxel);
+  double far = surfaceTolerance(p, 3.0, kVoxel);
+  EXPECT_NEAR(near, 2.5 * (0.001 + 0.0025) + 0.01 + 0.015, 1e-12);
+  EXPECT_GT(far, near + 0.03);
+}
+
+}  // namespace
+}  // namespace changemon
