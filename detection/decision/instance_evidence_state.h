@@ -1,0 +1,101 @@
+#pragma once
+// Evidence about one instance accumulated over frames: a clamped log-odds of "absent", and the
+// evidence episode since the instance was last seen (supported), whose coverage (share of the
+// footprint observed) gates a REMOVED decision so missing evidence never removes anything.
+//
+// Robustness lives in the frame weights: occlusion and unobserved voxels are no evidence at
+// all; another-class contradiction weighs less than seen-through (segmenters mislabel and miss);
+// a frame's weight is its evidence share, so a few edge voxels off by registration error cannot
+// outvote the rest; the clamp keeps an instance that sat still for an hour able to flip within a
+// few frames.
+
+#include <cstdint>
+#include <vector>
+
+#include "detection/detection_config.h"
+#include "detection/evidence/footprint_evidence.h"
+
+namespace changemon {
+
+struct InstanceEvidenceParams {
+  double logodds_seen_through = 1.0;
+  double logodds_other_class = 0.6;
+  double logodds_support = 1.0;
+  double logodds_min = -2.0;
+  double logodds_max = 4.0;
+  double returned_support = 0.6;  // support share of a frame's evidence that means "seen"
+  int min_frame_voxels = 4;       // evidence voxels a frame needs to count
+  double removed_confidence = 0.95;
+  double min_coverage = 0.5;
+  int min_evidence_frames = 3;
+
+  static InstanceEvidenceParams fromConfig(const DetectionConfig& config);
+};
+
+// What one frame said about an instance.
+enum class FrameVerdict : uint8_t {
+  kNoEvidence = 0,  // too few evidence voxels (out of view, occluded, unobserved)
+  kSupported,       // mostly support: the instance is there
+  kContradicted,    // mostly seen-through or another class
+  kMixed,           // neither: counts towards the log-odds only
+};
+
+// A run of frames with evidence: since the last supported frame (for REMOVED) or since the last
+// contradicting frame (for RETURNED).
+struct EvidenceEpisode {
+  std::vector<uint64_t> observed_bits;  // one bit per footprint voxel observed in the episode
+  int32_t observed_voxels = 0;          // bits set
+  int32_t frames = 0;                   // frames with evidence in the episode
+  int64_t first_utime = 0;              // first of those frames (0 = none yet)
+  int64_t evidence_voxels = 0;          // support + contradiction voxels summed over the frames
+  int64_t contradicted_voxels = 0;
+
+  void reset(size_t footprint_size);
+  void add(const std::vector<VoxelEvidence>& per_voxel, const FootprintEvidence& e, int64_t utime);
+  double contradictedFraction() const {
+    return evidence_voxels ? static_cast<double>(contradicted_voxels) / evidence_voxels : 0.0;
+  }
+};
+
+class InstanceEvidenceState {
+ public:
+  InstanceEvidenceState() = default;
+  // `footprint_size`: voxels in the instance's footprint subsample; `last_seen_utime`: when the
+  // map last saw the instance (its registry entry).
+  InstanceEvidenceState(size_t footprint_size, int64_t last_seen_utime);
+
+  // A new footprint subsample (the instance grew while present): coverage restarts.
+  void resetFootprint(size_t footprint_size);
+
+  // Folds one frame in. `per_voxel` is the kernel's per-voxel output for the footprint.
+  FrameVerdict update(const FootprintEvidence& e, const std::vector<VoxelEvidence>& per_voxel,
+                      int64_t utime, const InstanceEvidenceParams& params);
+
+  double logOdds() const { return log_odds_; }
+  double absentProbability() const;
+  size_t footprintSize() const { return footprint_size_; }
+  // Share of the footprint observed since the instance was last supported.
+  double coverage() const;
+  // Share of the footprint observed in the current run of supported frames.
+  double supportCoverage() const;
+  const EvidenceEpisode& absentEpisode() const { return absent_; }
+  const EvidenceEpisode& presentEpisode() const { return present_; }
+  int64_t lastSeenUtime() const { return last_seen_utime_; }
+  int64_t framesWithEvidence() const { return frames_with_evidence_; }
+
+  // REMOVED: confident of absence, enough of the footprint observed, over enough frames.
+  bool removalDecided(const InstanceEvidenceParams& params) const;
+  // RETURNED (for a removed instance): more likely present than absent again, after at least
+  // min_evidence_frames supported frames in a row.
+  bool returnDecided(const InstanceEvidenceParams& params) const;
+
+ private:
+  size_t footprint_size_ = 0;
+  double log_odds_ = 0;
+  int64_t last_seen_utime_ = 0;
+  int64_t frames_with_evidence_ = 0;
+  EvidenceEpisode absent_;   // since the last supported frame
+  EvidenceEpisode present_;  // supported frames since the last contradicting frame
+};
+
+}  // namespace changemon

@@ -1,0 +1,205 @@
+#include "detection/visibility_detector.h"
+
+#include <algorithm>
+#include <tuple>
+
+namespace changemon {
+
+namespace {
+// ADDED is re-checked when a young instance's footprint grows, at most this many times.
+constexpr int kMaxAddedChecks = 4;
+// A voxel that earlier views saw as the instance's own class more than this share of the
+// time was not empty: the instance was there (and only got confirmed late).
+constexpr double kAddedMaxOccupiedShare = 0.2;
+}  // namespace
+
+std::vector<Eigen::Vector3f> footprintSubsample(const std::vector<Eigen::Vector3f>& voxels,
+                                                size_t max_voxels) {
+  std::vector<Eigen::Vector3f> sorted = voxels;
+  std::sort(sorted.begin(), sorted.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+    return std::tie(a.x(), a.y(), a.z()) < std::tie(b.x(), b.y(), b.z());
+  });
+  if (max_voxels == 0 || sorted.size() <= max_voxels) return sorted;
+  std::vector<Eigen::Vector3f> out;
+  out.reserve(max_voxels);
+  for (size_t i = 0; i < max_voxels; ++i) out.push_back(sorted[i * sorted.size() / max_voxels]);
+  return out;
+}
+
+VisibilityDetector::VisibilityDetector(const DetectionConfig& config, const PriorViews* prior_views)
+    : config_(config),
+      evidence_params_(FootprintEvidenceParams::fromConfig(config)),
+      state_params_(InstanceEvidenceParams::fromConfig(config)),
+      prior_views_(prior_views) {}
+
+void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& instance) {
+  t.info = instance;
+  t.info.voxels =
+      footprintSubsample(instance.voxels, static_cast<size_t>(config_.max_footprint_voxels));
+  t.source_voxels = instance.voxels.size();
+  t.evidence.resetFootprint(t.info.voxels.size());
+  t.added_recheck = t.added_pending;
+}
+
+void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
+  auto it = tracked_.find(instance.id);
+  if (it == tracked_.end()) {
+    Tracked t;
+    t.evidence = InstanceEvidenceState(0, instance.last_seen_utime);
+    adoptFootprint(t, instance);
+    tracked_.emplace(instance.id, std::move(t));
+    return;
+  }
+  Tracked& t = it->second;
+  // Grown by at least a tenth (more of it observed, or a merge) while seen present: use the
+  // larger footprint. Shrinking is ignored: that is the map carving a leaving object away.
+  const bool grown = instance.voxels.size() * 10 >= t.source_voxels * 11;
+  if (grown && t.decided == MonitoredState::kPresent && t.evidence.absentEpisode().frames == 0) {
+    int64_t last_seen = t.evidence.lastSeenUtime();
+    adoptFootprint(t, instance);
+    t.info.last_seen_utime = std::max(last_seen, instance.last_seen_utime);
+  }
+}
+
+void VisibilityDetector::eraseInstance(int64_t id) { tracked_.erase(id); }
+
+ChangeEvent VisibilityDetector::makeEvent(const Tracked& t, ChangeKind kind,
+                                          const DecodedFrame& frame) const {
+  ChangeEvent ev;
+  ev.utime = frame.utime;
+  ev.rig_id = frame.rig_id;
+  ev.session_id = frame.session_id;
+  ev.instance_id = t.info.id;
+  ev.category = t.info.category;
+  ev.kind = kind;
+  ev.voxel_count = static_cast<int32_t>(t.source_voxels);
+  for (int a = 0; a < 3; ++a) {
+    ev.bbox_min[a] = t.info.bbox.min()[a];
+    ev.bbox_max[a] = t.info.bbox.max()[a];
+  }
+  ev.last_seen_utime = t.evidence.lastSeenUtime();
+  const double p_absent = t.evidence.absentProbability();
+  const EvidenceEpisode& episode =
+      kind == ChangeKind::kRemoved ? t.evidence.absentEpisode() : t.evidence.presentEpisode();
+  ev.confidence = static_cast<float>(kind == ChangeKind::kRemoved ? p_absent : 1.0 - p_absent);
+  ev.observed_fraction = static_cast<float>(
+      kind == ChangeKind::kRemoved ? t.evidence.coverage() : t.evidence.supportCoverage());
+  ev.contradicted_fraction = static_cast<float>(episode.contradictedFraction());
+  ev.evidence_frames = episode.frames;
+  ev.first_evidence_utime = episode.first_utime;
+  return ev;
+}
+
+void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
+                                    std::vector<ChangeEvent>* events) {
+  ++t.added_checks;
+  const size_t n = t.info.voxels.size();
+  if (!prior_views_ || n == 0) return;
+  std::vector<int32_t> empty_votes(n, 0), own_votes(n, 0);
+  std::vector<VoxelEvidence> per_voxel;
+  int32_t keyframes_with_evidence = 0;
+  int64_t first_empty_utime = 0;
+  const Eigen::AlignedBox3d& box = t.info.bbox;
+  prior_views_->forEachBefore(t.info.first_seen_utime, [&](const DecodedFrame& kf) {
+    EvidenceFrame ef(kf, evidence_params_);
+    if (!ef.boxMayBeInView(box)) return true;
+    FootprintEvidence e =
+        evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size, &per_voxel);
+    if (e.support + e.contradicted() == 0) return true;
+    ++keyframes_with_evidence;
+    if (e.contradicted() > 0 && first_empty_utime == 0) first_empty_utime = kf.utime;
+    for (size_t i = 0; i < n; ++i) {
+      if (per_voxel[i] == VoxelEvidence::kSupport) ++own_votes[i];
+      if (per_voxel[i] == VoxelEvidence::kSeenThrough || per_voxel[i] == VoxelEvidence::kOtherClass)
+        ++empty_votes[i];
+    }
+    return true;
+  });
+  int32_t seen_empty = 0, seen_own = 0, observed = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (empty_votes[i] + own_votes[i] == 0) continue;
+    ++observed;
+    if (empty_votes[i] >= 2 * own_votes[i]) ++seen_empty;
+    if (own_votes[i] > empty_votes[i]) ++seen_own;
+  }
+  if (observed == 0 || seen_empty < config_.min_frame_voxels ||
+      seen_empty < config_.added_min_empty_fraction * static_cast<double>(n) ||
+      seen_own > kAddedMaxOccupiedShare * observed)
+    return;
+  t.added = true;
+  t.added_pending = false;
+  ChangeEvent ev = makeEvent(t, ChangeKind::kAdded, frame);
+  ev.confidence = static_cast<float>(seen_empty) / observed;
+  ev.observed_fraction = static_cast<float>(observed) / static_cast<float>(n);
+  ev.contradicted_fraction = static_cast<float>(seen_empty) / observed;
+  ev.evidence_frames = keyframes_with_evidence;
+  ev.first_evidence_utime = first_empty_utime;
+  ev.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
+  events->push_back(ev);
+}
+
+std::vector<ChangeEvent> VisibilityDetector::processFrame(const DecodedFrame& frame) {
+  std::vector<ChangeEvent> events;
+  if (frame.session_id != current_session_ || session_start_utime_ == 0) {
+    if (frame.session_id != current_session_) session_start_utime_ = frame.utime;
+    current_session_ = frame.session_id;
+  }
+  stats_ = FrameStats{};
+  EvidenceFrame ef(frame, evidence_params_);
+  for (auto& [id, t] : tracked_) {
+    ++stats_.tracked;
+    if (t.added_pending && t.added_recheck && t.added_checks < kMaxAddedChecks) {
+      t.added_recheck = false;
+      checkAdded(t, frame, &events);
+    }
+    if (!ef.boxMayBeInView(t.info.bbox)) continue;
+    ++stats_.in_view;
+    stats_.voxels_checked += static_cast<int64_t>(t.info.voxels.size());
+    FootprintEvidence e =
+        evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size, &per_voxel_);
+    FrameVerdict verdict = t.evidence.update(e, per_voxel_, frame.utime, state_params_);
+    if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
+    if (t.decided == MonitoredState::kPresent) {
+      if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_)) {
+        t.decided = MonitoredState::kRemoved;
+        events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
+      }
+    } else if (t.evidence.returnDecided(state_params_)) {
+      t.decided = MonitoredState::kPresent;
+      events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
+    }
+  }
+  return events;
+}
+
+MonitoredState VisibilityDetector::stateOf(const Tracked& t) const {
+  if (t.decided == MonitoredState::kRemoved) return MonitoredState::kRemoved;
+  int64_t last_seen = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
+  if (!current_session_.empty() && last_seen >= session_start_utime_)
+    return MonitoredState::kPresent;
+  return current_session_.empty() ? MonitoredState::kPresent : MonitoredState::kUnverified;
+}
+
+std::optional<InstanceDecisionStatus> VisibilityDetector::status(int64_t id) const {
+  auto it = tracked_.find(id);
+  if (it == tracked_.end()) return std::nullopt;
+  const Tracked& t = it->second;
+  InstanceDecisionStatus s;
+  s.id = id;
+  s.category = t.info.category;
+  s.state = stateOf(t);
+  s.confidence = t.evidence.absentProbability();
+  s.coverage = t.evidence.coverage();
+  s.evidence_frames = t.evidence.absentEpisode().frames;
+  s.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
+  s.added = t.added;
+  return s;
+}
+
+std::vector<InstanceDecisionStatus> VisibilityDetector::statuses() const {
+  std::vector<InstanceDecisionStatus> out;
+  for (const auto& [id, t] : tracked_) out.push_back(*status(id));
+  return out;
+}
+
+}  // namespace changemon

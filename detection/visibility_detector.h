@@ -1,0 +1,105 @@
+#pragma once
+// The default detector (`detector: visibility`): re-checks every confirmed instance whose box is
+// in a frame's view against that frame (footprint_evidence.h), accumulates the evidence
+// (instance_evidence_state.h) and decides, as soon as the evidence is confident:
+//  - REMOVED: P(absent) >= removed_confidence, coverage >= min_coverage, >= min_evidence_frames;
+//    only for an instance this detector has seen supported at least once, so an instance that
+//    was mapped from a few frames and never looked at again is never removed;
+//  - RETURNED: a removed instance supported again;
+//  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
+//    first_seen) saw empty: seen through or another class there, hardly ever its own class.
+// Cost per frame: a frustum test per tracked instance, then bounded per-voxel work
+// (max_footprint_voxels) for the instances in view only.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "detection/core/change_event.h"
+#include "detection/core/monitored_instance.h"
+#include "detection/core/prior_views.h"
+#include "detection/decision/instance_evidence_state.h"
+#include "detection/detection_config.h"
+#include "detection/evidence/footprint_evidence.h"
+#include "mapping/core/frame.h"
+
+namespace changemon {
+
+// One row of the instance list as the detector sees it.
+struct InstanceDecisionStatus {
+  int64_t id = 0;
+  std::string category;
+  MonitoredState state = MonitoredState::kUnverified;
+  double confidence = 0;  // P(absent) for present/unverified, the same for removed
+  double coverage = 0;    // share of the footprint observed since last supported
+  int32_t evidence_frames = 0;
+  int64_t last_seen_utime = 0;
+  bool added = false;  // reported ADDED
+};
+
+class VisibilityDetector {
+ public:
+  explicit VisibilityDetector(const DetectionConfig& config,
+                              const PriorViews* prior_views = nullptr);
+
+  // A confirmed instance, new or changed (grown, merged). A new one is a candidate for ADDED;
+  // a known one adopts the new footprint only while it is seen present (a removed or contested
+  // instance keeps the footprint it had, so the map relabelling its old voxels cannot hide the
+  // evidence).
+  void upsertInstance(const MonitoredInstance& instance);
+  // The instance is gone from the map (merged into another): forget it.
+  void eraseInstance(int64_t id);
+
+  // Checks every tracked instance in view of `frame`; returns the events it decided.
+  std::vector<ChangeEvent> processFrame(const DecodedFrame& frame);
+
+  std::optional<InstanceDecisionStatus> status(int64_t id) const;
+  std::vector<InstanceDecisionStatus> statuses() const;  // by id
+
+  // Per-frame cost counters of the last processFrame (for benchmarks and tests).
+  struct FrameStats {
+    int32_t tracked = 0;
+    int32_t in_view = 0;  // passed the frustum test
+    int64_t voxels_checked = 0;
+  };
+  const FrameStats& lastFrameStats() const { return stats_; }
+
+ private:
+  struct Tracked {
+    MonitoredInstance info;    // footprint = the subsample in use
+    size_t source_voxels = 0;  // voxel count the subsample was drawn from
+    InstanceEvidenceState evidence;
+    MonitoredState decided = MonitoredState::kPresent;  // kPresent or kRemoved
+    int32_t supported_frames = 0;  // frames this detector saw it supported, ever
+    bool added_pending = true;     // still a candidate for ADDED
+    bool added_recheck = false;    // footprint changed since the last ADDED check
+    int32_t added_checks = 0;
+    bool added = false;
+  };
+
+  void adoptFootprint(Tracked& t, const MonitoredInstance& instance);
+  // Checks prior views for free space where `t` now is; emits ADDED when they saw it empty.
+  void checkAdded(Tracked& t, const DecodedFrame& frame, std::vector<ChangeEvent>* events);
+  ChangeEvent makeEvent(const Tracked& t, ChangeKind kind, const DecodedFrame& frame) const;
+  MonitoredState stateOf(const Tracked& t) const;
+
+  DetectionConfig config_;
+  FootprintEvidenceParams evidence_params_;
+  InstanceEvidenceParams state_params_;
+  const PriorViews* prior_views_;
+  std::map<int64_t, Tracked> tracked_;
+  std::string current_session_;
+  int64_t session_start_utime_ = 0;
+  FrameStats stats_;
+  std::vector<VoxelEvidence> per_voxel_;  // scratch
+};
+
+// The footprint subsample used by the detectors: all voxels when there are at most
+// `max_voxels`, else an evenly strided subset of the voxels in lexicographic order (the same
+// footprint always gives the same subsample, whatever the input order).
+std::vector<Eigen::Vector3f> footprintSubsample(const std::vector<Eigen::Vector3f>& voxels,
+                                                size_t max_voxels);
+
+}  // namespace changemon

@@ -1,0 +1,289 @@
+// The visibility detector on hand-built scenes: a camera at the origin looking down +z at a wall
+// 3 m away; objects are footprints (front faces) 1.5 m in front of it, painted into the frames.
+#include "detection/visibility_detector.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/support/synthetic_frame.h"
+
+namespace changemon {
+namespace {
+
+using test::SyntheticFrame;
+using test::voxelBlock;
+
+constexpr int kW = 160, kH = 120;
+constexpr double kFx = 200;
+constexpr double kVoxel = 0.02;
+constexpr int64_t kFramePeriod = 16667;
+
+// Pixel column of world x at depth 1.5 m (camera at the origin): u = 200 x / 1.5 + 79.5.
+struct Object {
+  int64_t id;
+  std::string category;
+  double x0, x1;  // world x extent of the voxel centres; y from -0.04 to 0.04
+  int u0, u1;     // pixel columns of its surface
+};
+// Two books touching side by side, and a cup further left.
+const Object kBookA{1, "book", -0.06, -0.02, 70, 78};
+const Object kBookB{2, "book", 0.0, 0.04, 79, 87};
+const Object kCup{3, "cup", -0.30, -0.26, 38, 46};
+constexpr int kV0 = 52, kV1 = 67;
+
+MonitoredInstance instanceOf(const Object& o, int64_t first_seen = 1000000) {
+  MonitoredInstance m;
+  m.id = o.id;
+  m.category = o.category;
+  m.voxels = voxelBlock({o.x0, -0.04, 1.5}, {o.x1, 0.04, 1.5}, kVoxel);
+  m.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(o.x0 - 0.01, -0.05, 1.49),
+                               Eigen::Vector3d(o.x1 + 0.01, 0.05, 1.51));
+  m.voxel_size = kVoxel;
+  m.first_seen_utime = first_seen;
+  m.last_seen_utime = first_seen;
+  m.first_session = "t0";
+  return m;
+}
+
+// Builds frames of one session with a given set of objects present.
+class Session {
+ public:
+  Session(std::string id, int64_t start_utime) : id_(std::move(id)), utime_(start_utime) {}
+  DecodedFrame frame(const std::vector<Object>& present,
+                     const std::function<void(SyntheticFrame&)>& extra = nullptr) {
+    SyntheticFrame s(kW, kH, kFx, Eigen::Isometry3d::Identity(), 3.0f);
+    for (const Object& o : present) s.paint(o.u0, o.u1, kV0, kV1, 1.5f, o.category);
+    if (extra) extra(s);
+    DecodedFrame f = s.frame();
+    f.session_id = id_;
+    f.utime = utime_;
+    f.seq = seq_++;
+    utime_ += kFramePeriod;
+    return f;
+  }
+
+ private:
+  std::string id_;
+  int64_t utime_;
+  int64_t seq_ = 0;
+};
+
+std::vector<ChangeEvent> run(VisibilityDetector& d, Session& s, int frames,
+                             const std::vector<Object>& present,
+                             const std::function<void(SyntheticFrame&)>& extra = nullptr) {
+  std::vector<ChangeEvent> all;
+  for (int i = 0; i < frames; ++i) {
+    auto events = d.processFrame(s.frame(present, extra));
+    all.insert(all.end(), events.begin(), events.end());
+  }
+  return all;
+}
+
+class ListPriorViews : public PriorViews {
+ public:
+  void forEachBefore(int64_t before_utime,
+                     const std::function<bool(const DecodedFrame&)>& fn) const override {
+    for (const DecodedFrame& f : frames)
+      if (f.utime < before_utime && !fn(f)) return;
+  }
+  std::vector<DecodedFrame> frames;
+};
+
+TEST(VisibilityDetector, RemovesOnlyTheRemovedOfTwoTouchingBooks) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  d.upsertInstance(instanceOf(kBookB));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  EXPECT_TRUE(run(d, t0, 30, {kBookA, kBookB}).empty());
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kPresent);
+
+  std::vector<ChangeEvent> events;
+  int decided_at = -1;
+  for (int i = 0; i < 30; ++i) {
+    auto ev = d.processFrame(t1.frame({kBookB}));  // book A taken away
+    if (!ev.empty() && decided_at < 0) decided_at = i;
+    events.insert(events.end(), ev.begin(), ev.end());
+  }
+  ASSERT_EQ(events.size(), 1u);
+  const ChangeEvent& e = events[0];
+  EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+  EXPECT_EQ(e.instance_id, 1);
+  EXPECT_EQ(e.category, "book");
+  EXPECT_LE(decided_at, 6);  // a few frames, not seconds
+  EXPECT_GE(e.confidence, 0.95f);
+  EXPECT_FLOAT_EQ(e.observed_fraction, 1.0f);
+  EXPECT_FLOAT_EQ(e.contradicted_fraction, 1.0f);
+  EXPECT_GE(e.evidence_frames, 3);
+  EXPECT_EQ(e.voxel_count, 15);
+  EXPECT_EQ(e.session_id, "t1");
+  EXPECT_EQ(e.utime, 9000000 + decided_at * kFramePeriod);
+  EXPECT_EQ(e.first_evidence_utime, 9000000);
+  EXPECT_EQ(e.last_seen_utime, 1000000 + 29 * kFramePeriod);  // last t0 frame
+  EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-9);
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kRemoved);
+  EXPECT_EQ(d.status(2)->state, MonitoredState::kPresent);
+}
+
+TEST(VisibilityDetector, RemovedObjectPutBackGivesReturned) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  d.upsertInstance(instanceOf(kBookB));
+  Session t0("t0", 1000000), t1("t1", 9000000), t2("t2", 20000000);
+  run(d, t0, 20, {kBookA, kBookB});
+  auto removed = run(d, t1, 20, {kBookB});
+  ASSERT_EQ(removed.size(), 1u);
+  auto returned = run(d, t2, 20, {kBookA, kBookB});
+  ASSERT_EQ(returned.size(), 1u);
+  EXPECT_EQ(returned[0].kind, ChangeKind::kReturned);
+  EXPECT_EQ(returned[0].instance_id, 1);
+  EXPECT_EQ(returned[0].session_id, "t2");
+  EXPECT_GE(returned[0].evidence_frames, 3);
+  EXPECT_GT(returned[0].confidence, 0.5f);
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kPresent);
+}
+
+TEST(VisibilityDetector, NeverReobservedObjectIsNeverRemoved) {
+  VisibilityDetector d{DetectionConfig{}};
+  MonitoredInstance far_away = instanceOf(kBookA);
+  for (auto& v : far_away.voxels) v.z() = -v.z();  // behind the camera in every frame
+  far_away.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, -1.51),
+                                      Eigen::Vector3d(-0.01, 0.05, -1.49));
+  d.upsertInstance(far_away);
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  EXPECT_TRUE(run(d, t0, 10, {}).empty());
+  EXPECT_TRUE(run(d, t1, 100, {}).empty());
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kUnverified);
+  EXPECT_EQ(d.lastFrameStats().in_view, 0);  // culled by the frustum test
+  EXPECT_EQ(d.lastFrameStats().voxels_checked, 0);
+}
+
+TEST(VisibilityDetector, BarelySeenObjectIsNotRemoved) {
+  // A long object of which only the rightmost columns are ever in view (and seen through):
+  // the evidence is confident but covers too little of it.
+  VisibilityDetector d{DetectionConfig{}};
+  MonitoredInstance m;
+  m.id = 7;
+  m.category = "keyboard";
+  m.voxels = voxelBlock({-1.50, -0.04, 1.5}, {-0.52, 0.04, 1.5}, kVoxel);  // ends at u = 10
+  m.bbox =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-1.51, -0.05, 1.49), Eigen::Vector3d(-0.51, 0.05, 1.51));
+  m.voxel_size = kVoxel;
+  m.first_seen_utime = m.last_seen_utime = 1000000;
+  d.upsertInstance(m);
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  // t0 saw it (its visible end carried its class); t1 sees through the visible end.
+  run(d, t0, 10, {}, [](SyntheticFrame& s) { s.paint(0, 12, kV0, kV1, 1.5f, "keyboard"); });
+  EXPECT_TRUE(run(d, t1, 100, {}).empty());
+  auto st = d.status(7);
+  EXPECT_GT(st->confidence, 0.95);  // sure the visible part is gone ...
+  EXPECT_LT(st->coverage, 0.5);     // ... but that part is too small
+  EXPECT_NE(st->state, MonitoredState::kRemoved);
+}
+
+TEST(VisibilityDetector, PersonPassingInFrontIsNotARemoval) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {kBookA});
+  auto person = [](SyntheticFrame& s) { s.paint(60, 100, 0, kH - 1, 0.7f, "person"); };
+  EXPECT_TRUE(run(d, t1, 60, {kBookA}, person).empty());
+  // Occluded the whole time: it stays present, and was never verified in t1.
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kUnverified);
+  EXPECT_LT(d.status(1)->confidence, 0.5);
+}
+
+TEST(VisibilityDetector, SegmenterNoiseOnAPresentObjectIsNotARemoval) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kCup));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {kCup});
+  int frame = 0;
+  // Every 4th frame the cup gets the wrong class, every 5th no label at all: far more often
+  // than a real segmenter errs.
+  auto noise = [&frame](SyntheticFrame& s) {
+    ++frame;
+    if (frame % 4 == 0) s.label(kCup.u0, kCup.u1, kV0, kV1, "table");
+    if (frame % 5 == 0) s.label(kCup.u0, kCup.u1, kV0, kV1, "");
+  };
+  EXPECT_TRUE(run(d, t1, 200, {kCup}, noise).empty());
+  EXPECT_EQ(d.status(3)->state, MonitoredState::kPresent);
+}
+
+TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {
+  // After removal the camera sees the table top at the cup's voxels: another class, not
+  // seen-through; it still decides, a little later.
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kCup));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {kCup});
+  auto table = [](SyntheticFrame& s) { s.paint(30, 54, kV0 - 4, kV1 + 4, 1.51f, "table"); };
+  auto events = run(d, t1, 30, {}, table);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+  EXPECT_EQ(events[0].instance_id, 3);
+  EXPECT_LE(events[0].utime - 9000000, 10 * kFramePeriod);
+}
+
+TEST(VisibilityDetector, AddedNeedsPriorViewsThatSawTheSpaceEmpty) {
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  ListPriorViews saw_empty;
+  for (int i = 0; i < 5; ++i) saw_empty.frames.push_back(t0.frame({}));  // wall only
+  ListPriorViews saw_elsewhere;  // the camera looked the other way in t0
+  for (int i = 0; i < 5; ++i) {
+    DecodedFrame f = t0.frame({});
+    f.world_T_camera.linear() =
+        Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    saw_elsewhere.frames.push_back(f);
+  }
+  ListPriorViews saw_it;  // the cup was already there (confirmed only later)
+  for (int i = 0; i < 5; ++i) saw_it.frames.push_back(t0.frame({kCup}));
+
+  auto added_events = [&](const PriorViews* views) {
+    VisibilityDetector d(DetectionConfig{}, views);
+    d.upsertInstance(instanceOf(kCup, 9000000));
+    Session s("t1", 9000000);
+    return run(d, s, 5, {kCup});
+  };
+  auto events = added_events(&saw_empty);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(events[0].instance_id, 3);
+  EXPECT_EQ(events[0].evidence_frames, 5);
+  EXPECT_FLOAT_EQ(events[0].observed_fraction, 1.0f);
+  EXPECT_EQ(events[0].first_evidence_utime, saw_empty.frames[0].utime);
+  EXPECT_EQ(events[0].utime, 9000000);
+  EXPECT_EQ(events[0].session_id, "t1");
+
+  EXPECT_TRUE(added_events(&saw_elsewhere).empty());  // no prior observation: no ADDED
+  EXPECT_TRUE(added_events(&saw_it).empty());         // seen occupied: not new
+  EXPECT_TRUE(added_events(nullptr).empty());
+}
+
+TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  for (int i = 0; i < 50; ++i) {
+    MonitoredInstance m = instanceOf(kBookB);
+    m.id = 100 + i;
+    for (auto& v : m.voxels) v.x() += 10.0f + i;  // far to the right, out of the image
+    m.bbox.translate(Eigen::Vector3d(10.0 + i, 0, 0));
+    d.upsertInstance(m);
+  }
+  Session t0("t0", 1000000);
+  run(d, t0, 1, {kBookA});
+  EXPECT_EQ(d.lastFrameStats().tracked, 51);
+  EXPECT_EQ(d.lastFrameStats().in_view, 1);
+  EXPECT_EQ(d.lastFrameStats().voxels_checked, 15);
+}
+
+TEST(VisibilityDetector, FootprintSubsampleIsBoundedAndOrderIndependent) {
+  auto voxels = voxelBlock({0, 0, 0}, {0.38, 0.38, 0.38}, kVoxel);  // 8000 voxels
+  auto reversed = voxels;
+  std::reverse(reversed.begin(), reversed.end());
+  auto a = footprintSubsample(voxels, 256), b = footprintSubsample(reversed, 256);
+  ASSERT_EQ(a.size(), 256u);
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i], b[i]);
+  EXPECT_EQ(footprintSubsample(voxels, 10000).size(), voxels.size());
+}
+
+}  // namespace
+}  // namespace changemon
