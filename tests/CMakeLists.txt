@@ -15,3 +15,12 @@ foreach(test_source ${TEST_SOURCES})
   add_dependencies(${test_name} changemon changemond)
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# libFuzzer targets, off by default and not run by CI (tests/fuzz/frame_decoder_fuzz.cpp).
+if(CHANGEMON_FUZZ)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_subdirectory(fuzz)
+  else()
+    message(WARNING "CHANGEMON_FUZZ needs clang (CXX=clang++); no fuzz targets")
+  endif()
+endif()
