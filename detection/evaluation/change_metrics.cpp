@@ -1,0 +1,268 @@
+#include "detection/evaluation/change_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace changemon::eval {
+
+VisibilityBucket visibilityBucket(double v) {
+  if (v >= 0.5) return kObserved;
+  if (v >= 0.1) return kPartial;
+  return kUnobservable;
+}
+
+const char* visibilityBucketName(int bucket) {
+  static const char* const kNames[] = {"observed", "partial", "unobservable"};
+  return bucket >= 0 && bucket < 3 ? kNames[bucket] : "unknown";
+}
+
+void ChangeCounts::add(const ChangeCounts& o) {
+  pairs += o.pairs;
+  objects += o.objects;
+  moved_objects += o.moved_objects;
+  no_change += o.no_change;
+  no_change_kept += o.no_change_kept;
+  removed += o.removed;
+  removed_detected += o.removed_detected;
+  added += o.added;
+  added_detected += o.added_detected;
+  for (int b = 0; b < 3; ++b) {
+    removed_by_visibility[b] += o.removed_by_visibility[b];
+    removed_detected_by_visibility[b] += o.removed_detected_by_visibility[b];
+  }
+  removed_events += o.removed_events;
+  removed_events_true += o.removed_events_true;
+  added_events += o.added_events;
+  added_events_true += o.added_events_true;
+  returned_events += o.returned_events;
+  false_removed_on_present += o.false_removed_on_present;
+  false_removed_corrected += o.false_removed_corrected;
+  false_added_on_present += o.false_added_on_present;
+  returned_on_present += o.returned_on_present;
+  returned_on_removed += o.returned_on_removed;
+  false_alarms_unobservable += o.false_alarms_unobservable;
+  unmatched_removed += o.unmatched_removed;
+  unmatched_added += o.unmatched_added;
+  unmatched_returned += o.unmatched_returned;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) confusion[r][c] += o.confusion[r][c];
+  latency_us.insert(latency_us.end(), o.latency_us.begin(), o.latency_us.end());
+  latency_frames.insert(latency_frames.end(), o.latency_frames.begin(), o.latency_frames.end());
+}
+
+std::optional<double> ratio(int num, int den) {
+  if (den == 0) return std::nullopt;
+  return static_cast<double>(num) / den;
+}
+
+std::optional<double> f1Score(std::optional<double> p, std::optional<double> r) {
+  if (!p || !r || *p + *r == 0) return std::nullopt;
+  return 2 * *p * *r / (*p + *r);
+}
+
+std::optional<double> median(std::vector<double> v) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::optional<double> percentile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nullopt;
+  std::sort(v.begin(), v.end());
+  const double rank = q * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(rank));
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (rank - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+ChangeRates ratesOf(const ChangeCounts& c) {
+  ChangeRates r;
+  r.recall_no_change = ratio(c.no_change_kept, c.no_change);
+  r.recall_removed = ratio(c.removed_detected, c.removed);
+  r.recall_added = ratio(c.added_detected, c.added);
+  for (int b = 0; b < 3; ++b)
+    r.recall_removed_by_visibility[b] =
+        ratio(c.removed_detected_by_visibility[b], c.removed_by_visibility[b]);
+  r.precision_removed = ratio(c.removed_events_true, c.removed_events);
+  r.precision_added = ratio(c.added_events_true, c.added_events);
+  r.f1_removed = f1Score(r.precision_removed, r.recall_removed);
+  r.f1_added = f1Score(r.precision_added, r.recall_added);
+  r.latency_frames_median = median(c.latency_frames);
+  r.latency_frames_p90 = percentile(c.latency_frames, 0.9);
+  std::vector<double> ms;
+  for (double us : c.latency_us) ms.push_back(us / 1000.0);
+  r.latency_ms_median = median(ms);
+  r.latency_ms_p90 = percentile(ms, 0.9);
+  return r;
+}
+
+namespace {
+
+void countKind(ChangeCounts* c, ChangeKind kind) {
+  if (kind == ChangeKind::kRemoved) ++c->removed_events;
+  if (kind == ChangeKind::kAdded) ++c->added_events;
+  if (kind == ChangeKind::kReturned) ++c->returned_events;
+}
+
+void countUnmatched(ChangeCounts* c, ChangeKind kind) {
+  if (kind == ChangeKind::kRemoved) ++c->unmatched_removed;
+  if (kind == ChangeKind::kAdded) ++c->unmatched_added;
+  if (kind == ChangeKind::kReturned) ++c->unmatched_returned;
+}
+
+// Scores the events of session `later` against the pair (later - 1, later).
+PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<ChangeEvent>& events,
+                    const std::string& scene, const MatchParams& params, SceneScore* notes) {
+  const GroundTruthSession& session = gt.sessions[later];
+  PairScore ps;
+  ps.reference_session = gt.sessions[later - 1].session_id;
+  ps.session = session.session_id;
+  ChangeCounts& c = ps.counts;
+  c.pairs = 1;
+  c.objects = scoredObjectCount(gt, later);
+
+  const std::vector<Target> targets = scoringTargets(gt, later);
+  const std::vector<EventMatch> matches = matchEvents(targets, events, params);
+  // Per target, the event of each kind that matched it.
+  std::vector<std::optional<size_t>> removed_by(targets.size()), added_by(targets.size()),
+      returned_by(targets.size());
+  for (size_t e = 0; e < events.size(); ++e) {
+    const ChangeEvent& ev = events[e];
+    countKind(&c, ev.kind);
+    if (!matches[e].target) {
+      countUnmatched(&c, ev.kind);
+      notes->unmatched.push_back({scene,
+                                  ev,
+                                  matches[e].lost_to_other_event
+                                      ? "duplicate: its object already matched another event"
+                                      : "no monitored object of this category at its box",
+                                  {},
+                                  0});
+      continue;
+    }
+    const size_t t = *matches[e].target;
+    if (ev.kind == ChangeKind::kRemoved) removed_by[t] = e;
+    if (ev.kind == ChangeKind::kAdded) added_by[t] = e;
+    if (ev.kind == ChangeKind::kReturned) returned_by[t] = e;
+  }
+
+  std::map<int32_t, bool> moved_ids;
+  for (size_t t = 0; t < targets.size(); ++t) {
+    const Target& tg = targets[t];
+    if (tg.moved) moved_ids[tg.gt_id] = true;
+    const bool unobservable = visibilityBucket(tg.visible_fraction) == kUnobservable;
+    const int row = static_cast<int>(tg.truth);
+    int predicted = 0;
+    switch (tg.truth) {
+      case TruthClass::kNoChange:
+        ++c.no_change;
+        if (removed_by[t]) {
+          predicted = 1;
+          ++c.false_removed_on_present;
+          if (unobservable) ++c.false_alarms_unobservable;
+          const bool corrected =
+              returned_by[t] && events[*returned_by[t]].utime >= events[*removed_by[t]].utime;
+          if (corrected) ++c.false_removed_corrected;
+          notes->false_alarms.push_back({scene, events[*removed_by[t]],
+                                         corrected ? "REMOVED on a present object, corrected "
+                                                     "by a later RETURNED"
+                                                   : "REMOVED on a present object",
+                                         tg.gt_id, tg.visible_fraction});
+        } else {
+          ++c.no_change_kept;
+          if (added_by[t]) predicted = 2;
+        }
+        if (added_by[t]) ++c.false_added_on_present;
+        if (returned_by[t]) ++c.returned_on_present;
+        break;
+      case TruthClass::kRemoved: {
+        ++c.removed;
+        const int bucket = visibilityBucket(tg.visible_fraction);
+        ++c.removed_by_visibility[bucket];
+        if (returned_by[t]) ++c.returned_on_removed;
+        if (!removed_by[t]) break;
+        predicted = 1;
+        ++c.removed_detected;
+        ++c.removed_detected_by_visibility[bucket];
+        ++c.removed_events_true;
+        if (unobservable) ++c.false_alarms_unobservable;
+        const ChangeEvent& ev = events[*removed_by[t]];
+        if (tg.first_observed_utime)
+          c.latency_us.push_back(static_cast<double>(ev.utime - *tg.first_observed_utime));
+        if (session.frame_period_us > 0) {
+          const double event_frame =
+              std::llround(static_cast<double>(ev.utime - session.first_utime) /
+                           static_cast<double>(session.frame_period_us));
+          if (tg.first_observed_frame)
+            c.latency_frames.push_back(event_frame - *tg.first_observed_frame);
+          else if (tg.first_observed_utime)
+            c.latency_frames.push_back(
+                std::llround(static_cast<double>(ev.utime - *tg.first_observed_utime) /
+                             static_cast<double>(session.frame_period_us)));
+        }
+        break;
+      }
+      case TruthClass::kAdded:
+        ++c.added;
+        if (added_by[t]) {
+          predicted = 2;
+          ++c.added_detected;
+          ++c.added_events_true;
+        }
+        break;
+    }
+    ++c.confusion[row][predicted];
+  }
+  c.moved_objects = static_cast<int>(moved_ids.size());
+  return ps;
+}
+
+}  // namespace
+
+SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& events_in,
+                      const std::string& scene_name, const MatchParams& params) {
+  std::vector<ChangeEvent> events = events_in;
+  std::stable_sort(events.begin(), events.end(), [](const ChangeEvent& a, const ChangeEvent& b) {
+    return std::tie(a.utime, a.event_seq) < std::tie(b.utime, b.event_seq);
+  });
+  SceneScore scene;
+  scene.scene = scene_name;
+  std::map<std::string, size_t> later_index;
+  for (size_t i = 1; i < gt.sessions.size(); ++i) later_index[gt.sessions[i].session_id] = i;
+
+  std::vector<std::vector<ChangeEvent>> by_session(gt.sessions.size());
+  ChangeCounts unscored;
+  for (const ChangeEvent& e : events) {
+    auto it = later_index.find(e.session_id);
+    if (it != later_index.end()) {
+      by_session[it->second].push_back(e);
+      continue;
+    }
+    countKind(&unscored, e.kind);
+    countUnmatched(&unscored, e.kind);
+    const bool reference = !gt.sessions.empty() && e.session_id == gt.sessions[0].session_id;
+    scene.unmatched.push_back({scene_name,
+                               e,
+                               reference ? "event in the reference pass (nothing to compare)"
+                                         : "session '" + e.session_id + "' not in the ground truth",
+                               {},
+                               0});
+  }
+  for (size_t i = 1; i < gt.sessions.size(); ++i) {
+    scene.pairs.push_back(scorePair(gt, i, by_session[i], scene_name, params, &scene));
+    scene.counts.add(scene.pairs.back().counts);
+  }
+  scene.counts.add(unscored);
+  return scene;
+}
+
+EvaluationReport makeReport(std::vector<SceneScore> scenes) {
+  EvaluationReport report;
+  report.scenes = std::move(scenes);
+  for (const SceneScore& s : report.scenes) report.totals.add(s.counts);
+  return report;
+}
+
+}  // namespace changemon::eval

@@ -1,0 +1,265 @@
+#include "detection/evaluation/eval_report.h"
+
+#include <cstdarg>
+#include <cstdio>
+
+#include "mapping/io/json_writer.h"
+
+namespace changemon::eval {
+
+namespace {
+
+const char* const kTruthRows[] = {"no_change", "removed", "added"};
+const char* const kPredictedColumns[] = {"none", "removed", "added"};
+
+JsonWriter& optionalField(JsonWriter& w, const char* key, const std::optional<double>& v) {
+  w.key(key);
+  return v ? w.value(*v) : w.null();
+}
+
+void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
+  const ChangeRates r = ratesOf(c);
+  w.field("pairs", c.pairs);
+  w.field("objects", c.objects);
+  w.field("no_change_objects", c.no_change);
+  w.field("removed_objects", c.removed);
+  w.field("added_objects", c.added);
+  w.field("moved_objects", c.moved_objects);
+  optionalField(w, "recall_no_change", r.recall_no_change);
+  optionalField(w, "recall_removed", r.recall_removed);
+  optionalField(w, "recall_removed_observed", r.recall_removed_by_visibility[kObserved]);
+  optionalField(w, "recall_added", r.recall_added);
+  optionalField(w, "precision_removed", r.precision_removed);
+  optionalField(w, "precision_added", r.precision_added);
+  optionalField(w, "f1_removed", r.f1_removed);
+  optionalField(w, "f1_added", r.f1_added);
+  w.key("recall_removed_by_visibility").beginObject();
+  for (int b = 0; b < 3; ++b) {
+    w.key(visibilityBucketName(b)).beginObject();
+    w.field("objects", c.removed_by_visibility[b]);
+    w.field("detected", c.removed_detected_by_visibility[b]);
+    optionalField(w, "recall", r.recall_removed_by_visibility[b]);
+    w.endObject();
+  }
+  w.endObject();
+  w.field("removed_detected", c.removed_detected);
+  w.field("added_detected", c.added_detected);
+  w.field("no_change_kept", c.no_change_kept);
+  w.field("removed_events", c.removed_events);
+  w.field("removed_events_true", c.removed_events_true);
+  w.field("added_events", c.added_events);
+  w.field("added_events_true", c.added_events_true);
+  w.field("returned_events", c.returned_events);
+  w.field("false_alarms_present", c.false_removed_on_present);
+  w.field("false_alarms_corrected", c.false_removed_corrected);
+  w.field("false_added_on_present", c.false_added_on_present);
+  w.field("returned_on_present", c.returned_on_present);
+  w.field("returned_on_removed", c.returned_on_removed);
+  w.field("false_alarms_unobservable", c.false_alarms_unobservable);
+  w.field("unmatched_events", c.unmatchedEvents());
+  w.field("unmatched_removed", c.unmatched_removed);
+  w.field("unmatched_added", c.unmatched_added);
+  w.field("unmatched_returned", c.unmatched_returned);
+  w.field("latency_count", static_cast<int64_t>(c.latency_us.size()));
+  w.field("latency_frames_count", static_cast<int64_t>(c.latency_frames.size()));
+  optionalField(w, "latency_frames_median", r.latency_frames_median);
+  optionalField(w, "latency_frames_p90", r.latency_frames_p90);
+  optionalField(w, "latency_ms_median", r.latency_ms_median);
+  optionalField(w, "latency_ms_p90", r.latency_ms_p90);
+  w.key("confusion").beginObject();
+  w.key("rows").beginArray();
+  for (const char* row : kTruthRows) w.value(row);
+  w.endArray();
+  w.key("columns").beginArray();
+  for (const char* col : kPredictedColumns) w.value(col);
+  w.endArray();
+  w.key("counts").beginArray();
+  for (const auto& row : c.confusion) {
+    w.beginArray();
+    for (int n : row) w.value(n);
+    w.endArray();
+  }
+  w.endArray();
+  w.endObject();
+}
+
+void writeEvent(JsonWriter& w, const ChangeEvent& e) {
+  w.beginObject();
+  w.field("session_id", e.session_id).field("event_seq", e.event_seq).field("utime", e.utime);
+  w.field("kind", changeKindName(e.kind)).field("category", e.category);
+  w.field("instance_id", e.instance_id);
+  w.key("bbox_min").beginArray().value(e.bbox_min[0]).value(e.bbox_min[1]).value(e.bbox_min[2]);
+  w.endArray();
+  w.key("bbox_max").beginArray().value(e.bbox_max[0]).value(e.bbox_max[1]).value(e.bbox_max[2]);
+  w.endArray();
+  w.endObject();
+}
+
+void writeNotes(JsonWriter& w, const char* key, const EvaluationReport& report, bool false_alarms) {
+  w.key(key).beginArray();
+  for (const SceneScore& s : report.scenes) {
+    for (const NotedEvent& n : false_alarms ? s.false_alarms : s.unmatched) {
+      w.beginObject().field("scene", n.scene).field("reason", n.reason);
+      if (n.gt_id) w.field("gt_id", *n.gt_id).field("visible_fraction", n.visible_fraction);
+      w.key("event");
+      writeEvent(w, n.event);
+      w.endObject();
+    }
+  }
+  w.endArray();
+}
+
+void appendf(std::string* out, const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+void appendf(std::string* out, const char* fmt, ...) {
+  char buf[512];
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(buf, sizeof buf, fmt, ap);
+  va_end(ap);
+  *out += buf;
+}
+
+std::string fmt(const std::optional<double>& v, const char* format = "%.3f") {
+  if (!v) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, *v);
+  return buf;
+}
+
+void appendSummaryRow(std::string* out, const std::string& name, const std::string& pair,
+                      const ChangeCounts& c) {
+  const ChangeRates r = ratesOf(c);
+  appendf(out, "  %-22s %-10s %7d %7s %7s %7s %8s %8s %7d %9d\n", name.c_str(), pair.c_str(),
+          c.objects, fmt(r.recall_no_change).c_str(), fmt(r.recall_removed).c_str(),
+          fmt(r.recall_added).c_str(), fmt(r.precision_removed).c_str(),
+          fmt(r.precision_added).c_str(), c.false_alarms_unobservable, c.unmatchedEvents());
+}
+
+void appendEventRow(std::string* out, const NotedEvent& n) {
+  const ChangeEvent& e = n.event;
+  appendf(out, "  %-18s %-8s %5lld %16lld  %-8s %-11s %8lld  (%.2f, %.2f, %.2f)  %s\n",
+          n.scene.c_str(), e.session_id.c_str(), static_cast<long long>(e.event_seq),
+          static_cast<long long>(e.utime), changeKindName(e.kind), e.category.c_str(),
+          static_cast<long long>(e.instance_id), 0.5 * (e.bbox_min[0] + e.bbox_max[0]),
+          0.5 * (e.bbox_min[1] + e.bbox_max[1]), 0.5 * (e.bbox_min[2] + e.bbox_max[2]),
+          n.reason.c_str());
+}
+
+}  // namespace
+
+std::string reportToJson(const EvaluationReport& report) {
+  JsonWriter w(/*pretty=*/true);
+  w.beginObject();
+  writeScoreFields(w, report.totals);
+  w.field("scene_count", static_cast<int64_t>(report.scenes.size()));
+  w.key("scenes").beginArray();
+  for (const SceneScore& s : report.scenes) {
+    w.beginObject().field("scene", s.scene);
+    writeScoreFields(w, s.counts);
+    w.key("pass_pairs").beginArray();
+    for (const PairScore& p : s.pairs) {
+      w.beginObject().field("reference_session", p.reference_session).field("session", p.session);
+      writeScoreFields(w, p.counts);
+      w.endObject();
+    }
+    w.endArray();
+    w.endObject();
+  }
+  w.endArray();
+  writeNotes(w, "unmatched", report, /*false_alarms=*/false);
+  writeNotes(w, "false_alarms", report, /*false_alarms=*/true);
+  w.endObject();
+  return w.str() + "\n";
+}
+
+std::string reportToTable(const EvaluationReport& report) {
+  const ChangeCounts& c = report.totals;
+  const ChangeRates r = ratesOf(c);
+  std::string out;
+  appendf(&out, "Scenes: %zu, pass pairs: %d, monitored objects: %d (%d moved)\n\n",
+          report.scenes.size(), c.pairs, c.objects, c.moved_objects);
+
+  out += "Class-wise recall (layout of the paper's Table 4)\n";
+  appendf(&out, "  %-10s %10s %10s %10s\n", "", "no change", "removed", "added");
+  appendf(&out, "  %-10s %10d %10d %10d\n", "objects", c.no_change, c.removed, c.added);
+  appendf(&out, "  %-10s %10d %10d %10d\n", "correct", c.no_change_kept, c.removed_detected,
+          c.added_detected);
+  appendf(&out, "  %-10s %10s %10s %10s\n\n", "recall", fmt(r.recall_no_change).c_str(),
+          fmt(r.recall_removed).c_str(), fmt(r.recall_added).c_str());
+
+  appendf(&out, "  %-10s %7s %7s %10s %8s %8s\n", "", "events", "true", "precision", "recall",
+          "F1");
+  appendf(&out, "  %-10s %7d %7d %10s %8s %8s\n", "removed", c.removed_events,
+          c.removed_events_true, fmt(r.precision_removed).c_str(), fmt(r.recall_removed).c_str(),
+          fmt(r.f1_removed).c_str());
+  appendf(&out, "  %-10s %7d %7d %10s %8s %8s\n\n", "added", c.added_events, c.added_events_true,
+          fmt(r.precision_added).c_str(), fmt(r.recall_added).c_str(), fmt(r.f1_added).c_str());
+
+  out += "Removed recall by the later pass's visible fraction\n";
+  const char* const bucket_labels[] = {">= 0.5 (observed)", "0.1-0.5 (partial)",
+                                       "< 0.1 (unobservable)"};
+  for (int b = 0; b < 3; ++b)
+    appendf(&out, "  %-22s %5d / %-5d %s\n", bucket_labels[b], c.removed_detected_by_visibility[b],
+            c.removed_by_visibility[b], fmt(r.recall_removed_by_visibility[b]).c_str());
+  out += "\n";
+
+  out += "False alarms\n";
+  appendf(&out, "  %-34s %5d  (%d corrected by a later RETURNED; still false alarms)\n",
+          "REMOVED on present objects", c.false_removed_on_present, c.false_removed_corrected);
+  appendf(&out, "  %-34s %5d  (REMOVED with visible fraction < 0.1; must be 0)\n", "unobservable",
+          c.false_alarms_unobservable);
+  appendf(&out, "  %-34s %5d\n", "ADDED on present objects", c.false_added_on_present);
+  appendf(&out, "  %-34s %5d  (%d on present objects, %d on removed objects, %d unmatched)\n\n",
+          "RETURNED events", c.returned_events, c.returned_on_present, c.returned_on_removed,
+          c.unmatched_returned);
+
+  appendf(&out, "Detection latency of true removals (%zu timed)\n", c.latency_us.size());
+  appendf(&out, "  %-12s median %-10s p90 %s\n", "frames",
+          fmt(r.latency_frames_median, "%.1f").c_str(), fmt(r.latency_frames_p90, "%.1f").c_str());
+  appendf(&out, "  %-12s median %-10s p90 %s\n\n", "sensor ms",
+          fmt(r.latency_ms_median, "%.1f").c_str(), fmt(r.latency_ms_p90, "%.1f").c_str());
+
+  out += "Confusion matrix (rows truth, columns predicted)\n";
+  appendf(&out, "  %-10s %8s %8s %8s\n", "", kPredictedColumns[0], kPredictedColumns[1],
+          kPredictedColumns[2]);
+  for (int row = 0; row < 3; ++row)
+    appendf(&out, "  %-10s %8d %8d %8d\n", kTruthRows[row], c.confusion[row][0],
+            c.confusion[row][1], c.confusion[row][2]);
+  out += "\n";
+
+  if (report.scenes.size() > 1 || c.pairs > 1) {
+    out += "Per scene and pass pair\n";
+    appendf(&out, "  %-22s %-10s %7s %7s %7s %7s %8s %8s %7s %9s\n", "scene", "pass", "objects",
+            "rec.nc", "rec.rem", "rec.add", "prec.rem", "prec.add", "unobsFA", "unmatched");
+    for (const SceneScore& s : report.scenes) {
+      for (const PairScore& p : s.pairs)
+        appendSummaryRow(&out, s.scene, p.reference_session + "->" + p.session, p.counts);
+      if (s.pairs.size() > 1) appendSummaryRow(&out, s.scene, "all", s.counts);
+    }
+    out += "\n";
+  }
+
+  size_t n_false = 0, n_unmatched = 0;
+  for (const SceneScore& s : report.scenes) {
+    n_false += s.false_alarms.size();
+    n_unmatched += s.unmatched.size();
+  }
+  const char* event_header = "  %-18s %-8s %5s %16s  %-8s %-11s %8s  %s\n";
+  appendf(&out, "REMOVED events on present objects: %zu\n", n_false);
+  if (n_false) {
+    appendf(&out, event_header, "scene", "session", "seq", "utime", "kind", "category", "instance",
+            "centre, why");
+    for (const SceneScore& s : report.scenes)
+      for (const NotedEvent& n : s.false_alarms) appendEventRow(&out, n);
+  }
+  appendf(&out, "Events that match nothing: %zu\n", n_unmatched);
+  if (n_unmatched) {
+    appendf(&out, event_header, "scene", "session", "seq", "utime", "kind", "category", "instance",
+            "centre, why");
+    for (const SceneScore& s : report.scenes)
+      for (const NotedEvent& n : s.unmatched) appendEventRow(&out, n);
+  }
+  return out;
+}
+
+}  // namespace changemon::eval

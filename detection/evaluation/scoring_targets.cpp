@@ -1,0 +1,116 @@
+#include "detection/evaluation/scoring_targets.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace changemon::eval {
+
+const char* truthClassName(TruthClass truth) {
+  switch (truth) {
+    case TruthClass::kNoChange:
+      return "no_change";
+    case TruthClass::kRemoved:
+      return "removed";
+    case TruthClass::kAdded:
+      return "added";
+  }
+  return "unknown";
+}
+
+namespace {
+
+Box toBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return Box{{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}};
+}
+
+bool presentIn(const GroundTruthObject& o, const std::string& session) {
+  return std::find(o.present_in.begin(), o.present_in.end(), session) != o.present_in.end();
+}
+
+// Where the object is in session `index`, or nullopt if it is absent there. A moved object is
+// at its old box in the first session of present_in (in session order), at moved_to later.
+// `old_place` tells which of the two it is.
+std::optional<Box> placeIn(const GroundTruth& gt, const GroundTruthObject& o, size_t index,
+                           bool* old_place) {
+  *old_place = true;
+  if (!presentIn(o, gt.sessions[index].session_id)) return std::nullopt;
+  if (o.change != "moved" || !o.moved_to_min || !o.moved_to_max)
+    return toBox(o.bbox_min, o.bbox_max);
+  for (size_t i = 0; i < index; ++i) {
+    if (presentIn(o, gt.sessions[i].session_id)) {
+      *old_place = false;
+      return toBox(*o.moved_to_min, *o.moved_to_max);
+    }
+  }
+  return toBox(o.bbox_min, o.bbox_max);
+}
+
+void checkTwoSessionChange(const GroundTruth& gt, const GroundTruthObject& o) {
+  const bool in0 = presentIn(o, gt.sessions[0].session_id);
+  const bool in1 = presentIn(o, gt.sessions[1].session_id);
+  bool ok = (o.change == "no_change" && in0 && in1) || (o.change == "moved" && in0 && in1) ||
+            (o.change == "removed" && in0 && !in1) || (o.change == "added" && !in0 && in1);
+  if (!ok)
+    throw std::runtime_error("ground truth object gt_id " + std::to_string(o.gt_id) + ": change '" +
+                             o.change + "' disagrees with present_in");
+}
+
+}  // namespace
+
+std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
+  if (later == 0 || later >= gt.sessions.size())
+    throw std::runtime_error("scoringTargets: session index out of range");
+  const std::string& session = gt.sessions[later].session_id;
+  std::vector<Target> targets;
+  for (const GroundTruthObject& o : gt.objects) {
+    if (!o.monitored) continue;
+    if (gt.sessions.size() == 2) checkTwoSessionChange(gt, o);
+    bool ref_old = true, later_old = true;
+    std::optional<Box> before = placeIn(gt, o, later - 1, &ref_old);
+    std::optional<Box> after = placeIn(gt, o, later, &later_old);
+    if (!before && !after) continue;
+
+    Target t;
+    t.gt_id = o.gt_id;
+    t.category = o.category;
+    t.moved = o.change == "moved";
+    auto vis = o.visible_fraction.find(session);
+    t.visible_fraction = vis == o.visible_fraction.end() ? 0.0 : vis->second;
+    auto fu = o.first_observed_utime.find(session);
+    if (fu != o.first_observed_utime.end()) t.first_observed_utime = fu->second;
+    auto ff = o.first_observed_frame.find(session);
+    if (ff != o.first_observed_frame.end()) t.first_observed_frame = ff->second;
+
+    const bool moves_now = before && after && ref_old && !later_old;
+    if (before && after && !moves_now) {
+      t.truth = TruthClass::kNoChange;
+      t.box = *after;
+      targets.push_back(t);
+      continue;
+    }
+    if (before) {
+      t.truth = TruthClass::kRemoved;
+      t.box = *before;
+      targets.push_back(t);
+    }
+    if (after) {
+      t.truth = TruthClass::kAdded;
+      t.box = *after;
+      targets.push_back(t);
+    }
+  }
+  return targets;
+}
+
+int scoredObjectCount(const GroundTruth& gt, size_t later) {
+  int n = 0;
+  for (const GroundTruthObject& o : gt.objects) {
+    if (!o.monitored) continue;
+    if (presentIn(o, gt.sessions[later - 1].session_id) ||
+        presentIn(o, gt.sessions[later].session_id))
+      ++n;
+  }
+  return n;
+}
+
+}  // namespace changemon::eval

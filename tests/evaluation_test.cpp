@@ -1,0 +1,401 @@
+// `changemon eval`'s scoring on hand-made ground truth and events with known answers: recalls,
+// precisions, latencies (median and p90 exactly), false alarms including the unobservable-object
+// rule, moved objects, IoU versus centre matching, one event per object and kind, categories.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "detection/evaluation/change_metrics.h"
+#include "detection/evaluation/eval_report.h"
+#include "detection/evaluation/event_matching.h"
+#include "mapping/io/json_reader.h"
+
+namespace changemon::eval {
+namespace {
+
+constexpr int64_t kT1Start = 50000000;  // t1's first frame, microseconds
+constexpr int64_t kPeriod = 100000;     // 10 Hz
+
+GroundTruthObject object(int32_t id, const std::string& category, double x,
+                         const std::string& change, double visible = 0.8) {
+  GroundTruthObject o;
+  o.gt_id = id;
+  o.category = category;
+  o.monitored = true;
+  o.bbox_min = {x, 0, 0.7};
+  o.bbox_max = {x + 0.2, 0.2, 0.9};
+  o.change = change;
+  if (change == "no_change" || change == "moved") o.present_in = {"t0", "t1"};
+  if (change == "removed") o.present_in = {"t0"};
+  if (change == "added") o.present_in = {"t1"};
+  o.visible_fraction = {{"t0", 0.9}, {"t1", visible}};
+  return o;
+}
+
+// First observed in t1 at frame `frame` (utime from the session's start).
+void observedAt(GroundTruthObject* o, int32_t frame) {
+  o->first_observed_frame["t1"] = frame;
+  o->first_observed_utime["t1"] = kT1Start + frame * kPeriod;
+}
+
+ChangeEvent event(ChangeKind kind, const std::string& category, double x, int64_t utime,
+                  const std::string& session = "t1") {
+  static int64_t seq = 0;
+  ChangeEvent e;
+  e.kind = kind;
+  e.category = category;
+  e.session_id = session;
+  e.utime = utime;
+  e.event_seq = ++seq;
+  e.bbox_min = {x + 0.01, 0.01, 0.71};  // slightly off the true box, IoU ~0.8
+  e.bbox_max = {x + 0.2, 0.2, 0.9};
+  return e;
+}
+
+GroundTruth twoSessions() {
+  GroundTruth gt;
+  gt.scene = "hand-made";
+  gt.sessions = {{"t0", 1000000, kPeriod, 100}, {"t1", kT1Start, kPeriod, 100}};
+  return gt;
+}
+
+// The scene of the header comment's table: every rule once.
+struct HandMadeScene {
+  GroundTruth gt = twoSessions();
+  std::vector<ChangeEvent> events;
+
+  HandMadeScene() {
+    using K = ChangeKind;
+    auto& o = gt.objects;
+    o.push_back(object(1, "book", 0, "no_change"));          // A: kept
+    o.push_back(object(2, "book", 1, "no_change", 0.05));    // B: unobservable, REMOVED
+    o.push_back(object(3, "cup", 2, "no_change", 0.6));      // C: REMOVED then RETURNED
+    o.push_back(object(4, "cup", 3, "removed", 0.9));        // D: detected, 5 frames
+    o.push_back(object(5, "laptop", 4, "removed", 0.3));     // E: centre match, 20 frames
+    o.push_back(object(6, "keyboard", 5, "removed", 0.05));  // F: never seen, missed
+    o.push_back(object(7, "bottle", 6, "removed", 0.7));     // G: detected + duplicate
+    o.push_back(object(8, "cup", 8, "moved", 0.5));          // H: moved 8 -> 9
+    o.back().moved_to_min = Eigen::Vector3d(9, 0, 0.7);
+    o.back().moved_to_max = Eigen::Vector3d(9.2, 0.2, 0.9);
+    o.push_back(object(9, "book", 11, "added"));          // I: detected
+    o.push_back(object(10, "book", 12, "added"));         // J: missed
+    o.push_back(object(11, "monitor", 13, "no_change"));  // unmonitored
+    o.back().monitored = false;
+    observedAt(&o[3], 10);
+    observedAt(&o[4], 20);
+    observedAt(&o[6], 30);
+    observedAt(&o[7], 40);
+
+    events.push_back(event(K::kRemoved, "book", 1, 51000000));                // B
+    events.push_back(event(K::kRemoved, "cup", 2, 51100000));                 // C
+    events.push_back(event(K::kReturned, "cup", 2, 52100000));                // C corrected
+    events.push_back(event(K::kRemoved, "cup", 3, kT1Start + 15 * kPeriod));  // D: 5 frames
+    // E: a small box near the laptop's top corner: IoU < 0.25, centre inside the grown box.
+    ChangeEvent e = event(K::kRemoved, "laptop", 4, kT1Start + 40 * kPeriod);
+    e.bbox_min = {4.15, 0.15, 0.85};
+    e.bbox_max = {4.23, 0.23, 0.93};
+    events.push_back(e);
+    events.push_back(event(K::kRemoved, "bottle", 6, kT1Start + 31 * kPeriod));  // G: 1 frame
+    events.push_back(event(K::kRemoved, "bottle", 6, kT1Start + 32 * kPeriod));  // duplicate
+    events.push_back(event(K::kRemoved, "cup", 8, kT1Start + 43 * kPeriod));     // H: 3 frames
+    events.push_back(event(K::kAdded, "cup", 9, 55000000));                      // H new place
+    events.push_back(event(K::kAdded, "book", 11, 56000000));                    // I
+    events.push_back(event(K::kRemoved, "monitor", 13, 56100000));   // unmonitored: unmatched
+    events.push_back(event(K::kRemoved, "bottle", 0, 56200000));     // book A's box, wrong class
+    events.push_back(event(K::kAdded, "cup", 20, 56300000));         // nothing there
+    events.push_back(event(K::kRemoved, "book", 0, 2000000, "t0"));  // in the reference pass
+  }
+};
+
+TEST(BoxMatching, IoUAndCentreRule) {
+  Box unit{{0, 0, 0}, {1, 1, 1}};
+  EXPECT_DOUBLE_EQ(boxIoU(unit, Box{{0.5, 0, 0}, {1.5, 1, 1}}), 0.5 / 1.5);
+  EXPECT_DOUBLE_EQ(boxIoU(unit, unit), 1.0);
+  EXPECT_DOUBLE_EQ(boxIoU(unit, Box{{2, 0, 0}, {3, 1, 1}}), 0.0);
+  EXPECT_DOUBLE_EQ(boxIoU(Box{}, Box{}), 0.0);    // no volume: no NaN
+  Box small{{1.02, 0.4, 0.4}, {1.08, 0.6, 0.6}};  // centre x = 1.05: on the grown boundary
+  EXPECT_TRUE(centreInGrownBox(small, unit, 0.05));
+  EXPECT_FALSE(centreInGrownBox(small, unit, 0.04));
+}
+
+TEST(EventMatchingTest, MatchesByIoUAloneOrByCentreAlone) {
+  Target t;
+  t.category = "book";
+  t.truth = TruthClass::kRemoved;
+  t.box = Box{{0, 0, 0}, {1, 1, 1}};
+  // IoU exactly 0.25 with the centre (x = 1.25) outside the grown box: matches by IoU.
+  ChangeEvent by_iou;
+  by_iou.category = "book";
+  by_iou.bbox_min = {0.5, 0, 0};
+  by_iou.bbox_max = {2.0, 1, 1};
+  ASSERT_DOUBLE_EQ(boxIoU(eventBox(by_iou), t.box), 0.25);
+  ASSERT_FALSE(centreInGrownBox(eventBox(by_iou), t.box, 0.05));
+  EXPECT_TRUE(matchEvents({t}, {by_iou})[0].target.has_value());
+  // IoU just below 0.25 and centre outside: no match.
+  ChangeEvent too_far = by_iou;
+  too_far.bbox_max = {2.01, 1, 1};
+  EXPECT_FALSE(matchEvents({t}, {too_far})[0].target.has_value());
+  // Tiny box, IoU ~0, centre 4 cm outside the object: matches by the centre rule; 6 cm: not.
+  ChangeEvent by_centre;
+  by_centre.category = "book";
+  by_centre.bbox_min = {1.03, 0.5, 0.5};
+  by_centre.bbox_max = {1.05, 0.52, 0.52};
+  EXPECT_TRUE(matchEvents({t}, {by_centre})[0].target.has_value());
+  by_centre.bbox_min[0] = 1.05;
+  by_centre.bbox_max[0] = 1.07;
+  EXPECT_FALSE(matchEvents({t}, {by_centre})[0].target.has_value());
+  // Same box, other category: no match.
+  ChangeEvent cup = by_iou;
+  cup.category = "cup";
+  EXPECT_FALSE(matchEvents({t}, {cup})[0].target.has_value());
+}
+
+TEST(EventMatchingTest, BestIoUWinsAndEachObjectTakesOneEventPerKind) {
+  Target a, b;
+  a.category = b.category = "cup";
+  a.truth = b.truth = TruthClass::kRemoved;
+  a.box = Box{{0, 0, 0}, {1, 1, 1}};
+  b.box = Box{{0.6, 0, 0}, {1.6, 1, 1}};
+  ChangeEvent e;
+  e.kind = ChangeKind::kRemoved;
+  e.category = "cup";
+  e.bbox_min = {0.5, 0, 0};  // IoU with b 0.9/1.1, with a 0.5/1.5
+  e.bbox_max = {1.5, 1, 1};
+  auto m = matchEvents({a, b}, {e});
+  ASSERT_TRUE(m[0].target.has_value());
+  EXPECT_EQ(*m[0].target, 1u);
+  // Two identical events for one object: the earlier one matches, the later is a duplicate,
+  // whatever their input order.
+  ChangeEvent late = e, early = e;
+  late.utime = 200;
+  early.utime = 100;
+  m = matchEvents({b}, {late, early});
+  EXPECT_FALSE(m[0].target.has_value());
+  EXPECT_TRUE(m[0].lost_to_other_event);
+  EXPECT_TRUE(m[1].target.has_value());
+  // An ADDED for the same object is another kind: it does not compete with the REMOVED, but
+  // an ADDED matches only later-pass places, so it does not match this removed object.
+  ChangeEvent added = e;
+  added.kind = ChangeKind::kAdded;
+  m = matchEvents({b}, {e, added});
+  EXPECT_TRUE(m[0].target.has_value());
+  EXPECT_FALSE(m[1].target.has_value());
+  EXPECT_FALSE(m[1].lost_to_other_event);
+}
+
+TEST(ChangeMetricsTest, StatisticsAreExact) {
+  EXPECT_EQ(median({5, 1, 20, 3}), 4.0);
+  EXPECT_EQ(median({7, 1, 3}), 3.0);
+  EXPECT_DOUBLE_EQ(*percentile({5, 1, 20, 3}, 0.9), 15.5);
+  EXPECT_DOUBLE_EQ(*percentile({42}, 0.9), 42.0);
+  EXPECT_FALSE(median({}).has_value());
+  EXPECT_FALSE(ratio(0, 0).has_value());
+  EXPECT_FALSE(f1Score(0.0, 0.0).has_value());
+  EXPECT_DOUBLE_EQ(*f1Score(0.4, 0.8), 0.64 / 1.2);
+}
+
+TEST(ChangeMetricsTest, HandMadeSceneGivesKnownScores) {
+  HandMadeScene scene;
+  const SceneScore s = scoreScene(scene.gt, scene.events, "hand-made");
+  const ChangeCounts& c = s.counts;
+  EXPECT_EQ(c.objects, 10);  // the unmonitored monitor does not count
+  EXPECT_EQ(c.moved_objects, 1);
+  EXPECT_EQ(c.no_change, 3);
+  EXPECT_EQ(c.no_change_kept, 1);
+  EXPECT_EQ(c.removed, 5);  // D, E, F, G and H's old place
+  EXPECT_EQ(c.removed_detected, 4);
+  EXPECT_EQ(c.added, 3);  // H's new place, I, J
+  EXPECT_EQ(c.added_detected, 2);
+  EXPECT_EQ(c.removed_events, 10);
+  EXPECT_EQ(c.removed_events_true, 4);
+  EXPECT_EQ(c.added_events, 3);
+  EXPECT_EQ(c.added_events_true, 2);
+  EXPECT_EQ(c.returned_events, 1);
+  EXPECT_EQ(c.returned_on_present, 1);
+  EXPECT_EQ(c.false_removed_on_present, 2);
+  EXPECT_EQ(c.false_removed_corrected, 1);
+  EXPECT_EQ(c.false_alarms_unobservable, 1);  // B: present, visible 0.05, REMOVED
+  EXPECT_EQ(c.unmatched_removed, 4);          // duplicate, unmonitored, wrong class, reference pass
+  EXPECT_EQ(c.unmatched_added, 1);
+  EXPECT_EQ(c.unmatchedEvents(), 5);
+  EXPECT_EQ(s.unmatched.size(), 5u);
+  EXPECT_EQ(s.false_alarms.size(), 2u);
+
+  const ChangeRates r = ratesOf(c);
+  EXPECT_DOUBLE_EQ(*r.recall_no_change, 1.0 / 3);
+  EXPECT_DOUBLE_EQ(*r.recall_removed, 0.8);
+  EXPECT_DOUBLE_EQ(*r.recall_added, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(*r.precision_removed, 0.4);
+  EXPECT_DOUBLE_EQ(*r.precision_added, 2.0 / 3);
+  EXPECT_DOUBLE_EQ(*r.f1_removed, 2 * 0.4 * 0.8 / 1.2);
+  // Visibility split: D 0.9, G 0.7, H 0.5 observed; E 0.3 partial; F 0.05 unobservable.
+  EXPECT_EQ(c.removed_by_visibility, (std::array<int, 3>{3, 1, 1}));
+  EXPECT_EQ(c.removed_detected_by_visibility, (std::array<int, 3>{3, 1, 0}));
+  EXPECT_DOUBLE_EQ(*r.recall_removed_by_visibility[kObserved], 1.0);
+  EXPECT_DOUBLE_EQ(*r.recall_removed_by_visibility[kUnobservable], 0.0);
+  // Latencies: D 5, E 20, G 1, H 3 frames (100 ms each).
+  EXPECT_DOUBLE_EQ(*r.latency_frames_median, 4.0);
+  EXPECT_DOUBLE_EQ(*r.latency_frames_p90, 15.5);
+  EXPECT_DOUBLE_EQ(*r.latency_ms_median, 400.0);
+  EXPECT_DOUBLE_EQ(*r.latency_ms_p90, 1550.0);
+  // Confusion: rows truth no_change/removed/added, columns none/removed/added.
+  using Row = std::array<int, 3>;
+  EXPECT_EQ(c.confusion[0], (Row{1, 2, 0}));
+  EXPECT_EQ(c.confusion[1], (Row{1, 4, 0}));
+  EXPECT_EQ(c.confusion[2], (Row{1, 0, 2}));
+}
+
+TEST(ChangeMetricsTest, RemovalOfAnUnobservedObjectIsAFalseAlarmButCountsAsDetected) {
+  GroundTruth gt = twoSessions();
+  gt.objects.push_back(object(1, "cup", 0, "removed", 0.05));
+  gt.objects.push_back(object(2, "cup", 1, "no_change", 0.09));  // present, barely seen, no event
+  const SceneScore s = scoreScene(gt, {event(ChangeKind::kRemoved, "cup", 0, 51000000)}, "x");
+  EXPECT_EQ(s.counts.false_alarms_unobservable, 1);
+  EXPECT_EQ(s.counts.removed_detected, 1);
+  EXPECT_EQ(s.counts.no_change_kept, 1);
+  // No first observation: no latency is recorded for it.
+  EXPECT_TRUE(s.counts.latency_frames.empty());
+  EXPECT_FALSE(ratesOf(s.counts).latency_frames_median.has_value());
+}
+
+TEST(ChangeMetricsTest, MovedObjectNeedsRemovedAtOldAndAddedAtNewPlace) {
+  GroundTruth gt = twoSessions();
+  GroundTruthObject o = object(1, "laptop", 0, "moved");
+  o.moved_to_min = Eigen::Vector3d(3, 0, 0.7);
+  o.moved_to_max = Eigen::Vector3d(3.2, 0.2, 0.9);
+  gt.objects.push_back(o);
+  // ADDED at the old place and REMOVED at the new place are both wrong.
+  SceneScore wrong = scoreScene(gt,
+                                {event(ChangeKind::kAdded, "laptop", 0, 51000000),
+                                 event(ChangeKind::kRemoved, "laptop", 3, 51000000)},
+                                "x");
+  EXPECT_EQ(wrong.counts.removed_detected, 0);
+  EXPECT_EQ(wrong.counts.added_detected, 0);
+  EXPECT_EQ(wrong.counts.unmatchedEvents(), 2);
+  SceneScore right = scoreScene(gt,
+                                {event(ChangeKind::kRemoved, "laptop", 0, 51000000),
+                                 event(ChangeKind::kAdded, "laptop", 3, 51000000)},
+                                "x");
+  EXPECT_EQ(right.counts.removed, 1);
+  EXPECT_EQ(right.counts.added, 1);
+  EXPECT_EQ(right.counts.removed_detected, 1);
+  EXPECT_EQ(right.counts.added_detected, 1);
+  EXPECT_EQ(right.counts.objects, 1);
+  EXPECT_DOUBLE_EQ(*ratesOf(right.counts).precision_removed, 1.0);
+  EXPECT_DOUBLE_EQ(*ratesOf(right.counts).precision_added, 1.0);
+}
+
+TEST(ChangeMetricsTest, LaterPassesAreScoredAgainstThePassBefore) {
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  GroundTruthObject stays_then_goes = object(1, "book", 0, "removed");
+  stays_then_goes.present_in = {"t0", "t1"};  // removed between t1 and t2
+  stays_then_goes.visible_fraction["t2"] = 0.9;
+  stays_then_goes.first_observed_frame["t2"] = 2;
+  gt.objects.push_back(stays_then_goes);
+  const std::vector<ChangeEvent> events = {
+      event(ChangeKind::kRemoved, "book", 0, 90000000 + 6 * kPeriod, "t2")};
+  const SceneScore s = scoreScene(gt, events, "three");
+  ASSERT_EQ(s.pairs.size(), 2u);
+  EXPECT_EQ(s.pairs[0].session, "t1");
+  EXPECT_EQ(s.pairs[0].counts.no_change, 1);
+  EXPECT_EQ(s.pairs[0].counts.no_change_kept, 1);
+  EXPECT_EQ(s.pairs[1].reference_session, "t1");
+  EXPECT_EQ(s.pairs[1].counts.removed_detected, 1);
+  EXPECT_EQ(s.counts.pairs, 2);
+  EXPECT_EQ(s.counts.latency_frames, std::vector<double>{4});
+  // The same event in t1 would be a false alarm: the book is still there in t1.
+  const SceneScore early =
+      scoreScene(gt, {event(ChangeKind::kRemoved, "book", 0, 51000000, "t1")}, "three");
+  EXPECT_EQ(early.counts.false_removed_on_present, 1);
+  EXPECT_EQ(early.counts.removed_detected, 0);
+}
+
+TEST(ChangeMetricsTest, TwoSessionChangeMustAgreeWithPresentIn) {
+  GroundTruth gt = twoSessions();
+  gt.objects.push_back(object(17, "cup", 0, "removed"));
+  gt.objects.back().present_in = {"t0", "t1"};
+  try {
+    scoreScene(gt, {}, "x");
+    ADD_FAILURE() << "inconsistent ground truth accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("gt_id 17"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ChangeMetricsTest, TotalsAddScenesAndRecomputeRatios) {
+  HandMadeScene scene;
+  GroundTruth other = twoSessions();
+  other.objects.push_back(object(1, "cup", 0, "removed", 0.9));
+  std::vector<SceneScore> scenes;
+  scenes.push_back(scoreScene(scene.gt, scene.events, "a"));
+  scenes.push_back(scoreScene(other, {event(ChangeKind::kRemoved, "cup", 0, 51000000)}, "b"));
+  const EvaluationReport report = makeReport(scenes);
+  EXPECT_EQ(report.totals.objects, 11);
+  EXPECT_EQ(report.totals.removed, 6);
+  EXPECT_EQ(report.totals.removed_detected, 5);
+  EXPECT_DOUBLE_EQ(*ratesOf(report.totals).precision_removed, 5.0 / 11);
+}
+
+TEST(EvalReportTest, JsonHasTheRequiredKeysAndNullForUndefined) {
+  GroundTruth gt = twoSessions();
+  gt.objects.push_back(object(1, "cup", 0, "no_change"));
+  const EvaluationReport report = makeReport({scoreScene(gt, {}, "quiet")});
+  const YAML::Node j = parseJson(reportToJson(report));
+  for (const char* key : {"recall_no_change",
+                          "recall_removed",
+                          "recall_removed_observed",
+                          "recall_added",
+                          "precision_removed",
+                          "precision_added",
+                          "false_alarms_unobservable",
+                          "unmatched_events",
+                          "latency_frames_median",
+                          "latency_frames_p90",
+                          "objects",
+                          "removed_objects",
+                          "added_objects",
+                          "f1_removed",
+                          "f1_added",
+                          "latency_ms_median",
+                          "latency_ms_p90",
+                          "recall_removed_by_visibility",
+                          "confusion",
+                          "scenes",
+                          "unmatched",
+                          "false_alarms"})
+    EXPECT_TRUE(j[key].IsDefined()) << key;
+  EXPECT_EQ(j["recall_no_change"].as<double>(), 1.0);
+  EXPECT_TRUE(j["recall_removed"].IsNull());  // 0 / 0
+  EXPECT_TRUE(j["precision_removed"].IsNull());
+  EXPECT_TRUE(j["latency_frames_median"].IsNull());
+  EXPECT_EQ(j["objects"].as<int>(), 1);
+  EXPECT_EQ(j["confusion"]["counts"][0][0].as<int>(), 1);
+  EXPECT_EQ(j["scenes"][0]["scene"].as<std::string>(), "quiet");
+
+  const std::string table = reportToTable(report);
+  EXPECT_NE(table.find("Class-wise recall"), std::string::npos);
+  EXPECT_NE(table.find("1.000"), std::string::npos);
+  EXPECT_NE(table.find(" -"), std::string::npos);  // undefined ratio
+}
+
+TEST(EvalReportTest, HandMadeSceneJsonCarriesTheNumbersAndTheUnmatchedEvents) {
+  HandMadeScene scene;
+  const EvaluationReport report = makeReport({scoreScene(scene.gt, scene.events, "hand-made")});
+  const YAML::Node j = parseJson(reportToJson(report));
+  EXPECT_DOUBLE_EQ(j["recall_removed"].as<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(j["precision_removed"].as<double>(), 0.4);
+  EXPECT_EQ(j["false_alarms_unobservable"].as<int>(), 1);
+  EXPECT_EQ(j["unmatched_events"].as<int>(), 5);
+  EXPECT_DOUBLE_EQ(j["latency_frames_p90"].as<double>(), 15.5);
+  EXPECT_EQ(j["recall_removed_by_visibility"]["partial"]["objects"].as<int>(), 1);
+  ASSERT_EQ(j["unmatched"].size(), 5u);
+  EXPECT_EQ(j["false_alarms"].size(), 2u);
+  const std::string table = reportToTable(report);
+  EXPECT_NE(table.find("Events that match nothing: 5"), std::string::npos) << table;
+  EXPECT_NE(table.find("duplicate"), std::string::npos) << table;
+  EXPECT_NE(table.find("reference pass"), std::string::npos) << table;
+}
+
+}  // namespace
+}  // namespace changemon::eval
