@@ -95,32 +95,16 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   ++t.added_checks;
   const size_t n = t.info.voxels.size();
   if (!prior_views_ || n == 0) return;
-  std::vector<int32_t> empty_votes(n, 0), own_votes(n, 0);
-  std::vector<VoxelEvidence> per_voxel;
-  int32_t keyframes_with_evidence = 0;
-  int64_t first_empty_utime = 0;
-  const Eigen::AlignedBox3d& box = t.info.bbox;
-  prior_views_->forEachBefore(t.info.first_seen_utime, [&](const DecodedFrame& kf) {
-    EvidenceFrame ef(kf, evidence_params_);
-    if (!ef.boxMayBeInView(box)) return true;
-    FootprintEvidence e =
-        evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size, &per_voxel);
-    if (e.support + e.contradicted() == 0) return true;
-    ++keyframes_with_evidence;
-    if (e.contradicted() > 0 && first_empty_utime == 0) first_empty_utime = kf.utime;
-    for (size_t i = 0; i < n; ++i) {
-      if (per_voxel[i] == VoxelEvidence::kSupport) ++own_votes[i];
-      if (per_voxel[i] == VoxelEvidence::kSeenThrough || per_voxel[i] == VoxelEvidence::kOtherClass)
-        ++empty_votes[i];
-    }
-    return true;
-  });
+  PriorViewAnswer a =
+      prior_views_->ask(t.info.voxels, t.info.category, t.info.voxel_size, t.info.first_seen_utime);
   int32_t seen_empty = 0, seen_own = 0, observed = 0;
-  for (size_t i = 0; i < n; ++i) {
-    if (empty_votes[i] + own_votes[i] == 0) continue;
+  for (size_t i = 0; i < n && i < a.votes.size(); ++i) {
+    const PriorVoxelVotes& v = a.votes[i];
+    const int32_t empty = v.empty + v.other_class, occupied = v.own_class + v.occupied;
+    if (empty + occupied == 0) continue;
     ++observed;
-    if (empty_votes[i] >= 2 * own_votes[i]) ++seen_empty;
-    if (own_votes[i] > empty_votes[i]) ++seen_own;
+    if (empty > 0 && empty >= 2 * occupied) ++seen_empty;
+    if (v.own_class > empty) ++seen_own;
   }
   if (observed == 0 || seen_empty < config_.min_frame_voxels ||
       seen_empty < config_.added_min_empty_fraction * static_cast<double>(n) ||
@@ -132,8 +116,8 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   ev.confidence = static_cast<float>(seen_empty) / observed;
   ev.observed_fraction = static_cast<float>(observed) / static_cast<float>(n);
   ev.contradicted_fraction = static_cast<float>(seen_empty) / observed;
-  ev.evidence_frames = keyframes_with_evidence;
-  ev.first_evidence_utime = first_empty_utime;
+  ev.evidence_frames = a.views_with_evidence;
+  ev.first_evidence_utime = a.first_empty_utime;
   ev.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
   events->push_back(ev);
 }

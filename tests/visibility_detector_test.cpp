@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "detection/core/view_history_prior_views.h"
 #include "tests/support/synthetic_frame.h"
 
 namespace changemon {
@@ -77,16 +78,6 @@ std::vector<ChangeEvent> run(VisibilityDetector& d, Session& s, int frames,
   }
   return all;
 }
-
-class ListPriorViews : public PriorViews {
- public:
-  void forEachBefore(int64_t before_utime,
-                     const std::function<bool(const DecodedFrame&)>& fn) const override {
-    for (const DecodedFrame& f : frames)
-      if (f.utime < before_utime && !fn(f)) return;
-  }
-  std::vector<DecodedFrame> frames;
-};
 
 TEST(VisibilityDetector, RemovesOnlyTheRemovedOfTwoTouchingBooks) {
   VisibilityDetector d{DetectionConfig{}};
@@ -225,16 +216,16 @@ TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {
 
 TEST(VisibilityDetector, AddedNeedsPriorViewsThatSawTheSpaceEmpty) {
   Session t0("t0", 1000000), t1("t1", 9000000);
-  ListPriorViews saw_empty;
+  FramePriorViews saw_empty;
   for (int i = 0; i < 5; ++i) saw_empty.frames.push_back(t0.frame({}));  // wall only
-  ListPriorViews saw_elsewhere;  // the camera looked the other way in t0
+  FramePriorViews saw_elsewhere;  // the camera looked the other way in t0
   for (int i = 0; i < 5; ++i) {
     DecodedFrame f = t0.frame({});
     f.world_T_camera.linear() =
         Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
     saw_elsewhere.frames.push_back(f);
   }
-  ListPriorViews saw_it;  // the cup was already there (confirmed only later)
+  FramePriorViews saw_it;  // the cup was already there (confirmed only later)
   for (int i = 0; i < 5; ++i) saw_it.frames.push_back(t0.frame({kCup}));
 
   auto added_events = [&](const PriorViews* views) {
@@ -256,6 +247,31 @@ TEST(VisibilityDetector, AddedNeedsPriorViewsThatSawTheSpaceEmpty) {
   EXPECT_TRUE(added_events(&saw_elsewhere).empty());  // no prior observation: no ADDED
   EXPECT_TRUE(added_events(&saw_it).empty());         // seen occupied: not new
   EXPECT_TRUE(added_events(nullptr).empty());
+}
+
+TEST(VisibilityDetector, AddedFromTheMappingsViewHistory) {
+  // The same through the map's depth-only keyframes: t0 saw through the cup's place.
+  ViewHistory history;
+  Session t0("t0", 1000000);
+  for (int i = 0; i < 3; ++i) history.addKeyframe(t0.frame({}));
+  ViewHistoryPriorViews views(history);
+  VisibilityDetector d(DetectionConfig{}, &views);
+  d.upsertInstance(instanceOf(kCup, 9000000));
+  Session t1("t1", 9000000);
+  auto events = run(d, t1, 3, {kCup});
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(events[0].first_evidence_utime, 1000000);
+  EXPECT_EQ(events[0].evidence_frames, 3);
+
+  // Keyframes that saw the cup there: not added.
+  ViewHistory saw_it;
+  for (int i = 0; i < 3; ++i) saw_it.addKeyframe(t0.frame({kCup}));
+  ViewHistoryPriorViews views2(saw_it);
+  VisibilityDetector d2(DetectionConfig{}, &views2);
+  d2.upsertInstance(instanceOf(kCup, 9000000));
+  Session t1b("t1", 9000000);
+  EXPECT_TRUE(run(d2, t1b, 3, {kCup}).empty());
 }
 
 TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {

@@ -1,22 +1,47 @@
 #pragma once
-// Earlier views of the scene, for "was this space seen empty before?" (ADDED). The mapping's
-// view history of downsampled keyframes provides them; a keyframe is a DecodedFrame (depth,
-// confidence and labels, usually at reduced resolution with scaled intrinsics).
+// Earlier views of the scene, for "was this space seen empty before?" (ADDED): per footprint
+// voxel, how the views before a time saw it. Two sources: the mapping's ViewHistory (downsampled
+// depth keyframes without labels, see view_history_prior_views.h) and labelled frames
+// (FramePriorViews: tests, or any store that keeps labels, so that a table top where a phone
+// now lies counts as empty of the phone).
 
+#include <Eigen/Core>
 #include <cstdint>
-#include <functional>
+#include <string>
+#include <vector>
 
 #include "mapping/core/frame.h"
 
 namespace changemon {
 
+struct PriorVoxelVotes {
+  int32_t empty = 0;        // views that saw through the voxel
+  int32_t other_class = 0;  // views with a surface there labelled another class
+  int32_t own_class = 0;    // views with a surface there labelled the instance's class
+  int32_t occupied = 0;     // views with a surface there, class unknown
+};
+
+struct PriorViewAnswer {
+  std::vector<PriorVoxelVotes> votes;  // one per voxel asked about
+  int32_t views_with_evidence = 0;     // views that saw any of the voxels
+  int64_t first_empty_utime = 0;       // earliest view that saw one of them empty (0 = none)
+};
+
 class PriorViews {
  public:
   virtual ~PriorViews() = default;
-  // Calls `fn` for every stored keyframe with utime < before_utime, oldest first. `fn` returns
-  // false to stop early.
-  virtual void forEachBefore(int64_t before_utime,
-                             const std::function<bool(const DecodedFrame&)>& fn) const = 0;
+  // How the views strictly before `before_utime` saw each of `voxels` (world centres).
+  virtual PriorViewAnswer ask(const std::vector<Eigen::Vector3f>& voxels,
+                              const std::string& category, double voxel_size,
+                              int64_t before_utime) const = 0;
+};
+
+// Labelled frames, judged with the footprint evidence kernel (same tolerances as detection).
+class FramePriorViews : public PriorViews {
+ public:
+  std::vector<DecodedFrame> frames;  // any order
+  PriorViewAnswer ask(const std::vector<Eigen::Vector3f>& voxels, const std::string& category,
+                      double voxel_size, int64_t before_utime) const override;
 };
 
 }  // namespace changemon

@@ -29,14 +29,9 @@
 #include "detection/core/monitored_instance.h"
 #include "detection/detection_config.h"
 #include "mapping/core/frame.h"
+#include "mapping/integration/labelled_map.h"  // FramePoint: the points the map integrated
 
 namespace changemon {
-
-// A point of a frame with its pixel's segment (index into DecodedFrame::segments, -1 none).
-struct FramePoint {
-  Eigen::Vector3f position;
-  int16_t segment = -1;
-};
 
 // Figure 4 on two labelled clouds. Class labels are small integers; -1 matches nothing.
 struct KnnClassification {
