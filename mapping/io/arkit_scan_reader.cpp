@@ -189,7 +189,7 @@ RawFrame ArkitScanReader::read(size_t index) const {
 
   // The intrinsics are for the landscape RGB image; the JPEG is its portrait rotation, so the
   // landscape width is the JPEG's height.
-  frame.color = readFileBytes(files.rgb);
+  frame.color = readScanFile(files.rgb);
   const bool rgb_png =
       files.rgb.size() >= 4 && files.rgb.compare(files.rgb.size() - 4, 4, ".png") == 0;
   frame.color_format = rgb_png ? "png" : "jpeg";
@@ -240,7 +240,7 @@ void ArkitScanReader::readConfidence(const FrameFiles& files, RawFrame* frame) c
   if (files.confidence.empty()) return;  // no map: every pixel counts as high
   const int dw = frame->depth_camera.width, dh = frame->depth_camera.height;
   cv::Mat portrait =
-      decodeImage(readFileBytes(files.confidence),
+      decodeImage(readScanFile(files.confidence),
                   cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION, files.confidence);
   cv::Mat landscape = portraitToLandscape(portrait);
   if (!sameAspect(landscape.cols, landscape.rows, dw, dh))

@@ -43,9 +43,11 @@ void writeColumns(JsonWriter& w, const Matrix& m) {
 
 void ArkitScanWriter::write(int64_t k, const RawFrame& frame) const {
   const std::string n = std::to_string(k);
-  const std::string rgb_path = dir_ + "/RGB/rgb_" + n + ".jpg";
+  const bool png_color = !frame.color.empty() && frame.color_format == "png";
+  const std::string rgb_path = dir_ + "/RGB/rgb_" + n + (png_color ? ".png" : ".jpg");
   const std::string json_path = dir_ + "/Frame/frame_" + n + ".json";
-  const std::string conf_path = dir_ + "/Confidence/confidence_" + n + ".jpg";
+  const std::string conf_path =
+      dir_ + "/Confidence/confidence_" + n + (options_.confidence_as_jpeg ? ".jpg" : ".png");
   const std::string pano_png = dir_ + "/Panoptic/panoptic_" + n + ".png";
   const std::string pano_json = dir_ + "/Panoptic/panoptic_" + n + ".json";
 
@@ -72,10 +74,9 @@ void ArkitScanWriter::write(int64_t k, const RawFrame& frame) const {
                                     std::to_string(rgb_w) + "x" + std::to_string(rgb_h) +
                                     " RGB resolution");
     }
-    rgb_bytes = frame.color_format == "jpeg"
-                    ? frame.color
-                    : encodeImage(color, ".jpg", rgb_path,
-                                  {cv::IMWRITE_JPEG_QUALITY, options_.rgb_jpeg_quality});
+    if (frame.color_format != "jpeg" && frame.color_format != "png")
+      throw ScanError(rgb_path, "unknown color_format '" + frame.color_format + "'");
+    rgb_bytes = frame.color;
   } else {
     if (rgb_w <= 0 || rgb_h <= 0) {
       rgb_w = dw;
@@ -84,7 +85,7 @@ void ArkitScanWriter::write(int64_t k, const RawFrame& frame) const {
     cv::Mat grey(rgb_w, rgb_h, CV_8UC3, cv::Scalar(128, 128, 128));  // portrait: rows = width
     rgb_bytes = encodeImage(grey, ".jpg", rgb_path, {cv::IMWRITE_JPEG_QUALITY, 50});
   }
-  writeFileBytes(rgb_path, rgb_bytes);
+  writeScanFile(rgb_path, rgb_bytes);
 
   // Intrinsics for the landscape RGB resolution (the reader scales them back to the depth grid).
   const double sx = double(rgb_w) / dw, sy = double(rgb_h) / dh;
@@ -110,16 +111,19 @@ void ArkitScanWriter::write(int64_t k, const RawFrame& frame) const {
   w.key("values").beginArray();
   for (float d : depth) w.value(d);
   w.endArray().endObject().endObject();
-  writeTextFile(json_path, w.str() + "\n");
+  writeScanTextFile(json_path, w.str() + "\n");
 
   if (!frame.confidence.empty()) {
     if (frame.confidence.size() != size_t(dw) * size_t(dh))
       throw ScanError(conf_path, "frame confidence has " + std::to_string(frame.confidence.size()) +
                                      " bytes, not one per depth pixel");
     cv::Mat landscape(dh, dw, CV_8UC1, const_cast<uint8_t*>(frame.confidence.data()));
-    writeFileBytes(conf_path,
-                   encodeImage(landscapeToPortrait(landscape), ".jpg", conf_path,
-                               {cv::IMWRITE_JPEG_QUALITY, options_.confidence_jpeg_quality}));
+    const cv::Mat portrait = landscapeToPortrait(landscape);
+    writeScanFile(conf_path,
+                  options_.confidence_as_jpeg
+                      ? encodeImage(portrait, ".jpg", conf_path,
+                                    {cv::IMWRITE_JPEG_QUALITY, options_.confidence_jpeg_quality})
+                      : encodeImage(portrait, ".png", conf_path));
   }
 
   cv::Mat labels;

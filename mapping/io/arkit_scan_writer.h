@@ -17,10 +17,12 @@ struct ArkitWriterOptions {
   // resolution.
   int rgb_width = 0;
   int rgb_height = 0;
-  // The app writes confidence at JPEG quality 0, which can destroy the 0/1/2 levels (see the
-  // field notes); 100 keeps them. Set 0 to reproduce the app's files.
-  int confidence_jpeg_quality = 100;
-  int rgb_jpeg_quality = 90;  // for colour that is not already JPEG
+  // The app writes confidence as a quality-0 JPEG, which can destroy the 0/1/2 levels (see the
+  // field notes; even quality 100 changes ~5 % of the levels). By default the writer stores a
+  // lossless Confidence/confidence_<k>.png, which the reader accepts too; set
+  // confidence_as_jpeg to reproduce the app's lossy files at confidence_jpeg_quality.
+  bool confidence_as_jpeg = false;
+  int confidence_jpeg_quality = 0;
 };
 
 class ArkitScanWriter {
@@ -30,10 +32,10 @@ class ArkitScanWriter {
   explicit ArkitScanWriter(const std::string& dir, ArkitWriterOptions options = {});
 
   // Writes frame number k. The frame's pose may be in either camera_axes; its colour, if any,
-  // must be the portrait image (as ArkitScanReader returns it): JPEG is written byte for byte,
-  // PNG is re-encoded, none gives a grey image of the RGB resolution. A frame without
-  // confidence gets no confidence file, one without labels no panoptic files. Throws ScanError
-  // (naming the file) for frames that cannot be written (bad sizes, ids beyond 24 bits).
+  // must be the portrait image (as ArkitScanReader returns it): JPEG is written byte for byte as
+  // RGB/rgb_<k>.jpg, PNG as RGB/rgb_<k>.png, none gives a grey JPEG of the RGB resolution. A frame
+  // without confidence gets no confidence file, one without labels no panoptic files. Throws
+  // ScanError (naming the file) for frames that cannot be written (bad sizes, ids beyond 24 bits).
   void write(int64_t k, const RawFrame& frame) const;
 
  private:

@@ -18,7 +18,7 @@
 namespace changemon {
 
 Eigen::MatrixXd readMatrixFile(const std::string& path, int rows, int cols) {
-  const std::vector<uint8_t> bytes = readFileBytes(path);
+  const std::vector<uint8_t> bytes = readScanFile(path);
   std::istringstream in(std::string(bytes.begin(), bytes.end()));
   std::vector<double> values;
   std::string line, token;
@@ -74,7 +74,7 @@ RawFrame FramesScanReader::read(size_t index) const {
   const FrameStem& f = frames_.at(index);
   const std::string depth_path = f.stem + ".depth.png";
 
-  cv::Mat depth = decodeImage(readFileBytes(depth_path), cv::IMREAD_UNCHANGED, depth_path);
+  cv::Mat depth = decodeImage(readScanFile(depth_path), cv::IMREAD_UNCHANGED, depth_path);
   if (depth.type() != CV_16UC1)
     throw ScanError(depth_path, "depth must be a 16-bit single-channel PNG (got " +
                                     std::to_string(depth.channels()) + " channel(s) of " +
@@ -115,14 +115,14 @@ RawFrame FramesScanReader::read(size_t index) const {
   for (const auto& [ext, format] : {std::pair{".color.png", "png"}, {".color.jpg", "jpeg"}}) {
     const std::string path = f.stem + ext;
     if (!fileExists(path)) continue;
-    frame.color = readFileBytes(path);
+    frame.color = readScanFile(path);
     frame.color_format = format;
     break;
   }
 
   const std::string conf_path = f.stem + ".confidence.png";
   if (fileExists(conf_path)) {
-    cv::Mat conf = decodeImage(readFileBytes(conf_path), cv::IMREAD_UNCHANGED, conf_path);
+    cv::Mat conf = decodeImage(readScanFile(conf_path), cv::IMREAD_UNCHANGED, conf_path);
     if (conf.type() != CV_8UC1)
       throw ScanError(conf_path, "confidence must be an 8-bit single-channel PNG");
     if (std::abs(double(conf.cols) * h - double(w) * conf.rows) > double(std::min(w, h)))

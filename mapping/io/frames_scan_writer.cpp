@@ -68,7 +68,7 @@ void FramesScanWriter::write(int64_t k, const RawFrame& frame) {
   if (!camera_) {
     const CameraIntrinsics& c = frame.depth_camera;
     const double K[9] = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
-    writeTextFile(intrinsics_path, formatMatrix(K, 3, 3));
+    writeScanTextFile(intrinsics_path, formatMatrix(K, 3, 3));
     camera_ = c;
   } else if (!sameCamera(*camera_, frame.depth_camera)) {
     throw ScanError(intrinsics_path,
@@ -92,19 +92,19 @@ void FramesScanWriter::write(int64_t k, const RawFrame& frame) {
       row[x] = std::isfinite(v) && v > 0 && v < 65535 ? static_cast<uint16_t>(v) : 0;
     }
   }
-  writeFileBytes(depth_path, encodeImage(png, ".png", depth_path));
+  writeScanFile(depth_path, encodeImage(png, ".png", depth_path));
 
   const Eigen::Matrix4d pose = worldTCameraOpenCv(frame);
   double rows[16];
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) rows[4 * r + c] = pose(r, c);
-  writeTextFile(base + ".pose.txt", formatMatrix(rows, 4, 4));
+  writeScanTextFile(base + ".pose.txt", formatMatrix(rows, 4, 4));
 
   if (!frame.color.empty()) {
     const std::string ext = frame.color_format == "png" ? ".color.png" : ".color.jpg";
     if (frame.color_format != "png" && frame.color_format != "jpeg")
       throw ScanError(base + ext, "unknown color_format '" + frame.color_format + "'");
-    writeFileBytes(base + ext, frame.color);
+    writeScanFile(base + ext, frame.color);
   }
 
   if (!frame.confidence.empty()) {
@@ -113,7 +113,7 @@ void FramesScanWriter::write(int64_t k, const RawFrame& frame) {
       throw ScanError(path, "frame confidence has " + std::to_string(frame.confidence.size()) +
                                 " bytes, not one per depth pixel");
     cv::Mat conf(h, w, CV_8UC1, const_cast<uint8_t*>(frame.confidence.data()));
-    writeFileBytes(path, encodeImage(conf, ".png", path));
+    writeScanFile(path, encodeImage(conf, ".png", path));
   }
 
   cv::Mat labels;

@@ -4,9 +4,10 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <sys/stat.h>
+#include <cstring>
 #include <fstream>
-#include <iterator>
 
+#include "mapping/io/atomic_file.h"
 #include "mapping/io/scan_reader.h"
 
 namespace changemon {
@@ -16,16 +17,18 @@ bool fileExists(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
-std::vector<uint8_t> readFileBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScanError(path, fileExists(path) ? "cannot open" : "missing");
-  std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                             std::istreambuf_iterator<char>());
-  if (in.bad()) throw ScanError(path, "read error");
-  return bytes;
+std::vector<uint8_t> readScanFile(const std::string& path) {
+  if (!fileExists(path)) throw ScanError(path, "missing");
+  std::string bytes;
+  try {
+    bytes = readFileBytes(path);  // the project's one whole-file reader (atomic_file.h)
+  } catch (const FileError& e) {
+    throw ScanError(path, std::string("cannot read (") + std::strerror(e.errorNumber()) + ")");
+  }
+  return std::vector<uint8_t>(bytes.begin(), bytes.end());
 }
 
-void writeFileBytes(const std::string& path, const std::vector<uint8_t>& bytes) {
+void writeScanFile(const std::string& path, const std::vector<uint8_t>& bytes) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw ScanError(path, "cannot open for writing");
   out.write(reinterpret_cast<const char*>(bytes.data()),
@@ -33,8 +36,8 @@ void writeFileBytes(const std::string& path, const std::vector<uint8_t>& bytes) 
   if (!out.flush()) throw ScanError(path, "write error");
 }
 
-void writeTextFile(const std::string& path, const std::string& text) {
-  writeFileBytes(path, std::vector<uint8_t>(text.begin(), text.end()));
+void writeScanTextFile(const std::string& path, const std::string& text) {
+  writeScanFile(path, std::vector<uint8_t>(text.begin(), text.end()));
 }
 
 cv::Mat decodeImage(const std::vector<uint8_t>& bytes, int flags, const std::string& path) {

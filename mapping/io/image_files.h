@@ -12,10 +12,11 @@
 namespace changemon {
 
 // Throws ScanError(path, ...) when the file is missing or unreadable.
-std::vector<uint8_t> readFileBytes(const std::string& path);
-// Throws ScanError(path, ...) when the file cannot be written.
-void writeFileBytes(const std::string& path, const std::vector<uint8_t>& bytes);
-void writeTextFile(const std::string& path, const std::string& text);
+std::vector<uint8_t> readScanFile(const std::string& path);
+// Throws ScanError(path, ...) when the file cannot be written. Plain writes, not the durable
+// atomic_file.h ones: scans are bulk data, rewritten whole when a write fails.
+void writeScanFile(const std::string& path, const std::vector<uint8_t>& bytes);
+void writeScanTextFile(const std::string& path, const std::string& text);
 
 // Decodes an image file's bytes with cv::imdecode `flags`; throws ScanError(path, ...) when the
 // bytes are not an image.

@@ -14,7 +14,7 @@ namespace changemon {
 
 cv::Mat readPanopticPng(const std::string& path) {
   // IMREAD_UNCHANGED keeps 8 bits per channel exact; OpenCV returns channels as BGR.
-  cv::Mat image = decodeImage(readFileBytes(path), cv::IMREAD_UNCHANGED, path);
+  cv::Mat image = decodeImage(readScanFile(path), cv::IMREAD_UNCHANGED, path);
   if (image.depth() != CV_8U)
     throw ScanError(path, "panoptic PNG must have 8 bits per channel (got depth " +
                               std::to_string(image.depth()) + ")");
@@ -103,7 +103,7 @@ void writePanopticPng(const std::string& path, const cv::Mat& ids) {
       dst[0] = static_cast<uint8_t>((id >> 16) & 0xff);  // B
     }
   }
-  writeFileBytes(path, encodeImage(bgr, ".png", path));
+  writeScanFile(path, encodeImage(bgr, ".png", path));
 }
 
 void writePanopticSegments(const std::string& json_path, const std::vector<Segment>& segments) {
@@ -119,7 +119,7 @@ void writePanopticSegments(const std::string& json_path, const std::vector<Segme
         .endObject();
   }
   w.endArray().endObject();
-  writeTextFile(json_path, w.str() + "\n");
+  writeScanTextFile(json_path, w.str() + "\n");
 }
 
 cv::Mat labelImage(const RawFrame& frame) {
