@@ -1,0 +1,163 @@
+# changemond configuration (YAML); the documented default is config/changemond.yaml.
+# Every key is optional: a key left out keeps the default shown here. Override any key
+# on the command line with --set key.path=value (e.g. --set mapping.resolution=0.05);
+# `changemond --print-config` prints the effective configuration in this form.
+
+# Frame-to-map integration and instance association (paper, Table 2)
+mapping:
+  # pixels sampled per frame (paper: 5000); 0 keeps every pixel (pixels, 0 .. 16777216)
+  n_sample: 5000
+  # nearest neighbours examined per point in the label merge (1 .. 1000)
+  k_merge: 30
+  # distance under which a segment's point joins an instance (m, 0 .. 1)
+  d_merge: 0.02
+  # points an instance needs before it is confirmed, at n_sample 5000: each frame adds segment
+  # points x 5000 / pixels used in the frame, so other sample sizes and n_sample 0 scale it
+  # (points, 0 .. 100000000)
+  n_discard: 1000
+  # voxel edge length of the labelled octree (m, 0.005 .. 1)
+  resolution: 0.02
+  # lowest ARKit depth confidence kept: 0 low, 1 medium, 2 high (0 .. 2)
+  min_confidence: 2
+  # depth below this is ignored (m, 0 .. 100)
+  min_range: 0.1
+  # depth beyond this is ignored (m, 0 .. 100)
+  max_range: 5.0
+  # frames an instance must be seen in to be confirmed (frames, 1 .. 100000)
+  min_frames: 3
+  # thing classes that become monitored instances (list)
+  monitored_categories: [book, bottle, cup, chair, keyboard, laptop, cell phone]
+  # segments with fewer distinct voxels than this are not associated with an instance
+  # (voxels, 1 .. 1000000)
+  association_min_voxels: 3
+  # share of a segment's voxels (at least 3) within d_merge of an instance for the segment to join
+  # it; rejects one-voxel bleed between touching objects (0 .. 1)
+  association_min_overlap: 0.05
+  # segment voxels examined per segment and frame in the association (voxels, 1 .. 1000000)
+  association_max_samples: 64
+  # votes at which a voxel's label saturates (contrary votes needed to relabel it)
+  # (votes, 1 .. 65535)
+  label_weight_cap: 16
+  # points kept per instance in its reservoir sample (the k-NN classifier's P_t)
+  # (points, 1 .. 10000000)
+  instance_sample_size: 2000
+  # keyframes kept for free-space queries (oldest-in-crowded-place evicted first)
+  # (keyframes, 1 .. 1000000)
+  keyframe_capacity: 1500
+  # camera motion since the last keyframe that makes a new one (m, 0 .. 100)
+  keyframe_min_translation: 0.15
+  # camera rotation since the last keyframe that makes a new one (deg, 0 .. 360)
+  keyframe_min_rotation_deg: 10.0
+  # a keyframe is taken at least every this many frames (frames, 1 .. 1000000)
+  keyframe_max_interval_frames: 60
+
+# The change decision (paper, Table 2: knn detector)
+detection:
+  # decision method: visibility (free-space evidence) or knn (the paper's classifier)
+  # (one of: visibility, knn)
+  detector: visibility
+  # knn: fewer fresh points than this in the box means removed (points, 0 .. 1000000)
+  n_change: 5
+  # knn: neighbours compared per reference point (1 .. 1000)
+  k_change: 30
+  # knn: label-match ratio below this means removed (0 .. 1)
+  r_change: 0.1
+  # knn: also decide every this many frames of a session (0: only at the session's end)
+  # (frames, 0 .. 100000000)
+  knn_every_frames: 0
+  # knn: fresh points kept per instance and session (a seeded reservoir beyond that)
+  # (points, 1 .. 10000000)
+  knn_max_fresh_points: 20000
+  # share of an instance's footprint observed before it may be reported removed (0 .. 1)
+  min_coverage: 0.5
+  # frames contributing evidence before any decision (frames, 1 .. 100000)
+  min_evidence_frames: 3
+  # probability of absence at which an instance is reported removed (0.5 .. 0.9999)
+  removed_confidence: 0.95
+  # share of a frame's evidence that must be support to count the instance as seen (a removed
+  # instance seen that way is reported returned) (0 .. 1)
+  returned_support: 0.6
+  # log-odds of absence added per frame whose evidence is all seen-through voxels (0 .. 20)
+  logodds_seen_through: 1.0
+  # log-odds of absence added per frame whose evidence is all another class (lower than
+  # seen-through: segmenters mislabel) (0 .. 20)
+  logodds_other_class: 0.6
+  # log-odds of absence removed per frame whose evidence is all support (0 .. 20)
+  logodds_support: 1.0
+  # lower clamp of the log-odds of absence (bounds how long a long-present instance takes to flip)
+  # (-20 .. 0)
+  logodds_min: -2.0
+  # upper clamp of the log-odds of absence (0 .. 20)
+  logodds_max: 4.0
+  # observed footprint voxels a frame needs before it counts as evidence (voxels, 1 .. 100000)
+  min_frame_voxels: 4
+  # footprint voxels checked per instance and frame (a fixed subsample beyond that)
+  # (voxels, 8 .. 100000)
+  max_footprint_voxels: 256
+  # share of a new instance's footprint that earlier views saw empty before it is reported added
+  # (0 .. 1)
+  added_min_empty_fraction: 0.3
+  # depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2 (0 .. 100)
+  depth_noise_sigmas: 2.5
+  # pose error between passes added to every depth tolerance (m, 0 .. 1)
+  registration_tolerance: 0.015
+  # lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high (0 .. 2)
+  evidence_min_confidence: 1
+  # voxels nearer than this give no evidence (m, 0 .. 100)
+  evidence_min_range: 0.1
+  # voxels farther than this give no evidence (m, 0 .. 100)
+  evidence_max_range: 5.0
+  # pixel radius searched for the instance's class (segmenter masks bleed 1-2 px) (px, 0 .. 8)
+  mask_bleed_px: 1
+
+# LCM transport: where frames come from and results go
+lcm:
+  # LCM URL frames and queries are received from (udpm://, file://LOG?mode=r, memq://)
+  input_url: "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=8388608"
+  # LCM URL events, status and instance lists are published to
+  output_url: "udpm://239.255.76.67:7667?ttl=0"
+  # channel of incoming rgbd_frame_t messages
+  frames_channel: CHANGEMON_FRAMES
+  # channel change_event_t messages are published on
+  events_channel: CHANGEMON_EVENTS
+  # channel status_t messages are published on
+  status_channel: CHANGEMON_STATUS
+  # channel instance_list_t messages are published on
+  instances_channel: CHANGEMON_INSTANCES
+  # channel of incoming query_t messages (each answered with an instance list)
+  query_channel: CHANGEMON_QUERY
+
+# The daemon's frame queue and periodic messages
+service:
+  # frames waiting for integration; a frame arriving at a full queue is dropped (and counted)
+  # (frames, 1 .. 10000)
+  queue_capacity: 8
+  # time between status messages (s, 0.01 .. 3600)
+  status_period_s: 1.0
+  # time between unsolicited instance lists (a query is answered at once) (s, 0.1 .. 86400)
+  instances_period_s: 10.0
+  # on shutdown, time the queued frames may take to be integrated before the rest are dropped
+  # (s, 0 .. 600)
+  drain_timeout_s: 5.0
+
+# Persistent state, so instances and event numbers survive restarts
+state:
+  # directory holding the persistent state (map, instances, event counter)
+  directory: /var/lib/changemon
+  # time between state snapshots (also written on shutdown) (s, 1 .. 86400)
+  snapshot_period_s: 60.0
+  # snapshots kept; older ones are deleted once a new one is complete (1 .. 100)
+  keep_generations: 2
+
+# Log output (stderr, optionally a rotating file)
+logging:
+  # lowest level logged (one of: trace, debug, info, warn, error)
+  level: info
+  # rotating log file, in addition to stderr; empty: none
+  file: ""
+  # size of a log file before it rotates (MiB, 1 .. 10000)
+  file_max_mb: 10
+  # rotated log files kept (files, 1 .. 100)
+  file_count: 3
+  # log one readable line per change event (true or false)
+  event_lines: true
