@@ -22,6 +22,17 @@ struct MappingConfig {
   int min_frames = 3;        // frames an instance must be seen in before it is confirmed
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
+  // --- instance association (mapping/integration/labelled_map.h) ---
+  int association_min_voxels = 3;         // smaller segments are not associated (no instance)
+  double association_min_overlap = 0.05;  // share of a segment's voxels near a candidate
+  int association_max_samples = 64;       // segment voxels examined per segment and frame
+  int label_weight_cap = 16;              // votes at which a voxel's label saturates
+  int instance_sample_size = 2000;        // reservoir of points kept per instance (k-NN)
+  // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---
+  int keyframe_capacity = 1500;             // keyframes kept (about 12 KB each at 256x192)
+  double keyframe_min_translation = 0.15;   // m the camera moves before a new keyframe
+  double keyframe_min_rotation_deg = 10.0;  // degrees it turns before a new keyframe
+  int keyframe_max_interval_frames = 60;    // a keyframe at least this often
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -32,8 +43,9 @@ struct MappingConfig {
     v.field("d_merge", d_merge, "distance under which a segment's point joins an instance", "m",
             0.0, 1.0);
     v.field("n_discard", n_discard,
-            "points an instance needs before it is confirmed, at n_sample 5000 (scaled for other "
-            "sample sizes, see README)",
+            "points an instance needs before it is confirmed, at n_sample 5000: each frame adds "
+            "segment points x 5000 / pixels used in the frame, so other sample sizes and "
+            "n_sample 0 scale it",
             "points", 0, 100000000);
     v.field("resolution", resolution, "voxel edge length of the labelled octree", "m", 0.005, 1.0);
     v.field("min_confidence", min_confidence,
@@ -44,6 +56,31 @@ struct MappingConfig {
             "frames", 1, 100000);
     v.field("monitored_categories", monitored_categories,
             "thing classes that become monitored instances");
+    v.field("association_min_voxels", association_min_voxels,
+            "segments with fewer distinct voxels than this are not associated with an instance",
+            "voxels", 1, 1000000);
+    v.field("association_min_overlap", association_min_overlap,
+            "share of a segment's voxels (at least 3) within d_merge of an instance for the "
+            "segment to join it; rejects one-voxel bleed between touching objects",
+            "", 0.0, 1.0);
+    v.field("association_max_samples", association_max_samples,
+            "segment voxels examined per segment and frame in the association", "voxels", 1,
+            1000000);
+    v.field("label_weight_cap", label_weight_cap,
+            "votes at which a voxel's label saturates (contrary votes needed to relabel it)",
+            "votes", 1, 65535);
+    v.field("instance_sample_size", instance_sample_size,
+            "points kept per instance in its reservoir sample (the k-NN classifier's P_t)",
+            "points", 1, 10000000);
+    v.field("keyframe_capacity", keyframe_capacity,
+            "keyframes kept for free-space queries (oldest-in-crowded-place evicted first)",
+            "keyframes", 1, 1000000);
+    v.field("keyframe_min_translation", keyframe_min_translation,
+            "camera motion since the last keyframe that makes a new one", "m", 0.0, 100.0);
+    v.field("keyframe_min_rotation_deg", keyframe_min_rotation_deg,
+            "camera rotation since the last keyframe that makes a new one", "deg", 0.0, 360.0);
+    v.field("keyframe_max_interval_frames", keyframe_max_interval_frames,
+            "a keyframe is taken at least every this many frames", "frames", 1, 1000000);
   }
 };
 

@@ -1,0 +1,271 @@
+#include "mapping/core/view_history.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+#include <tuple>
+
+#include "mapping/io/binary_stream.h"
+
+namespace changemon {
+
+ViewHistory::ViewHistory(ViewHistoryParams params) : params_(params) {
+  if (params_.cell_pixels < 1) params_.cell_pixels = 1;
+  if (params_.capacity < 1) params_.capacity = 1;
+}
+
+uint16_t ViewHistory::sessionIndex(const std::string& name) {
+  for (size_t i = 0; i < sessions_.size(); ++i)
+    if (sessions_[i] == name) return static_cast<uint16_t>(i);
+  if (sessions_.size() >= 0xFFFF) throw std::runtime_error("view history: too many sessions");
+  sessions_.push_back(name);
+  return static_cast<uint16_t>(sessions_.size() - 1);
+}
+
+bool ViewHistory::observe(const DecodedFrame& frame) {
+  ++frames_since_last_;
+  bool take = !have_last_ || frame.session_id != last_session_ ||
+              frames_since_last_ >= params_.max_interval_frames;
+  if (!take) {
+    const Eigen::Isometry3d delta = last_pose_.inverse() * frame.world_T_camera;
+    const double angle = Eigen::AngleAxisd(delta.rotation()).angle() * 180.0 / M_PI;
+    take =
+        delta.translation().norm() >= params_.min_translation || angle >= params_.min_rotation_deg;
+  }
+  if (take) addKeyframe(frame);
+  return take;
+}
+
+void ViewHistory::addKeyframe(const DecodedFrame& frame) {
+  const int c = params_.cell_pixels;
+  const int w = frame.width(), h = frame.height();
+  if (w <= 0 || h <= 0 || frame.depth_m.size() != size_t(w) * size_t(h)) return;
+  Keyframe kf;
+  kf.utime = frame.utime;
+  kf.seq = frame.seq;
+  kf.session = sessionIndex(frame.session_id);
+  kf.camera_T_world = frame.world_T_camera.inverse().cast<float>();
+  kf.position = frame.world_T_camera.translation().cast<float>();
+  kf.forward = (frame.world_T_camera.linear() * Eigen::Vector3d::UnitZ()).cast<float>();
+  kf.fx = float(frame.camera.fx);
+  kf.fy = float(frame.camera.fy);
+  kf.cx = float(frame.camera.cx);
+  kf.cy = float(frame.camera.cy);
+  kf.cell = c;
+  kf.width = (w + c - 1) / c;
+  kf.height = (h + c - 1) / c;
+  const size_t cells = size_t(kf.width) * size_t(kf.height);
+  kf.min_mm.assign(cells, 0);
+  kf.max_mm.assign(cells, 0);
+  std::vector<float> lo(cells, std::numeric_limits<float>::max()), hi(cells, 0.f);
+  std::vector<uint16_t> valid(cells, 0), total(cells, 0);
+  const bool has_conf = frame.confidence.size() == frame.depth_m.size();
+  const float rmin = float(params_.min_range), rmax = float(std::min(params_.max_range, 65.0));
+  for (int v = 0; v < h; ++v) {
+    const size_t row = size_t(v / c) * size_t(kf.width);
+    for (int u = 0; u < w; ++u) {
+      const size_t i = size_t(v) * size_t(w) + size_t(u);
+      const size_t cell = row + size_t(u / c);
+      ++total[cell];
+      const float d = frame.depth_m[i];
+      if (!(d >= rmin && d <= rmax)) continue;
+      if (has_conf && frame.confidence[i] < params_.min_confidence) continue;
+      ++valid[cell];
+      lo[cell] = std::min(lo[cell], d);
+      hi[cell] = std::max(hi[cell], d);
+    }
+  }
+  for (size_t k = 0; k < cells; ++k) {
+    if (valid[k] == 0 || valid[k] < params_.min_valid_share * total[k]) continue;
+    kf.min_mm[k] = static_cast<uint16_t>(std::max(1.f, std::floor(lo[k] * 1000.f)));
+    kf.max_mm[k] = static_cast<uint16_t>(std::min(65535.f, std::ceil(hi[k] * 1000.f)));
+  }
+  if (keyframes_.size() >= params_.capacity) evictOne();
+  keyframes_.push_back(std::move(kf));
+  have_last_ = true;
+  last_pose_ = frame.world_T_camera;
+  last_session_ = frame.session_id;
+  frames_since_last_ = 0;
+}
+
+void ViewHistory::evictOne() {
+  if (keyframes_.empty()) return;
+  // Bucket by place and by the dominant axis of the viewing direction.
+  using Bucket = std::tuple<int, int, int, int>;
+  std::map<Bucket, std::vector<size_t>> buckets;
+  for (size_t i = 0; i < keyframes_.size(); ++i) {
+    const Keyframe& k = keyframes_[i];
+    int axis = 0;
+    k.forward.cwiseAbs().maxCoeff(&axis);
+    const int dir = axis * 2 + (k.forward[axis] < 0 ? 1 : 0);
+    const Eigen::Vector3f cell = k.position / float(params_.bucket_size);
+    buckets[{int(std::floor(cell.x())), int(std::floor(cell.y())), int(std::floor(cell.z())), dir}]
+        .push_back(i);
+  }
+  const std::vector<size_t>* crowded = nullptr;
+  for (const auto& [key, members] : buckets)
+    if (!crowded || members.size() > crowded->size()) crowded = &members;
+  // The session with most keyframes in that bucket.
+  std::map<uint16_t, std::vector<size_t>> by_session;
+  for (size_t i : *crowded) by_session[keyframes_[i].session].push_back(i);
+  const std::vector<size_t>* group = nullptr;
+  for (const auto& [s, members] : by_session)
+    if (!group || members.size() > group->size()) group = &members;
+  std::vector<size_t> order = *group;
+  std::sort(order.begin(), order.end(),
+            [&](size_t a, size_t b) { return keyframes_[a].utime < keyframes_[b].utime; });
+  size_t victim = order.back();
+  if (order.size() >= 3) {
+    // The one whose removal leaves the smallest gap; the first and last are kept.
+    int64_t best = std::numeric_limits<int64_t>::max();
+    for (size_t j = 1; j + 1 < order.size(); ++j) {
+      const int64_t gap = keyframes_[order[j + 1]].utime - keyframes_[order[j - 1]].utime;
+      if (gap < best) {
+        best = gap;
+        victim = order[j];
+      }
+    }
+  } else if (order.size() == 2) {
+    victim = order[1];
+  }
+  keyframes_[victim] = std::move(keyframes_.back());
+  keyframes_.pop_back();
+  ++evictions_;
+}
+
+ViewCounts ViewHistory::query(const Eigen::Vector3d& world_point, const ViewQuery& q) const {
+  ViewCounts counts;
+  const Eigen::Vector3f p = world_point.cast<float>();
+  int only = -1, exclude = -1;
+  for (size_t i = 0; i < sessions_.size(); ++i) {
+    if (!q.only_session.empty() && sessions_[i] == q.only_session) only = int(i);
+    if (!q.exclude_session.empty() && sessions_[i] == q.exclude_session) exclude = int(i);
+  }
+  if (!q.only_session.empty() && only < 0) return counts;
+  for (const Keyframe& k : keyframes_) {
+    if (k.utime < q.min_utime || k.utime > q.max_utime) continue;
+    if (only >= 0 && k.session != only) continue;
+    if (exclude >= 0 && k.session == exclude) continue;
+    const Eigen::Vector3f c = k.camera_T_world * p;
+    if (c.z() <= 0.f) {
+      ++counts.unobserved;
+      continue;
+    }
+    // Same pinhole model as cameraToPixel (pixel centres at integer coordinates).
+    const float u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
+    const int cu = int(std::floor((u + 0.5f) / float(k.cell)));
+    const int cv = int(std::floor((v + 0.5f) / float(k.cell)));
+    if (cu < 0 || cv < 0 || cu >= k.width || cv >= k.height) {
+      ++counts.unobserved;
+      continue;
+    }
+    const size_t idx = size_t(cv) * size_t(k.width) + size_t(cu);
+    if (k.min_mm[idx] == 0) {
+      ++counts.unobserved;
+      continue;
+    }
+    const float d = c.z();
+    const float margin = float(q.margin + q.margin_per_m2 * double(d) * double(d));
+    const float lo = k.min_mm[idx] * 0.001f, hi = k.max_mm[idx] * 0.001f;
+    if (lo > d + margin)
+      ++counts.empty;
+    else if (hi < d - margin)
+      ++counts.occluded;
+    else if (lo <= d + margin && hi >= d - margin && hi - lo <= 2.f * margin)
+      ++counts.occupied;
+    else
+      ++counts.unobserved;  // the cell mixes a nearer and a farther surface around the point
+  }
+  return counts;
+}
+
+size_t ViewHistory::bytes() const {
+  size_t n = sizeof(*this) + keyframes_.capacity() * sizeof(Keyframe);
+  for (const auto& k : keyframes_) n += (k.min_mm.capacity() + k.max_mm.capacity()) * 2;
+  return n;
+}
+
+namespace {
+constexpr char kTag[4] = {'C', 'M', 'V', 'H'};
+}
+
+void ViewHistory::writeTo(std::ostream& os) const {
+  binio::putHeader(os, kTag, 1);
+  binio::put<uint32_t>(os, static_cast<uint32_t>(sessions_.size()));
+  for (const auto& s : sessions_) binio::putString(os, s);
+  binio::put<uint64_t>(os, keyframes_.size());
+  for (const auto& k : keyframes_) {
+    binio::put(os, k.utime);
+    binio::put(os, k.seq);
+    binio::put(os, k.session);
+    const Eigen::Matrix4f m = k.camera_T_world.matrix();
+    for (int i = 0; i < 16; ++i) binio::put(os, m(i / 4, i % 4));
+    for (int i = 0; i < 3; ++i) binio::put(os, k.position[i]);
+    for (int i = 0; i < 3; ++i) binio::put(os, k.forward[i]);
+    binio::put(os, k.fx);
+    binio::put(os, k.fy);
+    binio::put(os, k.cx);
+    binio::put(os, k.cy);
+    binio::put(os, k.width);
+    binio::put(os, k.height);
+    binio::put(os, k.cell);
+    binio::putVector(os, k.min_mm);
+    binio::putVector(os, k.max_mm);
+  }
+  binio::put<uint8_t>(os, have_last_ ? 1 : 0);
+  const Eigen::Matrix4d m = last_pose_.matrix();
+  for (int i = 0; i < 16; ++i) binio::put(os, m(i / 4, i % 4));
+  binio::putString(os, last_session_);
+  binio::put<int32_t>(os, frames_since_last_);
+  binio::put(os, evictions_);
+}
+
+ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
+  binio::getHeader(is, kTag, 1, "view history");
+  ViewHistory h(params);
+  const uint32_t n_sessions = binio::get<uint32_t>(is, "view history session count");
+  if (n_sessions > 0xFFFF) throw std::runtime_error("view history: bad session count");
+  for (uint32_t i = 0; i < n_sessions; ++i)
+    h.sessions_.push_back(binio::getString(is, "view history session", 4096));
+  const uint64_t n = binio::get<uint64_t>(is, "keyframe count");
+  if (n > (1u << 24)) throw std::runtime_error("view history: implausible keyframe count");
+  h.keyframes_.resize(n);
+  for (auto& k : h.keyframes_) {
+    k.utime = binio::get<int64_t>(is, "keyframe utime");
+    k.seq = binio::get<int64_t>(is, "keyframe seq");
+    k.session = binio::get<uint16_t>(is, "keyframe session");
+    if (k.session >= h.sessions_.size())
+      throw std::runtime_error("view history: keyframe names an unknown session");
+    Eigen::Matrix4f m;
+    for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = binio::get<float>(is, "keyframe pose");
+    k.camera_T_world.matrix() = m;
+    for (int i = 0; i < 3; ++i) k.position[i] = binio::get<float>(is, "keyframe position");
+    for (int i = 0; i < 3; ++i) k.forward[i] = binio::get<float>(is, "keyframe direction");
+    k.fx = binio::get<float>(is, "keyframe fx");
+    k.fy = binio::get<float>(is, "keyframe fy");
+    k.cx = binio::get<float>(is, "keyframe cx");
+    k.cy = binio::get<float>(is, "keyframe cy");
+    k.width = binio::get<int32_t>(is, "keyframe width");
+    k.height = binio::get<int32_t>(is, "keyframe height");
+    k.cell = binio::get<int32_t>(is, "keyframe cell");
+    if (k.width <= 0 || k.height <= 0 || k.width > 4096 || k.height > 4096 || k.cell <= 0)
+      throw std::runtime_error("view history: keyframe with bad dimensions");
+    k.min_mm = binio::getVector<uint16_t>(is, "keyframe depth", 1u << 24);
+    k.max_mm = binio::getVector<uint16_t>(is, "keyframe depth", 1u << 24);
+    const size_t cells = size_t(k.width) * size_t(k.height);
+    if (k.min_mm.size() != cells || k.max_mm.size() != cells)
+      throw std::runtime_error("view history: keyframe depth size mismatch");
+  }
+  h.have_last_ = binio::get<uint8_t>(is, "view history state") != 0;
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = binio::get<double>(is, "last keyframe pose");
+  h.last_pose_.matrix() = m;
+  h.last_session_ = binio::getString(is, "last keyframe session", 4096);
+  h.frames_since_last_ = binio::get<int32_t>(is, "frames since keyframe");
+  h.evictions_ = binio::get<int64_t>(is, "evictions");
+  while (h.keyframes_.size() > h.params_.capacity) h.evictOne();
+  return h;
+}
+
+}  // namespace changemon

@@ -1,0 +1,311 @@
+#include "mapping/instances/instance_registry.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "mapping/io/binary_stream.h"
+
+namespace changemon {
+
+InstanceRegistry::InstanceRegistry(double resolution, RegistryParams params)
+    : resolution_(resolution), params_(params) {
+  categories_.push_back({"", false});
+  voxel_owner_.reserve(1 << 16);
+}
+
+uint16_t InstanceRegistry::categoryId(const std::string& name, bool is_thing) {
+  const int found = findCategory(name);
+  if (found > 0) {
+    categories_[found].is_thing = categories_[found].is_thing || is_thing;
+    return static_cast<uint16_t>(found);
+  }
+  if (categories_.size() >= 0xFFFF)
+    throw std::runtime_error("category table full (65535 categories), cannot add '" + name + "'");
+  categories_.push_back({name, is_thing});
+  return static_cast<uint16_t>(categories_.size() - 1);
+}
+
+int InstanceRegistry::findCategory(const std::string& name) const {
+  if (name.empty()) return 0;
+  for (size_t i = 1; i < categories_.size(); ++i)
+    if (categories_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+uint32_t InstanceRegistry::createInstance(uint16_t class_id, int64_t utime,
+                                          const std::string& session) {
+  const uint32_t id = uf_.makeSet();
+  InstanceRecord& r = records_[id];
+  r.id = id;
+  r.class_id = class_id;
+  r.first_seen_utime = r.last_seen_utime = utime;
+  r.first_session = r.last_session = session;
+  // Seeded by the id: the same stream of frames gives the same samples.
+  r.sample = PointReservoir(params_.sample_size, 0x5EEDull * 1000003ull + id);
+  return id;
+}
+
+InstanceRecord* InstanceRegistry::mutableRecord(uint32_t id) {
+  auto it = records_.find(uf_.find(id));
+  return it == records_.end() ? nullptr : &it->second;
+}
+
+const InstanceRecord* InstanceRegistry::instance(uint32_t id) const {
+  auto it = records_.find(uf_.root(id));
+  return it == records_.end() ? nullptr : &it->second;
+}
+
+uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
+  const uint32_t ra = uf_.find(a), rb = uf_.find(b);
+  if (ra == 0 || rb == 0) return 0;
+  if (ra == rb) return ra;
+  const uint32_t root = uf_.unite(ra, rb, utime);
+  if (root == 0) return 0;
+  const uint32_t absorbed = root == ra ? rb : ra;
+  auto it = records_.find(absorbed);
+  InstanceRecord& dst = records_.at(root);
+  if (it != records_.end()) {
+    InstanceRecord& src = it->second;
+    for (const auto& key : src.footprint) {
+      Slot& slot = voxel_owner_.at(packKey(key));
+      slot.root = root;
+      slot.pos = static_cast<uint32_t>(dst.footprint.size());
+      dst.footprint.push_back(key);
+    }
+    dst.points_seen += src.points_seen;
+    dst.equivalent_points += src.equivalent_points;
+    dst.frames_seen += src.frames_seen;
+    dst.last_frame_index = std::max(dst.last_frame_index, src.last_frame_index);
+    if (src.first_seen_utime < dst.first_seen_utime) {
+      dst.first_seen_utime = src.first_seen_utime;
+      dst.first_session = src.first_session;
+    }
+    if (src.last_seen_utime > dst.last_seen_utime) {
+      dst.last_seen_utime = src.last_seen_utime;
+      dst.last_session = src.last_session;
+    }
+    dst.sample.merge(src.sample);
+    if (dst.state == InstanceState::kTentative) dst.state = src.state;
+    records_.erase(it);
+  }
+  maybeConfirm(dst);
+  return root;
+}
+
+uint32_t InstanceRegistry::instanceAt(const octomap::OcTreeKey& key) const {
+  auto it = voxel_owner_.find(packKey(key));
+  return it == voxel_owner_.end() ? 0 : it->second.root;
+}
+
+void InstanceRegistry::removeFromFootprint(uint64_t packed, const Slot& slot) {
+  auto rec = records_.find(slot.root);
+  if (rec != records_.end()) {
+    auto& fp = rec->second.footprint;
+    if (slot.pos + 1 != fp.size()) {
+      fp[slot.pos] = fp.back();
+      voxel_owner_.at(packKey(fp[slot.pos])).pos = slot.pos;
+    }
+    fp.pop_back();
+  }
+  voxel_owner_.erase(packed);
+}
+
+void InstanceRegistry::assignVoxel(const octomap::OcTreeKey& key, uint32_t id) {
+  const uint64_t packed = packKey(key);
+  const uint32_t root = id == 0 ? 0 : uf_.find(id);
+  auto it = voxel_owner_.find(packed);
+  if (it != voxel_owner_.end()) {
+    if (it->second.root == root) return;
+    const Slot old = it->second;
+    removeFromFootprint(packed, old);
+  }
+  if (root == 0) return;
+  auto rec = records_.find(root);
+  if (rec == records_.end()) return;
+  voxel_owner_[packed] = Slot{root, static_cast<uint32_t>(rec->second.footprint.size())};
+  rec->second.footprint.push_back(key);
+}
+
+void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
+  if (r.state == InstanceState::kTentative && r.equivalent_points >= params_.n_discard &&
+      r.frames_seen >= params_.min_frames)
+    r.state = InstanceState::kPresent;
+}
+
+void InstanceRegistry::recordObservation(uint32_t id, int64_t frame_index, int64_t points,
+                                         double equivalent_points, int64_t utime,
+                                         const std::string& session) {
+  InstanceRecord* r = mutableRecord(id);
+  if (!r) return;
+  r->points_seen += points;
+  r->equivalent_points += equivalent_points;
+  if (frame_index != r->last_frame_index) {
+    ++r->frames_seen;
+    r->last_frame_index = frame_index;
+  }
+  if (utime >= r->last_seen_utime) {
+    r->last_seen_utime = utime;
+    r->last_session = session;
+  }
+  maybeConfirm(*r);
+}
+
+PointReservoir* InstanceRegistry::sampleOf(uint32_t id) {
+  InstanceRecord* r = mutableRecord(id);
+  return r ? &r->sample : nullptr;
+}
+
+void InstanceRegistry::setState(uint32_t id, InstanceState state) {
+  if (InstanceRecord* r = mutableRecord(id)) r->state = state;
+}
+
+Eigen::Vector3d InstanceRegistry::voxelCenter(const octomap::OcTreeKey& key) const {
+  // OctoMap's keyToCoord at full depth: (key - 32768 + 0.5) * resolution.
+  return Eigen::Vector3d((int(key[0]) - 32768 + 0.5) * resolution_,
+                         (int(key[1]) - 32768 + 0.5) * resolution_,
+                         (int(key[2]) - 32768 + 0.5) * resolution_);
+}
+
+bool InstanceRegistry::bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const {
+  const InstanceRecord* r = instance(id);
+  if (!r || r->footprint.empty()) return false;
+  int lo[3] = {65536, 65536, 65536}, hi[3] = {-1, -1, -1};
+  for (const auto& k : r->footprint)
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min<int>(lo[a], k[a]);
+      hi[a] = std::max<int>(hi[a], k[a]);
+    }
+  for (int a = 0; a < 3; ++a) {
+    (*min)[a] = (lo[a] - 32768) * resolution_;
+    (*max)[a] = (hi[a] - 32768 + 1) * resolution_;
+  }
+  return true;
+}
+
+InstanceInfo InstanceRegistry::info(uint32_t id) const {
+  InstanceInfo info;
+  const InstanceRecord* r = instance(id);
+  if (!r) return info;
+  info.id = r->id;
+  info.category = categories_.at(r->class_id).name;
+  info.state = r->state;
+  Eigen::Vector3d lo, hi;
+  if (bbox(r->id, &lo, &hi))
+    for (int a = 0; a < 3; ++a) {
+      info.bbox_min[a] = lo[a];
+      info.bbox_max[a] = hi[a];
+    }
+  info.voxel_count = static_cast<int32_t>(r->footprint.size());
+  info.points_seen = r->points_seen;
+  info.frames_seen = r->frames_seen;
+  info.first_seen_utime = r->first_seen_utime;
+  info.last_seen_utime = r->last_seen_utime;
+  info.first_session = r->first_session;
+  info.last_session = r->last_session;
+  return info;
+}
+
+std::vector<InstanceInfo> InstanceRegistry::infos(bool confirmed_only) const {
+  std::vector<InstanceInfo> out;
+  for (const auto& [id, r] : records_)
+    if (!confirmed_only || r.confirmed()) out.push_back(info(id));
+  return out;
+}
+
+size_t InstanceRegistry::confirmedCount() const {
+  size_t n = 0;
+  for (const auto& [id, r] : records_) n += r.confirmed() ? 1 : 0;
+  return n;
+}
+
+namespace {
+constexpr char kTag[4] = {'C', 'M', 'I', 'R'};
+constexpr uint32_t kVersion = 1;
+}  // namespace
+
+void InstanceRegistry::writeTo(std::ostream& os) const {
+  binio::putHeader(os, kTag, kVersion);
+  binio::put(os, resolution_);
+  binio::put<uint32_t>(os, static_cast<uint32_t>(categories_.size()));
+  for (const auto& c : categories_) {
+    binio::putString(os, c.name);
+    binio::put<uint8_t>(os, c.is_thing ? 1 : 0);
+  }
+  uf_.writeTo(os);
+  binio::put<uint64_t>(os, records_.size());
+  for (const auto& [id, r] : records_) {
+    binio::put(os, r.id);
+    binio::put(os, r.class_id);
+    binio::put(os, static_cast<int8_t>(r.state));
+    binio::put(os, r.points_seen);
+    binio::put(os, r.equivalent_points);
+    binio::put(os, r.frames_seen);
+    binio::put(os, r.last_frame_index);
+    binio::put(os, r.first_seen_utime);
+    binio::put(os, r.last_seen_utime);
+    binio::putString(os, r.first_session);
+    binio::putString(os, r.last_session);
+    std::vector<uint64_t> keys;
+    keys.reserve(r.footprint.size());
+    for (const auto& k : r.footprint) keys.push_back(packKey(k));
+    binio::putVector(os, keys);
+    r.sample.writeTo(os);
+  }
+}
+
+InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
+  binio::getHeader(is, kTag, kVersion, "instance registry");
+  const double resolution = binio::get<double>(is, "registry resolution");
+  if (!(resolution > 0 && resolution < 100))
+    throw std::runtime_error("instance registry: implausible resolution");
+  InstanceRegistry reg(resolution);
+  const uint32_t n_cat = binio::get<uint32_t>(is, "category count");
+  if (n_cat == 0 || n_cat > 0xFFFF)
+    throw std::runtime_error("instance registry: bad category count");
+  reg.categories_.clear();
+  for (uint32_t i = 0; i < n_cat; ++i) {
+    CategoryInfo c;
+    c.name = binio::getString(is, "category name", 4096);
+    c.is_thing = binio::get<uint8_t>(is, "category is_thing") != 0;
+    reg.categories_.push_back(std::move(c));
+  }
+  reg.uf_ = InstanceUnionFind::readFrom(is);
+  const uint64_t n = binio::get<uint64_t>(is, "instance count");
+  if (n > reg.uf_.size()) throw std::runtime_error("instance registry: more records than ids");
+  for (uint64_t i = 0; i < n; ++i) {
+    InstanceRecord r;
+    r.id = binio::get<uint32_t>(is, "instance id");
+    if (!reg.uf_.isRoot(r.id))
+      throw std::runtime_error("instance registry: record " + std::to_string(r.id) +
+                               " is not a union-find root");
+    r.class_id = binio::get<uint16_t>(is, "instance class");
+    if (r.class_id >= reg.categories_.size())
+      throw std::runtime_error("instance registry: record " + std::to_string(r.id) +
+                               " has an unknown class id");
+    const int8_t state = binio::get<int8_t>(is, "instance state");
+    if (state < 0 || state > 3)
+      throw std::runtime_error("instance registry: record " + std::to_string(r.id) +
+                               " has an unknown state");
+    r.state = static_cast<InstanceState>(state);
+    r.points_seen = binio::get<int64_t>(is, "points_seen");
+    r.equivalent_points = binio::get<double>(is, "equivalent points");
+    r.frames_seen = binio::get<int32_t>(is, "frames_seen");
+    r.last_frame_index = binio::get<int64_t>(is, "last frame index");
+    r.first_seen_utime = binio::get<int64_t>(is, "first_seen_utime");
+    r.last_seen_utime = binio::get<int64_t>(is, "last_seen_utime");
+    r.first_session = binio::getString(is, "first_session", 4096);
+    r.last_session = binio::getString(is, "last_session", 4096);
+    const auto keys = binio::getVector<uint64_t>(is, "footprint", 1ull << 28);
+    r.sample = PointReservoir::readFrom(is);
+    for (uint64_t packed : keys) {
+      if (reg.voxel_owner_.count(packed))
+        throw std::runtime_error("instance registry: a voxel belongs to two instances");
+      reg.voxel_owner_[packed] = Slot{r.id, static_cast<uint32_t>(r.footprint.size())};
+      r.footprint.push_back(unpackKey(packed));
+    }
+    reg.records_[r.id] = std::move(r);
+  }
+  return reg;
+}
+
+}  // namespace changemon

@@ -1,0 +1,147 @@
+#pragma once
+// The map's object instances: one record per union-find root, with its voxel footprint (the
+// octree keys currently labelled with it, kept incrementally as voxels are relabelled), point
+// counts, a reservoir sample of its points, when and in which session it was seen, and its
+// state. Also holds the category table (class ids of the octree) and the union-find with its
+// cannot-links, so writeTo()/readFrom() carry everything of the map except the octree itself.
+//
+// Confirmation rule (documented for the config too): an instance stays tentative until
+//   (a) its points, counted as the paper's 5000-sample frames would have counted them, reach
+//       n_discard: each frame adds  segment_points * 5000 / pixels_used_in_frame,
+//       so at n_sample 5000 this is exactly the paper's rule and at n_sample 0 (every pixel,
+//       ~30k-49k used) n_discard is in effect scaled by pixels_used / 5000; and
+//   (b) it was seen in at least min_frames frames.
+// Only confirmed instances (state != tentative) are monitored and reported.
+
+// OcTreeKey.h uses uint16_t and std::vector without including their headers.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <octomap/OcTreeKey.h>
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <istream>
+#include <map>
+#include <ostream>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "mapping/instances/instance_info.h"
+#include "mapping/instances/instance_union_find.h"
+#include "mapping/instances/point_reservoir.h"
+
+namespace changemon {
+
+struct CategoryInfo {
+  std::string name;
+  bool is_thing = false;
+};
+
+struct RegistryParams {
+  double n_discard = 1000;      // sample-equivalent points before confirmation (see above)
+  int min_frames = 3;           // frames seen before confirmation
+  uint32_t sample_size = 2000;  // reservoir capacity per instance
+};
+
+// Packs an octree key into one integer (hash-map key, sort key).
+inline uint64_t packKey(const octomap::OcTreeKey& k) {
+  return uint64_t(k[0]) | (uint64_t(k[1]) << 16) | (uint64_t(k[2]) << 32);
+}
+inline octomap::OcTreeKey unpackKey(uint64_t p) {
+  return octomap::OcTreeKey(static_cast<uint16_t>(p), static_cast<uint16_t>(p >> 16),
+                            static_cast<uint16_t>(p >> 32));
+}
+
+struct InstanceRecord {
+  uint32_t id = 0;  // the union-find root
+  uint16_t class_id = 0;
+  InstanceState state = InstanceState::kTentative;
+  std::vector<octomap::OcTreeKey> footprint;  // unordered; see InstanceRegistry::footprint()
+  int64_t points_seen = 0;
+  double equivalent_points = 0;  // points at the paper's 5000 samples per frame (confirmation)
+  int32_t frames_seen = 0;
+  int64_t last_frame_index = -1;  // integration counter of the last frame that saw it
+  int64_t first_seen_utime = 0, last_seen_utime = 0;
+  std::string first_session, last_session;
+  PointReservoir sample;
+
+  bool confirmed() const { return state != InstanceState::kTentative; }
+};
+
+class InstanceRegistry {
+ public:
+  explicit InstanceRegistry(double resolution, RegistryParams params = {});
+
+  double resolution() const { return resolution_; }
+  const RegistryParams& params() const { return params_; }
+  void setParams(const RegistryParams& params) { params_ = params; }
+
+  // --- categories (class id 0 is "unlabelled") ---
+  // Id of a category, added on first use; throws when the table would exceed 65535 entries.
+  uint16_t categoryId(const std::string& name, bool is_thing);
+  int findCategory(const std::string& name) const;  // -1 if unknown
+  const CategoryInfo& category(uint16_t id) const { return categories_.at(id); }
+  size_t categoryCount() const { return categories_.size(); }
+
+  // --- ids ---
+  uint32_t find(uint32_t id) { return uf_.find(id); }
+  uint32_t root(uint32_t id) const { return uf_.root(id); }
+  const InstanceUnionFind& unionFind() const { return uf_; }
+  bool cannotLink(uint32_t a, uint32_t b) const { return uf_.cannotLink(a, b); }
+  bool addCannotLink(uint32_t a, uint32_t b) { return uf_.addCannotLink(a, b); }
+  // A new tentative instance with the next id.
+  uint32_t createInstance(uint16_t class_id, int64_t utime, const std::string& session);
+  // Unites the instances of a and b unless cannot-linked (returns the surviving, older root,
+  // or 0 when refused); the absorbed record's footprint, counts and sample move to the root.
+  uint32_t merge(uint32_t a, uint32_t b, int64_t utime);
+
+  // --- footprint ---
+  uint32_t instanceAt(const octomap::OcTreeKey& key) const;      // root owning the voxel, 0 if none
+  void assignVoxel(const octomap::OcTreeKey& key, uint32_t id);  // id 0 releases the voxel
+  size_t footprintVoxels() const { return voxel_owner_.size(); }
+
+  // --- observations ---
+  // One frame's observation of an instance; frames_seen counts each frame_index once.
+  void recordObservation(uint32_t id, int64_t frame_index, int64_t points, double equivalent_points,
+                         int64_t utime, const std::string& session);
+  PointReservoir* sampleOf(uint32_t id);
+  void setState(uint32_t id, InstanceState state);  // for the detection loop
+
+  // --- reading ---
+  const InstanceRecord* instance(uint32_t id) const;  // resolves id to its root; null if none
+  const std::map<uint32_t, InstanceRecord>& records() const { return records_; }  // by root id
+  // Footprint box (outer voxel faces); false when the footprint is empty.
+  bool bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const;
+  Eigen::Vector3d voxelCenter(const octomap::OcTreeKey& key) const;
+  InstanceInfo info(uint32_t id) const;
+  std::vector<InstanceInfo> infos(bool confirmed_only) const;  // ascending id
+  size_t confirmedCount() const;
+
+  // Serialization of everything but the octree (categories, union-find with cannot-links and
+  // merge history and next id, records with footprints and samples). readFrom throws
+  // std::runtime_error naming the broken part.
+  void writeTo(std::ostream& os) const;
+  static InstanceRegistry readFrom(std::istream& is);
+
+ private:
+  InstanceRecord* mutableRecord(uint32_t id);
+  void maybeConfirm(InstanceRecord& r) const;
+
+  struct Slot {
+    uint32_t root = 0;
+    uint32_t pos = 0;  // index in the owner's footprint vector
+  };
+  void removeFromFootprint(uint64_t packed, const Slot& slot);
+
+  double resolution_;
+  RegistryParams params_;
+  std::vector<CategoryInfo> categories_;
+  InstanceUnionFind uf_;
+  std::map<uint32_t, InstanceRecord> records_;
+  std::unordered_map<uint64_t, Slot> voxel_owner_;  // packKey -> owner
+};
+
+}  // namespace changemon

@@ -1,0 +1,152 @@
+#include "mapping/simulation/instance_metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "mapping/io/json_writer.h"
+
+namespace changemon {
+
+std::vector<MetricObject> metricObjects(const GroundTruth& gt) {
+  std::vector<MetricObject> out;
+  for (const auto& o : gt.objects) {
+    if (!o.monitored) continue;
+    out.push_back({o.gt_id, o.category, o.bbox_min, o.bbox_max, 0});
+    if (o.moved_to_min && o.moved_to_max)
+      out.push_back({o.gt_id, o.category, *o.moved_to_min, *o.moved_to_max, 0});
+  }
+  return out;
+}
+
+namespace {
+bool inside(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
+            double grow) {
+  return (p.array() >= lo.array() - grow).all() && (p.array() <= hi.array() + grow).all();
+}
+double distanceToBox(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
+                     const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d d = (lo - p).cwiseMax(p - hi).cwiseMax(Eigen::Vector3d::Zero());
+  return d.norm();
+}
+}  // namespace
+
+ObservedPointCounter::ObservedPointCounter(std::vector<MetricObject>* objects, double voxel)
+    : objects_(objects), grow_(voxel) {
+  for (uint32_t i = 0; i < objects_->size(); ++i) {
+    const auto& o = (*objects_)[i];
+    const Eigen::Vector3d lo = o.min.array() - grow_, hi = o.max.array() + grow_;
+    for (double x = std::floor(lo.x() / cell_); x <= std::floor(hi.x() / cell_); ++x)
+      for (double y = std::floor(lo.y() / cell_); y <= std::floor(hi.y() / cell_); ++y)
+        for (double z = std::floor(lo.z() / cell_); z <= std::floor(hi.z() / cell_); ++z)
+          grid_[cellOf(Eigen::Vector3d((x + 0.5) * cell_, (y + 0.5) * cell_, (z + 0.5) * cell_))]
+              .push_back(i);
+  }
+}
+
+uint64_t ObservedPointCounter::cellOf(const Eigen::Vector3d& p) const {
+  const auto c = [&](double v) { return uint64_t(int64_t(std::floor(v / cell_)) + (1 << 20)); };
+  return c(p.x()) | (c(p.y()) << 21) | (c(p.z()) << 42);
+}
+
+void ObservedPointCounter::add(const Eigen::Vector3f& pf) {
+  const Eigen::Vector3d p = pf.cast<double>();
+  auto it = grid_.find(cellOf(p));
+  if (it == grid_.end()) return;
+  for (uint32_t i : it->second) {
+    auto& o = (*objects_)[i];
+    if (inside(p, o.min, o.max, grow_)) ++o.observed_points;
+  }
+}
+
+InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
+                                       const std::vector<MetricInstance>& confirmed,
+                                       const InstanceMetricsParams& params) {
+  InstanceMetrics m;
+  m.instances_confirmed = int(confirmed.size());
+  const double g = params.voxel;
+  std::vector<int> covering(objects.size(), 0);
+  std::vector<double> purities;
+  for (const auto& inst : confirmed) {
+    std::map<size_t, int> assigned;  // object index -> voxels
+    for (const auto& c : inst.voxel_centers) {
+      size_t best = objects.size();
+      double best_d = std::numeric_limits<double>::max();
+      for (size_t o = 0; o < objects.size(); ++o) {
+        if (objects[o].category != inst.category) continue;
+        if (inside(c, objects[o].min, objects[o].max, 0.0)) {
+          best = o;
+          best_d = -1;
+          break;
+        }
+        if (inside(c, objects[o].min, objects[o].max, g)) {
+          const double d = distanceToBox(c, objects[o].min, objects[o].max);
+          if (d < best_d) {
+            best_d = d;
+            best = o;
+          }
+        }
+      }
+      if (best < objects.size()) ++assigned[best];
+    }
+    const double n = double(inst.voxel_centers.size());
+    const double need = std::max(double(params.cover_min_voxels), params.cover_share * n);
+    int covers = 0;
+    size_t dominant = objects.size();
+    int dominant_count = 0;
+    for (const auto& [o, count] : assigned) {
+      if (count >= need) {
+        ++covering[o];
+        ++covers;
+      }
+      if (count > dominant_count) {
+        dominant_count = count;
+        dominant = o;
+      }
+    }
+    if (covers >= 2) ++m.instances_over_merged;
+    double purity = 0;
+    if (dominant < objects.size() && n > 0) {
+      int in = 0;
+      for (const auto& c : inst.voxel_centers)
+        in += inside(c, objects[dominant].min, objects[dominant].max, g) ? 1 : 0;
+      purity = in / n;
+    }
+    purities.push_back(purity);
+  }
+  int split_free = 0;
+  for (size_t o = 0; o < objects.size(); ++o) {
+    if (objects[o].observed_points < params.min_observed_points) continue;
+    ++m.objects_evaluated;
+    if (covering[o] == 1) ++split_free;
+    if (covering[o] == 0) ++m.objects_missed;
+    if (covering[o] >= 2) ++m.objects_split;
+  }
+  m.split_free_fraction = m.objects_evaluated ? double(split_free) / m.objects_evaluated : 0.0;
+  m.over_merge_fraction =
+      m.instances_confirmed ? double(m.instances_over_merged) / m.instances_confirmed : 0.0;
+  if (!purities.empty()) {
+    std::sort(purities.begin(), purities.end());
+    const size_t k = purities.size();
+    m.purity_median = k % 2 ? purities[k / 2] : 0.5 * (purities[k / 2 - 1] + purities[k / 2]);
+  }
+  return m;
+}
+
+std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty) {
+  JsonWriter w(pretty);
+  w.beginObject();
+  w.field("split_free_fraction", m.split_free_fraction);
+  w.field("over_merge_fraction", m.over_merge_fraction);
+  w.field("purity_median", m.purity_median);
+  w.field("instances_confirmed", m.instances_confirmed);
+  w.field("objects_evaluated", m.objects_evaluated);
+  w.field("objects_split", m.objects_split);
+  w.field("objects_missed", m.objects_missed);
+  w.field("instances_over_merged", m.instances_over_merged);
+  w.endObject();
+  return w.str();
+}
+
+}  // namespace changemon

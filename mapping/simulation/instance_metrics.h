@@ -1,0 +1,82 @@
+#pragma once
+// How well the map's instances match the ground-truth objects (issue 4's targets):
+// - an object is "covered" by a confirmed instance of its category when at least
+//   max(cover_min_voxels, cover_share * instance voxels) of the instance's voxels are assigned to
+//   it; each voxel centre is assigned to the same-category object whose box contains it, else to
+//   the nearest one whose box grown by one voxel contains it (so touching books do not share);
+// - split_free_fraction: share of the evaluated objects (monitored, >= min_observed_points
+//   integrated points inside the box grown by one voxel) covered by exactly one confirmed
+//   instance (a missed object counts as not split-free);
+// - over_merge_fraction: share of confirmed instances covering two or more objects;
+// - purity of an instance: share of its voxels inside the box, grown by one voxel, of the object
+//   it has most voxels in (0 when it covers none); purity_median over confirmed instances.
+// A moved object is two objects here: its box before and its box after the move.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "mapping/simulation/ground_truth.h"
+
+namespace changemon {
+
+struct MetricObject {
+  int32_t gt_id = 0;
+  std::string category;
+  Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
+  int64_t observed_points = 0;
+};
+
+struct MetricInstance {
+  int64_t id = 0;
+  std::string category;
+  std::vector<Eigen::Vector3d> voxel_centers;
+};
+
+struct InstanceMetricsParams {
+  double voxel = 0.02;  // m, the map's resolution
+  int64_t min_observed_points = 200;
+  double cover_share = 0.2;
+  int cover_min_voxels = 3;
+};
+
+struct InstanceMetrics {
+  double split_free_fraction = 0;
+  double over_merge_fraction = 0;
+  double purity_median = 0;
+  int instances_confirmed = 0;
+  int objects_evaluated = 0;
+  int objects_split = 0;   // covered by two or more confirmed instances
+  int objects_missed = 0;  // covered by none
+  int instances_over_merged = 0;
+};
+
+// The monitored objects of a ground truth (moved ones twice), with zero observed points.
+std::vector<MetricObject> metricObjects(const GroundTruth& gt);
+
+// Counts integrated points inside each object's box grown by one voxel (a coarse grid keeps it
+// linear in the points).
+class ObservedPointCounter {
+ public:
+  ObservedPointCounter(std::vector<MetricObject>* objects, double voxel);
+  void add(const Eigen::Vector3f& p);
+
+ private:
+  uint64_t cellOf(const Eigen::Vector3d& p) const;
+  std::vector<MetricObject>* objects_;
+  double grow_;
+  double cell_ = 0.25;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> grid_;
+};
+
+InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
+                                       const std::vector<MetricInstance>& confirmed,
+                                       const InstanceMetricsParams& params);
+
+// One JSON object with the keys split_free_fraction, over_merge_fraction, purity_median,
+// instances_confirmed, objects_evaluated (plus the counts behind them).
+std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty = false);
+
+}  // namespace changemon

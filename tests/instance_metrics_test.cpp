@@ -1,0 +1,88 @@
+#include "mapping/simulation/instance_metrics.h"
+
+#include <gtest/gtest.h>
+
+#include "mapping/io/json_reader.h"
+
+namespace changemon {
+namespace {
+
+// Voxel centres of a box region at 2 cm.
+std::vector<Eigen::Vector3d> voxels(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  std::vector<Eigen::Vector3d> out;
+  for (double x = lo.x() + 0.01; x < hi.x(); x += 0.02)
+    for (double y = lo.y() + 0.01; y < hi.y(); y += 0.02)
+      for (double z = lo.z() + 0.01; z < hi.z(); z += 0.02) out.emplace_back(x, y, z);
+  return out;
+}
+
+TEST(InstanceMetrics, SplitOverMergeAndPurityByHand) {
+  // Two touching books (a, b), a cup, and a bottle nobody saw enough.
+  std::vector<MetricObject> objects = {
+      {1, "book", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.04, 0.2, 0.2), 500},
+      {2, "book", Eigen::Vector3d(0.04, 0, 0), Eigen::Vector3d(0.08, 0.2, 0.2), 500},
+      {3, "cup", Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(1.1, 1.1, 0.1), 500},
+      {4, "bottle", Eigen::Vector3d(2, 2, 0), Eigen::Vector3d(2.1, 2.1, 0.2), 50}};
+  std::vector<MetricInstance> inst;
+  // Book a: exactly one instance, touching book b's face is not a second cover.
+  inst.push_back({1, "book", voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.04, 0.2, 0.2))});
+  // Book b is split in two halves.
+  inst.push_back({2, "book", voxels(Eigen::Vector3d(0.04, 0, 0), Eigen::Vector3d(0.08, 0.1, 0.2))});
+  inst.push_back(
+      {3, "book", voxels(Eigen::Vector3d(0.04, 0.1, 0), Eigen::Vector3d(0.08, 0.2, 0.2))});
+  // The cup instance also swallowed a stray blob 30 cm away: purity (all voxels) 0.5.
+  auto cup = voxels(Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(1.1, 1.1, 0.1));
+  const size_t cup_n = cup.size();
+  auto blob = voxels(Eigen::Vector3d(1.4, 1, 0), Eigen::Vector3d(1.5, 1.1, 0.1));
+  cup.insert(cup.end(), blob.begin(), blob.end());
+  inst.push_back({4, "cup", cup});
+  // An instance covering both books.
+  inst.push_back({5, "book", voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.08, 0.2, 0.2))});
+
+  InstanceMetricsParams p;
+  const InstanceMetrics m = computeInstanceMetrics(objects, inst, p);
+  EXPECT_EQ(m.objects_evaluated, 3);  // the bottle has too few observed points
+  EXPECT_EQ(m.instances_confirmed, 5);
+  // Book a: instances 1 and 5 -> split; book b: 2, 3, 5 -> split; cup: 4 -> fine.
+  EXPECT_EQ(m.objects_split, 2);
+  EXPECT_NEAR(m.split_free_fraction, 1.0 / 3.0, 1e-12);
+  EXPECT_EQ(m.instances_over_merged, 1);
+  EXPECT_NEAR(m.over_merge_fraction, 0.2, 1e-12);
+  // Purities: 1, 1, 1, 0.5, and instance 5: half its voxels in either grown box -> 0.5+.
+  EXPECT_EQ(cup_n, blob.size());
+  EXPECT_NEAR(m.purity_median, 1.0, 1e-12);
+  const YAML::Node j = parseJson(instanceMetricsJson(m));
+  for (const char* k : {"split_free_fraction", "over_merge_fraction", "purity_median",
+                        "instances_confirmed", "objects_evaluated"})
+    EXPECT_TRUE(j[k].IsDefined()) << k;
+}
+
+TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
+  GroundTruth gt;
+  GroundTruthObject o;
+  o.gt_id = 7;
+  o.category = "cup";
+  o.monitored = true;
+  o.bbox_min = Eigen::Vector3d(0, 0, 0);
+  o.bbox_max = Eigen::Vector3d(0.1, 0.1, 0.1);
+  o.change = "moved";
+  o.moved_to_min = Eigen::Vector3d(1, 0, 0);
+  o.moved_to_max = Eigen::Vector3d(1.1, 0.1, 0.1);
+  gt.objects.push_back(o);
+  GroundTruthObject wall;
+  wall.category = "wall";
+  wall.monitored = false;
+  gt.objects.push_back(wall);
+  auto objects = metricObjects(gt);
+  ASSERT_EQ(objects.size(), 2u);
+  ObservedPointCounter counter(&objects, 0.02);
+  counter.add(Eigen::Vector3f(0.05f, 0.05f, 0.05f));
+  counter.add(Eigen::Vector3f(0.11f, 0.05f, 0.05f));  // within one voxel of the box
+  counter.add(Eigen::Vector3f(0.15f, 0.05f, 0.05f));  // outside
+  counter.add(Eigen::Vector3f(1.05f, 0.05f, 0.05f));
+  EXPECT_EQ(objects[0].observed_points, 2);
+  EXPECT_EQ(objects[1].observed_points, 1);
+}
+
+}  // namespace
+}  // namespace changemon

@@ -1,0 +1,258 @@
+#include <gtest/gtest.h>
+
+#include <set>
+#include <sstream>
+
+#include "mapping/integration/labelled_map.h"
+#include "tests/support/box_frames.h"
+
+namespace changemon {
+namespace {
+
+using test::Box;
+using test::lookAt;
+using test::renderBoxes;
+
+MappingConfig testConfig() {
+  MappingConfig c;
+  c.n_sample = 0;
+  c.n_discard = 0;
+  c.min_frames = 1;
+  c.resolution = 0.02;
+  return c;
+}
+
+Box table() { return {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 0.7), "table", false}; }
+
+// Camera 0.8 m in front of the scene (at x = -0.8), jittered a little per frame.
+Eigen::Isometry3d frontView(int i, double target_y = 0.0) {
+  const Eigen::Vector3d eye(-0.8, 0.05 * std::sin(i * 1.3), 1.0 + 0.03 * std::cos(i * 0.7));
+  return lookAt(eye, Eigen::Vector3d(0, target_y, 0.8));
+}
+
+// Share of an instance's voxels whose centres lie inside the box grown by one voxel.
+double purity(const InstanceRegistry& reg, uint32_t id, const Box& b) {
+  const InstanceRecord* r = reg.instance(id);
+  if (!r || r->footprint.empty()) return 0;
+  int inside = 0;
+  const double g = reg.resolution();
+  for (const auto& k : r->footprint) {
+    const Eigen::Vector3d c = reg.voxelCenter(k);
+    if ((c.array() >= b.min.array() - g).all() && (c.array() <= b.max.array() + g).all()) ++inside;
+  }
+  return double(inside) / double(r->footprint.size());
+}
+
+std::vector<uint32_t> rootsOfCategory(const InstanceRegistry& reg, const std::string& cat) {
+  std::vector<uint32_t> out;
+  for (const auto& [id, r] : reg.records())
+    if (reg.category(r.class_id).name == cat) out.push_back(id);
+  return out;
+}
+
+TEST(LabelledMap, TouchingSameClassBooksInOneFrameStayTwoInstances) {
+  // Two books standing side by side (touching along y = 0) on the table.
+  const Box a{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.15, 0.92), "book"};
+  LabelledMap map(testConfig());
+  for (int i = 0; i < 10; ++i)
+    map.integrate(
+        renderBoxes({table(), a, b}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+  const auto books = rootsOfCategory(map.registry(), "book");
+  ASSERT_EQ(books.size(), 2u);
+  EXPECT_TRUE(map.registry().cannotLink(books[0], books[1]));
+  // Each instance sits on one book.
+  const double pa0 = purity(map.registry(), books[0], a), pb0 = purity(map.registry(), books[0], b);
+  const double pa1 = purity(map.registry(), books[1], a), pb1 = purity(map.registry(), books[1], b);
+  EXPECT_GT(std::max(pa0 + pb1, pb0 + pa1), 1.8);
+  // The table is stored (stuff: class, no instance).
+  EXPECT_GE(map.registry().findCategory("table"), 1);
+  EXPECT_TRUE(rootsOfCategory(map.registry(), "table").empty());
+}
+
+TEST(LabelledMap, SameObjectWithFreshSegmentIdsEachFrameIsOneInstance) {
+  const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  LabelledMap map(testConfig());
+  for (int i = 0; i < 8; ++i) {
+    const auto r = map.integrate(
+        renderBoxes({table(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 7 * i + 3));
+    EXPECT_EQ(r.segments_associated, 1);
+    EXPECT_EQ(r.new_instances, i == 0 ? 1 : 0);
+  }
+  const auto cups = rootsOfCategory(map.registry(), "cup");
+  ASSERT_EQ(cups.size(), 1u);
+  const InstanceRecord* rec = map.registry().instance(cups[0]);
+  EXPECT_EQ(rec->frames_seen, 8);
+  EXPECT_GT(purity(map.registry(), cups[0], cup), 0.95);
+  EXPECT_EQ(rec->first_seen_utime, 0);
+  EXPECT_EQ(rec->last_seen_utime, 7000);
+  EXPECT_GT(rec->sample.points().size(), 100u);
+}
+
+TEST(LabelledMap, BridgingSegmentUnionsTwoInstancesKeepingTheOldestId) {
+  // A keyboard seen first as two separate pieces (its ends), then whole.
+  const Box left{Eigen::Vector3d(0, -0.25, 0.7), Eigen::Vector3d(0.15, -0.1, 0.73), "keyboard"};
+  const Box right{Eigen::Vector3d(0, 0.1, 0.7), Eigen::Vector3d(0.15, 0.25, 0.73), "keyboard"};
+  const Box whole{Eigen::Vector3d(0, -0.25, 0.7), Eigen::Vector3d(0.15, 0.25, 0.73), "keyboard"};
+  LabelledMap map(testConfig());
+  int64_t t = 0;
+  for (int i = 0; i < 3; ++i, ++t)
+    map.integrate(renderBoxes({table(), left}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+  for (int i = 0; i < 3; ++i, ++t)
+    map.integrate(renderBoxes({table(), right}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+  auto kb = rootsOfCategory(map.registry(), "keyboard");
+  ASSERT_EQ(kb.size(), 2u);
+  const uint32_t older = std::min(kb[0], kb[1]), newer = std::max(kb[0], kb[1]);
+  const auto r =
+      map.integrate(renderBoxes({table(), whole}, frontView(0), t, t * 1000, "t0", 128, 96, 106.0));
+  EXPECT_EQ(r.merges, 1);
+  kb = rootsOfCategory(map.registry(), "keyboard");
+  ASSERT_EQ(kb.size(), 1u);
+  EXPECT_EQ(kb[0], older);
+  EXPECT_EQ(map.registry().root(newer), older);
+  ASSERT_EQ(map.registry().unionFind().history().size(), 1u);
+  EXPECT_EQ(map.registry().unionFind().history()[0].absorbed, newer);
+  EXPECT_EQ(map.registry().unionFind().history()[0].utime, t * 1000);
+  EXPECT_GT(purity(map.registry(), older, whole), 0.95);
+  EXPECT_EQ(map.registry().instance(older)->frames_seen, 7);
+}
+
+TEST(LabelledMap, TentativeUntilNDiscardAndMinFrames) {
+  const Box laptop{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.2, 0.15, 0.72), "laptop"};
+  MappingConfig c = testConfig();
+  c.n_sample = 5000;
+  c.min_frames = 3;
+  c.n_discard = 400;  // the laptop gets ~250 of the 5000 samples per frame: two frames suffice
+  LabelledMap map(c);
+  std::vector<InstanceState> states;
+  for (int i = 0; i < 4; ++i) {
+    map.integrate(
+        renderBoxes({table(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
+    const auto ids = rootsOfCategory(map.registry(), "laptop");
+    ASSERT_EQ(ids.size(), 1u);
+    states.push_back(map.registry().instance(ids[0])->state);
+  }
+  EXPECT_EQ(states[0], InstanceState::kTentative);  // too few points and frames
+  EXPECT_EQ(states[1], InstanceState::kTentative);  // enough points, too few frames
+  EXPECT_EQ(states[2], InstanceState::kPresent);
+  // With a high n_discard the frames alone do not confirm it.
+  c.n_discard = 100000;
+  LabelledMap strict(c);
+  for (int i = 0; i < 4; ++i)
+    strict.integrate(
+        renderBoxes({table(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
+  EXPECT_EQ(strict.registry().confirmedCount(), 0u);
+  EXPECT_EQ(strict.registry().infos(true).size(), 0u);
+  EXPECT_EQ(strict.registry().infos(false).size(), 1u);
+}
+
+TEST(LabelledMap, NDiscardScalesWithPixelsUsedAtNSampleZero) {
+  // The laptop covers a fixed share of the frame, so its sample-equivalent points per frame
+  // are the same whether every pixel is used or 5000 are drawn.
+  const Box laptop{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.2, 0.15, 0.72), "laptop"};
+  MappingConfig full = testConfig(), sampled = testConfig();
+  full.n_sample = 0;
+  sampled.n_sample = 5000;
+  LabelledMap a(full), b(sampled);
+  const DecodedFrame f =
+      renderBoxes({table(), laptop}, frontView(0), 1, 1000, "t0", 128, 96, 106.0);
+  a.integrate(f);
+  b.integrate(f);
+  const auto* ra = a.registry().instance(1);
+  const auto* rb = b.registry().instance(1);
+  ASSERT_NE(ra, nullptr);
+  ASSERT_NE(rb, nullptr);
+  EXPECT_GT(ra->points_seen, 0);
+  EXPECT_NEAR(ra->equivalent_points, rb->equivalent_points, 0.1 * rb->equivalent_points);
+}
+
+TEST(LabelledMap, NSampleIsDeterministicPerFrame) {
+  const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  MappingConfig c = testConfig();
+  c.n_sample = 500;
+  auto run = [&](int64_t seq_offset) {
+    LabelledMap map(c);
+    for (int i = 0; i < 5; ++i)
+      map.integrate(renderBoxes({table(), cup}, frontView(i), i + seq_offset, 1000 * i, "t0", 128,
+                                96, 106.0));
+    std::stringstream tree, reg;
+    map.tree().write(tree);
+    map.registry().writeTo(reg);
+    return std::make_pair(tree.str(), reg.str());
+  };
+  const auto first = run(0), again = run(0), other = run(100);
+  EXPECT_EQ(first.first, again.first);
+  EXPECT_EQ(first.second, again.second);
+  EXPECT_NE(first.first, other.first);  // another seq draws other pixels
+}
+
+TEST(LabelledMap, OneMislabelledFrameDoesNotStealVoxels) {
+  const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  Box wrong = cup;
+  wrong.category = "bottle";
+  LabelledMap map(testConfig());
+  for (int i = 0; i < 5; ++i)
+    map.integrate(renderBoxes({table(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0));
+  const uint32_t id = rootsOfCategory(map.registry(), "cup").at(0);
+  // Voxels voted cup at least twice must survive one contrary vote; voxels seen once may not.
+  std::vector<octomap::OcTreeKey> strong;
+  for (const auto& k : map.registry().instance(id)->footprint)
+    if (map.tree().search(k)->labelWeight() >= 2) strong.push_back(k);
+  const size_t before = map.registry().instance(id)->footprint.size();
+  ASSERT_GT(strong.size(), before / 2);
+  map.integrate(renderBoxes({table(), wrong}, frontView(5), 5, 5000, "t0", 128, 96, 106.0));
+  for (const auto& k : strong) {
+    EXPECT_EQ(map.registry().instanceAt(k), id);
+    EXPECT_EQ(map.registry().category(map.tree().search(k)->classId()).name, "cup");
+  }
+  EXPECT_GE(map.registry().instance(id)->footprint.size(), strong.size());
+}
+
+TEST(LabelledMap, RegistryAndTreeRoundTripContinueIds) {
+  const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  const Box book{Eigen::Vector3d(0, 0.2, 0.7), Eigen::Vector3d(0.15, 0.22, 0.92), "book"};
+  MappingConfig c = testConfig();
+  LabelledMap map(c);
+  for (int i = 0; i < 4; ++i)
+    map.integrate(
+        renderBoxes({table(), cup, book}, frontView(i, 0.1), i, 1000 * i, "t0", 128, 96, 106.0));
+  std::stringstream tree, reg, views;
+  ASSERT_TRUE(map.tree().write(tree));
+  map.registry().writeTo(reg);
+  map.viewHistory().writeTo(views);
+  LabelledMap back(c, readLabelledOcTree(tree), InstanceRegistry::readFrom(reg),
+                   ViewHistory::readFrom(views, LabelledMap::viewHistoryParams(c)));
+  const auto a = map.registry().infos(false), b = back.registry().infos(false);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(instancesToJson({a[i]}), instancesToJson({b[i]}));
+  }
+  EXPECT_EQ(back.registry().unionFind().nextId(), map.registry().unionFind().nextId());
+  EXPECT_EQ(back.viewHistory().size(), map.viewHistory().size());
+  // A new object after the restart gets the next id, and the old ones keep associating.
+  const Box bottle{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.06, -0.24, 0.9), "bottle"};
+  const auto r = back.integrate(
+      renderBoxes({table(), cup, book, bottle}, frontView(5, 0.0), 5, 5000, "t1", 128, 96, 106.0));
+  EXPECT_EQ(r.new_instances, 1);
+  EXPECT_EQ(rootsOfCategory(back.registry(), "bottle").at(0), map.registry().unionFind().nextId());
+  EXPECT_EQ(rootsOfCategory(back.registry(), "cup").size(), 1u);
+  EXPECT_EQ(back.registry().instance(rootsOfCategory(back.registry(), "cup")[0])->last_session,
+            "t1");
+}
+
+TEST(LabelledMap, InstancesJsonHasInstanceTFieldNames) {
+  InstanceInfo info;
+  info.id = 4;
+  info.category = "cup";
+  info.state = InstanceState::kPresent;
+  const std::string json = instancesToJson({info});
+  for (const char* key :
+       {"\"id\"", "\"category\"", "\"state\"", "\"bbox_min\"", "\"bbox_max\"", "\"voxel_count\"",
+        "\"points_seen\"", "\"frames_seen\"", "\"first_seen_utime\"", "\"last_seen_utime\"",
+        "\"first_session\"", "\"last_session\""})
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  EXPECT_NE(json.find("\"present\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace changemon

@@ -1,0 +1,147 @@
+#include "mapping/core/view_history.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "tests/support/box_frames.h"
+
+namespace changemon {
+namespace {
+
+using test::Box;
+using test::lookAt;
+using test::renderBoxes;
+
+// A wall 2 m in front of a camera at the origin looking along +x.
+DecodedFrame wallFrame(int64_t seq, int64_t utime, const std::string& session = "t0",
+                       const Eigen::Vector3d& eye = Eigen::Vector3d(0, 0, 1)) {
+  const std::vector<Box> boxes = {{Eigen::Vector3d(eye.x() + 2.0, -5, -5),
+                                   Eigen::Vector3d(eye.x() + 2.1, 5, 5), "wall", false}};
+  return renderBoxes(boxes, lookAt(eye, eye + Eigen::Vector3d(1, 0, 0)), seq, utime, session);
+}
+
+TEST(ViewHistory, SortsPointsIntoEmptyOccupiedOccludedUnobserved) {
+  ViewHistory h;
+  h.addKeyframe(wallFrame(1, 1000));
+  ASSERT_EQ(h.size(), 1u);
+  const auto empty = h.query(Eigen::Vector3d(1.0, 0.1, 1.0));
+  EXPECT_EQ(empty.empty, 1);
+  const auto occupied = h.query(Eigen::Vector3d(2.0, 0.0, 1.2));
+  EXPECT_EQ(occupied.occupied, 1);
+  const auto occluded = h.query(Eigen::Vector3d(3.0, 0.0, 1.0));
+  EXPECT_EQ(occluded.occluded, 1);
+  const auto outside = h.query(Eigen::Vector3d(1.0, 3.0, 1.0));  // far outside the view cone
+  EXPECT_EQ(outside.unobserved, 1);
+  const auto behind = h.query(Eigen::Vector3d(-1.0, 0.0, 1.0));
+  EXPECT_EQ(behind.unobserved, 1);
+  // Just in front of the surface, within the margin: not "seen empty".
+  const auto near_surface = h.query(Eigen::Vector3d(1.98, 0.0, 1.0));
+  EXPECT_EQ(near_surface.empty, 0);
+}
+
+TEST(ViewHistory, InvalidOrLowConfidenceDepthIsNotObserved) {
+  DecodedFrame f = wallFrame(1, 1000);
+  std::fill(f.confidence.begin(), f.confidence.end(), kConfidenceLow);
+  ViewHistory h;
+  h.addKeyframe(f);
+  EXPECT_EQ(h.query(Eigen::Vector3d(1.0, 0.0, 1.0)).unobserved, 1);
+  DecodedFrame g = wallFrame(2, 2000);
+  std::fill(g.depth_m.begin(), g.depth_m.end(), 0.f);
+  h.addKeyframe(g);
+  EXPECT_EQ(h.query(Eigen::Vector3d(1.0, 0.0, 1.0)).unobserved, 2);
+}
+
+TEST(ViewHistory, MinPoolingIsConservativeAtDepthEdges) {
+  // A thin pole 1 m away in front of the wall: cells that contain the pole's edge have a
+  // minimum depth of 1 m, so a point at 1.5 m just beside the pole is not claimed "empty".
+  const Eigen::Vector3d eye(0, 0, 1);
+  const std::vector<Box> boxes = {
+      {Eigen::Vector3d(2.0, -5, -5), Eigen::Vector3d(2.1, 5, 5), "wall", false},
+      {Eigen::Vector3d(1.0, -0.01, -5), Eigen::Vector3d(1.02, 0.01, 5), "pole", false}};
+  ViewHistory h;
+  h.addKeyframe(renderBoxes(boxes, lookAt(eye, eye + Eigen::Vector3d(1, 0, 0)), 1, 1));
+  const auto beside = h.query(Eigen::Vector3d(1.5, 0.02, 1.0));
+  EXPECT_EQ(beside.empty, 0);
+  const auto far_side = h.query(Eigen::Vector3d(1.5, 0.4, 1.0));
+  EXPECT_EQ(far_side.empty, 1);
+}
+
+TEST(ViewHistory, FiltersByTimeAndSession) {
+  ViewHistory h;
+  h.addKeyframe(wallFrame(1, 1000, "t0"));
+  h.addKeyframe(wallFrame(2, 2000, "t1"));
+  const Eigen::Vector3d p(1.0, 0.0, 1.0);
+  EXPECT_EQ(h.query(p).empty, 2);
+  ViewQuery before;
+  before.max_utime = 1500;
+  EXPECT_EQ(h.query(p, before).empty, 1);
+  ViewQuery only_t1;
+  only_t1.only_session = "t1";
+  EXPECT_EQ(h.query(p, only_t1).empty, 1);
+  ViewQuery not_t1;
+  not_t1.exclude_session = "t1";
+  EXPECT_EQ(h.query(p, not_t1).empty, 1);
+  ViewQuery unknown;
+  unknown.only_session = "t9";
+  EXPECT_EQ(h.query(p, unknown).empty, 0);
+}
+
+TEST(ViewHistory, KeyframesWhenMovedTurnedOrAfterInterval) {
+  ViewHistoryParams params;
+  params.max_interval_frames = 5;
+  ViewHistory h(params);
+  EXPECT_TRUE(h.observe(wallFrame(1, 1)));
+  for (int i = 2; i <= 5; ++i) EXPECT_FALSE(h.observe(wallFrame(i, i)));
+  EXPECT_TRUE(h.observe(wallFrame(6, 6)));  // fifth frame since the last keyframe
+  EXPECT_TRUE(h.observe(wallFrame(7, 7, "t0", Eigen::Vector3d(0, 0.3, 1))));  // moved 30 cm
+  EXPECT_FALSE(h.observe(wallFrame(8, 8, "t0", Eigen::Vector3d(0, 0.35, 1))));
+  EXPECT_TRUE(h.observe(wallFrame(9, 9, "t1", Eigen::Vector3d(0, 0.35, 1))));  // new session
+  EXPECT_EQ(h.size(), 4u);
+}
+
+TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {
+  ViewHistoryParams params;
+  params.capacity = 10;
+  ViewHistory h(params);
+  int64_t t = 0;
+  auto add = [&](const std::string& session, const Eigen::Vector3d& eye) {
+    ++t;
+    h.addKeyframe(wallFrame(t, 100 * t, session, eye));
+  };
+  const Eigen::Vector3d place_a(0, 0, 1), place_b(0, 3, 1);
+  for (int i = 0; i < 3; ++i) add("t0", place_a);
+  for (int i = 0; i < 2; ++i) add("t0", place_b);
+  for (int i = 0; i < 30; ++i) add("t1", place_a);
+  EXPECT_EQ(h.size(), 10u);
+  EXPECT_EQ(h.evictions(), 25);
+  int a_t0 = 0, b = 0;
+  for (const auto& k : h.keyframes()) {
+    if (k.position.y() > 1.0) ++b;
+    if (k.position.y() < 1.0 && h.sessionName(k.session) == "t0") ++a_t0;
+  }
+  EXPECT_EQ(b, 2);
+  EXPECT_EQ(a_t0, 3);
+  EXPECT_GT(h.bytes(), 10u * 2u * 16u * 12u * 2u);
+}
+
+TEST(ViewHistory, RoundTripAndCorruptionIsReported) {
+  ViewHistory h;
+  h.addKeyframe(wallFrame(1, 1000, "t0"));
+  h.addKeyframe(wallFrame(2, 2000, "t1", Eigen::Vector3d(0, 1, 1)));
+  std::stringstream ss;
+  h.writeTo(ss);
+  ViewHistory back = ViewHistory::readFrom(ss);
+  ASSERT_EQ(back.size(), 2u);
+  const Eigen::Vector3d p(1.0, 0.5, 1.0);
+  const auto a = h.query(p), b = back.query(p);
+  EXPECT_EQ(a.empty, b.empty);
+  EXPECT_EQ(a.unobserved, b.unobserved);
+  EXPECT_EQ(back.sessionName(back.keyframes()[1].session), "t1");
+  const std::string bytes = ss.str();
+  std::stringstream cut(bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(ViewHistory::readFrom(cut), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace changemon
