@@ -1,5 +1,6 @@
-// The map export writers: PLY header and vertex data (ASCII and binary), the instance palette,
-// and the top-down PNG's size, colours, boxes and scale bar.
+// The map export: PLY header and vertex data (ASCII and binary), the instance palette, the
+// top-down PNG's size, colours, boxes and scale bar; the map as state sections; and
+// `changemon export` from a saved state directory.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -8,7 +9,10 @@
 #include <sstream>
 
 #include "mapping/io/atomic_file.h"
+#include "mapping/io/json_reader.h"
 #include "mapping/io/map_export.h"
+#include "mapping/io/map_export_content.h"
+#include "mapping/io/map_state.h"
 #include "tests/support/test_util.h"
 
 namespace changemon {
@@ -161,6 +165,188 @@ TEST(MapExportTopDown, EmptyMapStillGivesAnImage) {
   TopDownInfo info = writeTopDownPng(dir / "e.png", {}, {}, TopDownOptions{});
   EXPECT_GT(info.width, 0);
   EXPECT_FALSE(cv::imread(dir / "e.png").empty());
+}
+
+}  // namespace
+}  // namespace changemon
+
+// ---------------------------------------------------------------------------------------------
+// From a saved state to the files: a small map (a floor of stuff, a confirmed book, a tentative
+// cup) through MapState, StateStore and `changemon export`.
+
+#include "mapping/io/json_reader.h"
+#include "mapping/io/map_export_content.h"
+#include "mapping/io/map_state.h"
+
+namespace changemon {
+namespace {
+
+struct SmallMap {
+  std::unique_ptr<LabelledOcTree> tree = std::make_unique<LabelledOcTree>(0.05);
+  std::unique_ptr<InstanceRegistry> registry;
+  uint32_t book = 0, cup = 0;
+  size_t occupied = 0;
+
+  SmallMap() {
+    RegistryParams params;
+    params.n_discard = 10;
+    params.min_frames = 2;
+    registry = std::make_unique<InstanceRegistry>(0.05, params);
+    const uint16_t floor_class = registry->categoryId("floor", false);
+    const uint16_t book_class = registry->categoryId("book", true);
+    const uint16_t cup_class = registry->categoryId("cup", true);
+    book = registry->createInstance(book_class, 1000, "t1");
+    cup = registry->createInstance(cup_class, 1000, "t1");
+    auto put = [&](double x, double y, double z, uint16_t cls, uint32_t inst) {
+      octomap::OcTreeKey key = tree->coordToKey(x, y, z);
+      LabelledOcTreeNode* n = tree->updateNode(key, true);
+      n->setLabel(cls, inst, 4);
+      if (inst) registry->assignVoxel(key, inst);
+      ++occupied;
+    };
+    for (int i = 0; i < 20; ++i)
+      for (int j = 0; j < 20; ++j) put(0.025 + 0.05 * i, 0.025 + 0.05 * j, 0.025, floor_class, 0);
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j)
+        for (int k = 0; k < 4; ++k)
+          put(0.325 + 0.05 * i, 0.525 + 0.05 * j, 0.075 + 0.05 * k, book_class, book);
+    put(0.825, 0.125, 0.075, cup_class, cup);
+    registry->recordObservation(book, 1, 50, 50, 2000, "t1");
+    registry->recordObservation(book, 2, 50, 50, 3000, "t1");
+    registry->recordObservation(cup, 2, 3, 3, 3000, "t1");
+  }
+};
+
+TEST(MapState, RoundTripsTreeAndRegistryThroughASnapshot) {
+  SmallMap m;
+  StateMeta meta;
+  meta.next_instance_id = 3;
+  StateSnapshot snap = mapStateSnapshot(*m.tree, *m.registry, meta, {{"view_history", "vh"}});
+  EXPECT_TRUE(snap.sections.count(kTreeSection));
+  EXPECT_TRUE(snap.sections.count(kRegistrySection));
+  MapState back = restoreMapState(StateStore::decode(StateStore::encode(snap)));
+  EXPECT_EQ(back.tree->getNumLeafNodes(), m.tree->getNumLeafNodes());
+  EXPECT_EQ(back.registry->confirmedCount(), 1u);
+  EXPECT_EQ(back.registry->info(m.book).voxel_count, 24);
+  EXPECT_EQ(back.extra_sections.at("view_history"), "vh");
+  EXPECT_EQ(back.meta.next_instance_id, 3);
+
+  StateSnapshot broken = snap;
+  broken.sections.erase(kRegistrySection);
+  try {
+    restoreMapState(broken);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("registry"), std::string::npos);
+  }
+  broken = snap;
+  broken.sections[kTreeSection] = "not an octree";
+  try {
+    restoreMapState(broken);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("section 'tree'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MapExportContent, ColoursByInstanceAndStateAndListsConfirmedOnly) {
+  SmallMap m;
+  ExportContent c = collectExportContent(*m.tree, *m.registry, ExportColoring::kInstance, false);
+  EXPECT_EQ(c.points.size(), m.occupied);
+  size_t book_coloured = 0, grey = 0;
+  for (const auto& p : c.points) {
+    book_coloured += p.rgb == instanceColor(m.book);
+    grey += p.rgb == kStuffGrey;
+  }
+  EXPECT_EQ(book_coloured, 24u);
+  EXPECT_EQ(grey, 400u + 1u);  // floor and the tentative cup
+  ASSERT_EQ(c.instances.size(), 1u);
+  EXPECT_EQ(c.instances[0].id, m.book);
+  ASSERT_EQ(c.boxes.size(), 1u);
+  EXPECT_NEAR(c.boxes[0].bbox_min[0], 0.30, 1e-9);
+  EXPECT_NEAR(c.boxes[0].bbox_max[2], 0.25, 1e-9);
+
+  m.registry->setState(m.book, InstanceState::kRemoved);
+  ExportContent s = collectExportContent(*m.tree, *m.registry, ExportColoring::kChangeState, true);
+  size_t red = 0;
+  for (const auto& p : s.points) red += p.rgb == changeStateColor(2);
+  EXPECT_EQ(red, 24u);
+  EXPECT_EQ(s.instances.size(), 2u);  // with the tentative cup
+}
+
+TEST(ExportCommand, WritesPlyJsonAndPngAndFallsBackPastADamagedGeneration) {
+  test::TempDir dir;
+  SmallMap m;
+  StateStore store(dir / "state");
+  ASSERT_TRUE(store.save(mapStateSnapshot(*m.tree, *m.registry, StateMeta{})).ok);
+  ASSERT_TRUE(store.save(mapStateSnapshot(*m.tree, *m.registry, StateMeta{})).ok);
+
+  const std::string cmd = std::string(CHANGEMON_BIN) + " export --state " + dir / "state" +
+                          " --out " + dir / "out" + " --ply ascii --up z";
+  test::CommandResult r = test::runCommand(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("state-2.chm"), std::string::npos) << r.output;
+
+  // map.ply: one vertex per occupied voxel.
+  std::istringstream ply(readFileBytes(dir / "out/map.ply"));
+  std::string line;
+  size_t declared = 0, rows = 0;
+  bool in_body = false;
+  while (std::getline(ply, line)) {
+    if (in_body) {
+      rows += !line.empty();
+    } else if (line.rfind("element vertex ", 0) == 0) {
+      declared = std::stoul(line.substr(15));
+    } else if (line == "end_header") {
+      in_body = true;
+    }
+  }
+  EXPECT_EQ(declared, m.occupied);
+  EXPECT_EQ(rows, m.occupied);
+
+  // instances.json: instance_t's field names, exactly.
+  YAML::Node list = loadJsonFile(dir / "out/instances.json");
+  ASSERT_TRUE(list.IsSequence());
+  ASSERT_EQ(list.size(), 1u);
+  std::set<std::string> keys;
+  for (const auto& kv : list[0]) keys.insert(kv.first.as<std::string>());
+  EXPECT_EQ(keys,
+            (std::set<std::string>{"id", "category", "state", "bbox_min", "bbox_max", "voxel_count",
+                                   "points_seen", "frames_seen", "first_seen_utime",
+                                   "last_seen_utime", "first_session", "last_session"}));
+  EXPECT_EQ(list[0]["id"].as<int64_t>(), m.book);
+  EXPECT_EQ(list[0]["category"].as<std::string>(), "book");
+  EXPECT_EQ(list[0]["voxel_count"].as<int>(), 24);
+
+  // topdown.png: 1 m x 1 m of floor at 1 cm per pixel plus 40 px margins.
+  cv::Mat png = cv::imread(dir / "out/topdown.png");
+  ASSERT_FALSE(png.empty());
+  EXPECT_NEAR(png.cols, 180, 1);
+  EXPECT_NEAR(png.rows, 180, 1);
+
+  // Damage the newest generation: the export reports it and uses generation 1.
+  std::string bytes = readFileBytes(store.pathFor(2));
+  bytes[bytes.size() / 2] ^= 1;
+  writeFileAtomic(store.pathFor(2), bytes);
+  r = test::runCommand(cmd);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipped " + store.pathFor(2) + ": payload checksum mismatch"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("generation 1"), std::string::npos) << r.output;
+}
+
+TEST(ExportCommand, MissingStateAndBadOptionsAreErrors) {
+  test::TempDir dir;
+  test::CommandResult r = test::runCommand(std::string(CHANGEMON_BIN) + " export --state " +
+                                           dir / "none" + " --out " + dir / "out");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("no valid state snapshot in " + dir / "none"), std::string::npos)
+      << r.output;
+  r = test::runCommand(std::string(CHANGEMON_BIN) + " export --state " + dir.path() +
+                       " --color rainbow");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--color"), std::string::npos) << r.output;
 }
 
 }  // namespace
