@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "daemon/config/app_config.h"
+#include "daemon/config/config_options.h"
 
 namespace changemon {
 namespace {
@@ -92,6 +93,7 @@ class Mutator {
         "a: b # c", "'quoted' \"double\"", "tab\there", "true",
         "12",       "line\nbreak",         "[x, y]",    "  pad  "};
     v = std::string(kTricky[index_++ % 8]) + " " + name + "://x";
+    if (name == "file") v += " caf\xc3\xa9 \xc2\x85nel \xe2\x80\xa8ls \xef\xbb\xbf";
   }
   void field(const std::string&, std::vector<std::string>& v, const std::string&) {
     v = {"cell phone", "a,b", "- dash", "", "null"};
@@ -220,6 +222,25 @@ TEST(Config, FileValuesOverrideOnlyTheirKeys) {
   expected.logging.event_lines = false;
   expected.lcm.input_url = "file:///tmp/scan.lcmlog?mode=r";
   EXPECT_EQ(flatten(c), flatten(expected));
+}
+
+TEST(ConfigOptions, TakesConfigAndRepeatedSetFromTheCommandLine) {
+  std::string file = writeConfig("options", "mapping:\n  k_merge: 9\n  n_sample: 100\n");
+  ConfigOptions options;
+  ArgParser parser("test", "test");
+  options.addTo(parser);
+  std::vector<std::string> args = {"test",  "--config",           file,
+                                   "--set", "mapping.k_merge=11", "--set=detection.detector=knn"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  ASSERT_FALSE(parser.parse(static_cast<int>(argv.size()), argv.data()).has_value());
+  EXPECT_EQ(options.file, file);
+  AppConfig c = options.load();
+  EXPECT_EQ(c.mapping.k_merge, 11);
+  EXPECT_EQ(c.mapping.n_sample, 100);
+  EXPECT_EQ(c.detection.detector, "knn");
+  options.sets.push_back("mapping.k_merge=0");
+  EXPECT_THROW(options.load(), ConfigError);
 }
 
 TEST(ConfigErrors, UnknownKeyAtTopLevelSuggestsTheSection) {

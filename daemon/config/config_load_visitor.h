@@ -5,6 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <limits>
 #include <map>
 #include <string>
 #include <type_traits>
@@ -46,6 +48,9 @@ class LoadVisitor {
     if constexpr (std::is_integral_v<T>) {
       long long parsed;
       if (!readInteger(*e, &parsed)) return;
+      // A bound beyond what T holds would let the cast below wrap.
+      lo = std::max(lo, static_cast<double>(std::numeric_limits<T>::lowest()));
+      hi = std::min(hi, static_cast<double>(std::numeric_limits<T>::max()));
       if (!inRange(*e, static_cast<double>(parsed), lo, hi, unit)) return;
       value = static_cast<T>(parsed);
     } else {

@@ -44,8 +44,26 @@ bool canBePlain(const std::string& s) {
 std::string yamlString(const std::string& s) {
   if (canBePlain(s)) return s;
   std::string out = "\"";
-  for (char ch : s) {
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char ch = s[i];
     unsigned char c = static_cast<unsigned char>(ch);
+    // Unicode characters a YAML reader may take as line breaks (NEL, LS, PS) or a byte-order
+    // mark: escaped, or they would not read back as themselves.
+    if (s.compare(i, 2, "\xc2\x85") == 0) {
+      out += "\\u0085";
+      ++i;
+      continue;
+    }
+    if (s.compare(i, 3, "\xe2\x80\xa8") == 0 || s.compare(i, 3, "\xe2\x80\xa9") == 0) {
+      out += s[i + 2] == '\xa8' ? "\\u2028" : "\\u2029";
+      i += 2;
+      continue;
+    }
+    if (s.compare(i, 3, "\xef\xbb\xbf") == 0) {
+      out += "\\ufeff";
+      i += 2;
+      continue;
+    }
     switch (c) {
       case '"':
         out += "\\\"";

@@ -18,3 +18,13 @@ add_executable(frame_decoder_fuzz_seeds make_frame_seeds.cpp
 target_include_directories(frame_decoder_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(frame_decoder_fuzz_seeds PRIVATE Eigen3::Eigen changemon_lcmtypes)
 target_compile_options(frame_decoder_fuzz_seeds PRIVATE -Wno-unknown-warning-option)
+
+# The configuration loader (tests/fuzz/config_loader_fuzz.cpp says how to run it). Every source
+# of daemon/config but the command-line glue, which needs ArgParser.
+file(GLOB CONFIG_FUZZ_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/daemon/config/*.cpp)
+list(FILTER CONFIG_FUZZ_SOURCES EXCLUDE REGEX "config_options\\.cpp$")
+add_executable(config_loader_fuzz config_loader_fuzz.cpp ${CONFIG_FUZZ_SOURCES})
+target_include_directories(config_loader_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(config_loader_fuzz PRIVATE ${CHANGEMON_FUZZ_FLAGS} -g)
+target_link_options(config_loader_fuzz PRIVATE ${CHANGEMON_FUZZ_FLAGS})
+target_link_libraries(config_loader_fuzz PRIVATE yaml-cpp)
