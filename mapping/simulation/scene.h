@@ -13,7 +13,7 @@
 namespace changemon::sim {
 
 struct RayHit {
-  double t = 0;     // ray parameter (depth when dir has unit camera z)
+  double t = 0;        // ray parameter (depth when dir has unit camera z)
   int object = -1;     // index into Scene::objects
   int primitive = -1;  // internal primitive index (a hint for the next, neighbouring ray)
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
