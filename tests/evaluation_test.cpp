@@ -311,6 +311,32 @@ TEST(ChangeMetricsTest, LaterPassesAreScoredAgainstThePassBefore) {
   EXPECT_EQ(early.counts.removed_detected, 0);
 }
 
+TEST(ChangeMetricsTest, AMoveIsScoredInThePairOfItsMoveSession) {
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  GroundTruthObject o = object(1, "cup", 0, "moved");
+  o.present_in = {"t0", "t1", "t2"};
+  o.moved_to_min = Eigen::Vector3d(3, 0, 0.7);
+  o.moved_to_max = Eigen::Vector3d(3.2, 0.2, 0.9);
+  o.moved_in = "t2";
+  gt.objects.push_back(o);
+  const std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "cup", 0, 91000000, "t2"),
+                                           event(ChangeKind::kAdded, "cup", 3, 91000000, "t2")};
+  SceneScore s = scoreScene(gt, events, "late-move");
+  EXPECT_EQ(s.pairs[0].counts.no_change, 1);  // still at the old place in t1
+  EXPECT_EQ(s.pairs[0].counts.removed, 0);
+  EXPECT_EQ(s.pairs[1].counts.removed_detected, 1);
+  EXPECT_EQ(s.pairs[1].counts.added_detected, 1);
+  // Without moved_in the move would be taken to happen in t1 (second session of present_in).
+  gt.objects[0].moved_in.clear();
+  s = scoreScene(gt, events, "early-move");
+  EXPECT_EQ(s.pairs[0].counts.removed, 1);
+  EXPECT_EQ(s.pairs[1].counts.no_change, 1);
+  EXPECT_EQ(s.pairs[1].counts.false_removed_on_present, 0);  // REMOVED at the old box: no object
+  EXPECT_EQ(s.pairs[1].counts.unmatched_removed, 1);
+  EXPECT_EQ(s.pairs[1].counts.false_added_on_present, 1);  // ADDED where it already was
+}
+
 TEST(ChangeMetricsTest, TwoSessionChangeMustAgreeWithPresentIn) {
   GroundTruth gt = twoSessions();
   gt.objects.push_back(object(17, "cup", 0, "removed"));

@@ -34,6 +34,7 @@ GroundTruth sampleGroundTruth() {
   cup.change = "moved";
   cup.moved_to_min = Eigen::Vector3d(1, 2, 0.75);
   cup.moved_to_max = Eigen::Vector3d(1.0625, 2.0625, 0.875);
+  cup.moved_in = "t1";
   GroundTruthObject wall;
   wall.gt_id = 9;
   wall.category = "wall";
@@ -91,6 +92,7 @@ TEST(GroundTruth, RoundTripsEveryField) {
       EXPECT_EQ(*b.moved_to_min, *a.moved_to_min);
       EXPECT_EQ(*b.moved_to_max, *a.moved_to_max);
     }
+    EXPECT_EQ(b.moved_in, a.moved_in);
     EXPECT_EQ(b.visible_fraction, a.visible_fraction);
     EXPECT_EQ(b.first_observed_utime, a.first_observed_utime);
     EXPECT_EQ(b.first_observed_frame, a.first_observed_frame);
@@ -133,6 +135,8 @@ TEST(GroundTruth, ErrorsNameFileAndField) {
   EXPECT_NE(e.find("sessions[1].frame_count: expected a 32-bit integer"), std::string::npos) << e;
   e = errorOf(replaced("\"moved_to\"", "\"moved_away\""));
   EXPECT_NE(e.find("objects[1].moved_to: missing (change is moved)"), std::string::npos) << e;
+  e = errorOf(replaced("\"moved_in\": \"t1\"", "\"moved_in\": \"t9\""));
+  EXPECT_NE(e.find("objects[1].moved_in: 't9' is not in present_in"), std::string::npos) << e;
   e = errorOf("{\"scene\": \"x\", \"sessions\": [");
   EXPECT_NE(e.find("gt.json:1: not valid JSON"), std::string::npos) << e;
   e = errorOf("[1, 2]");

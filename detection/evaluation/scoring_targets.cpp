@@ -27,22 +27,28 @@ bool presentIn(const GroundTruthObject& o, const std::string& session) {
   return std::find(o.present_in.begin(), o.present_in.end(), session) != o.present_in.end();
 }
 
+// Index of the first session in which a moved object is at moved_to: moved_in, or else the
+// second session of present_in (in session order); sessions.size() if there is none.
+size_t moveSession(const GroundTruth& gt, const GroundTruthObject& o) {
+  int present_seen = 0;
+  for (size_t i = 0; i < gt.sessions.size(); ++i) {
+    const std::string& id = gt.sessions[i].session_id;
+    if (!o.moved_in.empty() ? id == o.moved_in : presentIn(o, id) && ++present_seen == 2) return i;
+  }
+  return gt.sessions.size();
+}
+
 // Where the object is in session `index`, or nullopt if it is absent there. A moved object is
-// at its old box in the first session of present_in (in session order), at moved_to later.
-// `old_place` tells which of the two it is.
+// at its old box before its move session, at moved_to from then on; `old_place` tells which.
 std::optional<Box> placeIn(const GroundTruth& gt, const GroundTruthObject& o, size_t index,
                            bool* old_place) {
   *old_place = true;
   if (!presentIn(o, gt.sessions[index].session_id)) return std::nullopt;
   if (o.change != "moved" || !o.moved_to_min || !o.moved_to_max)
     return toBox(o.bbox_min, o.bbox_max);
-  for (size_t i = 0; i < index; ++i) {
-    if (presentIn(o, gt.sessions[i].session_id)) {
-      *old_place = false;
-      return toBox(*o.moved_to_min, *o.moved_to_max);
-    }
-  }
-  return toBox(o.bbox_min, o.bbox_max);
+  if (index < moveSession(gt, o)) return toBox(o.bbox_min, o.bbox_max);
+  *old_place = false;
+  return toBox(*o.moved_to_min, *o.moved_to_max);
 }
 
 void checkTwoSessionChange(const GroundTruth& gt, const GroundTruthObject& o) {

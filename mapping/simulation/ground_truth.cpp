@@ -107,6 +107,13 @@ GroundTruthObject readObject(const YAML::Node& n, const std::string& path,
     o.moved_to_max = readVec3(m, mpath, "bbox_max");
     checkBox(*o.moved_to_min, *o.moved_to_max, mpath);
   }
+  if (json::hasMember(n, "moved_in")) {
+    const std::string mpath = json::childPath(path, "moved_in");
+    if (o.change != "moved") json::fail(mpath, "only allowed when change is moved");
+    o.moved_in = json::asString(n["moved_in"], mpath);
+    if (std::find(o.present_in.begin(), o.present_in.end(), o.moved_in) == o.present_in.end())
+      json::fail(mpath, "'" + o.moved_in + "' is not in present_in");
+  }
 
   o.visible_fraction = readSessionMap<double>(n, path, "visible_fraction", sessions,
                                               [](const YAML::Node& v, const std::string& p) {
@@ -184,6 +191,7 @@ std::string groundTruthToJson(const GroundTruth& gt) {
       writeVec3(w, "bbox_min", *o.moved_to_min);
       writeVec3(w, "bbox_max", *o.moved_to_max);
       w.endObject();
+      if (!o.moved_in.empty()) w.field("moved_in", o.moved_in);
     }
     writeSessionMap(w, "visible_fraction", o.visible_fraction);
     writeSessionMap(w, "first_observed_utime", o.first_observed_utime);

@@ -28,11 +28,14 @@ struct GroundTruthObject {
   Eigen::Vector3d bbox_max = Eigen::Vector3d::Zero();
   std::vector<std::string> present_in;  // sessions in which the object is in the scene
   // "no_change", "removed", "added" or "moved". With more than two sessions the evaluation
-  // derives each pass pair's truth from present_in; "moved" says the object is at bbox in the
-  // first session of present_in and at moved_to from the next session of present_in on.
+  // derives each pass pair's truth from present_in; "moved" says the object is at bbox before
+  // the session moved_in and at moved_to from moved_in on.
   std::string change;
   // For "moved": the box at the new place (the move is a removal here plus an addition there).
   std::optional<Eigen::Vector3d> moved_to_min, moved_to_max;
+  // For "moved": the first session in which the object is at moved_to. Empty means the second
+  // session of present_in (the only choice with two sessions). Written only when set.
+  std::string moved_in;
   // Per session: share of the object's surface (for an absent object: of its former volume's
   // visible surface) that the pass's frames observed. For a moved object these per-session
   // measures describe the old place (bbox_min/max): in the pass after the move, how well its
