@@ -175,6 +175,7 @@ std::optional<InstanceDecisionStatus> VisibilityDetector::status(int64_t id) con
   s.confidence = t.evidence.absentProbability();
   s.coverage = t.evidence.coverage();
   s.evidence_frames = t.evidence.absentEpisode().frames;
+  s.supported_frames = t.supported_frames;
   s.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
   s.added = t.added;
   return s;

@@ -35,6 +35,7 @@ struct InstanceDecisionStatus {
   double confidence = 0;  // P(absent) for present/unverified, the same for removed
   double coverage = 0;    // share of the footprint observed since last supported
   int32_t evidence_frames = 0;
+  int32_t supported_frames = 0;  // frames this detector saw it supported, ever
   int64_t last_seen_utime = 0;
   bool added = false;  // reported ADDED
 };

@@ -1,0 +1,97 @@
+#include "detection/detection_loop.h"
+
+#include <algorithm>
+
+namespace changemon {
+
+MonitoredInstance monitoredInstanceOf(const InstanceRegistry& registry, uint32_t id) {
+  MonitoredInstance m;
+  const InstanceRecord* r = registry.instance(id);
+  if (!r) return m;
+  m.id = r->id;
+  m.category = registry.category(r->class_id).name;
+  m.voxel_size = registry.resolution();
+  m.voxels.reserve(r->footprint.size());
+  for (const auto& key : r->footprint) m.voxels.push_back(registry.voxelCenter(key).cast<float>());
+  Eigen::Vector3d lo, hi;
+  if (registry.bbox(r->id, &lo, &hi)) m.bbox = Eigen::AlignedBox3d(lo, hi);
+  m.first_seen_utime = r->first_seen_utime;
+  m.last_seen_utime = r->last_seen_utime;
+  m.first_session = r->first_session;
+  return m;
+}
+
+DetectionLoop::DetectionLoop(const DetectionConfig& config, LabelledMap* map, Detectors which)
+    : config_(config), map_(map), prior_views_(map->viewHistory()) {
+  if (which.visibility) visibility_ = std::make_unique<VisibilityDetector>(config_, &prior_views_);
+  if (which.knn) knn_ = std::make_unique<KnnChangeClassifier>(config_);
+}
+
+void DetectionLoop::sync(uint32_t id) {
+  const InstanceRegistry& reg = map_->registry();
+  const InstanceRecord* r = reg.instance(id);
+  if (!r || !r->confirmed() || r->footprint.empty()) return;
+  auto it = synced_voxels_.find(r->id);
+  const size_t n = r->footprint.size();
+  if (it != synced_voxels_.end() && n * 10 < it->second * 11) return;  // grown < 10 %
+  synced_voxels_[r->id] = n;
+  MonitoredInstance m = monitoredInstanceOf(reg, r->id);
+  if (visibility_) visibility_->upsertInstance(m);
+  if (knn_) knn_->upsertInstance(m, r->sample.points());
+}
+
+void DetectionLoop::dropMerged() {
+  const auto& records = map_->registry().records();
+  for (auto it = synced_voxels_.begin(); it != synced_voxels_.end();) {
+    if (records.count(it->first)) {
+      ++it;
+      continue;
+    }
+    if (visibility_) visibility_->eraseInstance(it->first);
+    if (knn_) knn_->eraseInstance(it->first);
+    it = synced_voxels_.erase(it);
+  }
+}
+
+void DetectionLoop::applyStates(const std::vector<ChangeEvent>& events) {
+  InstanceRegistry& reg = map_->registry();
+  for (const ChangeEvent& e : events) {
+    if (e.kind == ChangeKind::kRemoved)
+      reg.setState(static_cast<uint32_t>(e.instance_id), InstanceState::kRemoved);
+    else if (e.kind == ChangeKind::kReturned)
+      reg.setState(static_cast<uint32_t>(e.instance_id), InstanceState::kPresent);
+  }
+}
+
+DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
+  Events out;
+  const InstanceRegistry& reg = map_->registry();
+  dropMerged();
+  std::vector<uint32_t> seen = map_->lastSegmentInstances();
+  std::sort(seen.begin(), seen.end());
+  seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
+  for (uint32_t raw : seen)
+    if (raw != 0) sync(reg.root(raw));
+  if (visibility_) out.visibility = visibility_->processFrame(frame);
+  if (knn_) {
+    // P_t(i) is the instance as it stands when a session starts: refresh every sample first.
+    if (frame.session_id != knn_session_) {
+      knn_session_ = frame.session_id;
+      for (const auto& [id, record] : reg.records())
+        if (record.confirmed() && !record.footprint.empty())
+          knn_->upsertInstance(monitoredInstanceOf(reg, id), record.sample.points());
+    }
+    out.knn = knn_->processFrame(frame, map_->lastPoints());
+  }
+  applyStates(config_.detector == "knn" ? out.knn : out.visibility);
+  return out;
+}
+
+DetectionLoop::Events DetectionLoop::finish() {
+  Events out;
+  if (knn_) out.knn = knn_->endSession();
+  applyStates(config_.detector == "knn" ? out.knn : out.visibility);
+  return out;
+}
+
+}  // namespace changemon

@@ -1,0 +1,62 @@
+#pragma once
+// The detection loop over a LabelledMap: after each integrated frame, brings the detectors'
+// view of the confirmed instances up to date (new, grown, merged away) and runs them on the
+// frame. Used by `changemon compare` and the daemon, so both decide the same way.
+//
+// The visibility detector (the default) and the paper's k-NN classifier can run side by side on
+// the same map; the instance states in the registry follow the `detector` of the config.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "detection/core/change_event.h"
+#include "detection/core/view_history_prior_views.h"
+#include "detection/detection_config.h"
+#include "detection/knn/knn_change_classifier.h"
+#include "detection/visibility_detector.h"
+#include "mapping/integration/labelled_map.h"
+
+namespace changemon {
+
+// A confirmed registry instance in the detectors' plain form (footprint voxel centres, box).
+MonitoredInstance monitoredInstanceOf(const InstanceRegistry& registry, uint32_t id);
+
+class DetectionLoop {
+ public:
+  struct Detectors {
+    bool visibility = true;
+    bool knn = false;
+  };
+  // `map` must outlive the loop.
+  DetectionLoop(const DetectionConfig& config, LabelledMap* map, Detectors which);
+
+  struct Events {
+    std::vector<ChangeEvent> visibility;
+    std::vector<ChangeEvent> knn;
+  };
+  // Call right after map->integrate(frame) for the same frame.
+  Events afterIntegrate(const DecodedFrame& frame);
+  // End of input: the k-NN classifier decides the session it was in.
+  Events finish();
+
+  const VisibilityDetector* visibility() const { return visibility_.get(); }
+  const KnnChangeClassifier* knn() const { return knn_.get(); }
+
+ private:
+  void sync(uint32_t id);
+  void dropMerged();
+  void applyStates(const std::vector<ChangeEvent>& events);
+
+  DetectionConfig config_;
+  LabelledMap* map_;
+  ViewHistoryPriorViews prior_views_;
+  std::unique_ptr<VisibilityDetector> visibility_;
+  std::unique_ptr<KnnChangeClassifier> knn_;
+  std::unordered_map<uint32_t, size_t> synced_voxels_;  // id -> footprint size at last sync
+  std::string knn_session_;
+};
+
+}  // namespace changemon
