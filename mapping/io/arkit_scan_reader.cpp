@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -92,6 +94,75 @@ bool sameAspect(int w1, int h1, int w2, int h2) {
   return std::abs(double(w1) * h2 - double(w2) * h1) <= 0.02 * double(w1) * h2;
 }
 
+// The depth array is ~50,000 numbers per frame (256x192); yaml-cpp needs ~0.1-0.2 s for that,
+// too slow to replay at 30 fps. So the array is cut out of the text and parsed here with
+// std::from_chars, and yaml-cpp parses the rest (the newlines of the array stay, so yaml-cpp's
+// line numbers stay right). Only the plain form is taken this way: a "values" array after
+// "depth_map" that holds nothing but numbers, commas and white space; anything else is left to
+// yaml-cpp (which then reports what is wrong).
+struct FrameJson {
+  YAML::Node root;
+  bool fast_values = false;
+  std::vector<float> values;
+};
+
+FrameJson parseFrameJson(const std::string& path) {
+  const std::vector<uint8_t> bytes = readScanFile(path);
+  std::string text(bytes.begin(), bytes.end());
+  FrameJson out;
+  size_t open = std::string::npos, close = std::string::npos;
+  const size_t dm = text.find("\"depth_map\"");
+  const size_t key = dm == std::string::npos ? dm : text.find("\"values\"", dm);
+  if (key != std::string::npos) {
+    size_t p = text.find_first_not_of(" \t\r\n", key + 8);
+    if (p != std::string::npos && text[p] == ':') p = text.find_first_not_of(" \t\r\n", p + 1);
+    if (p != std::string::npos && text[p] == '[') {
+      open = p;
+      close = text.find(']', open);
+      if (close != std::string::npos &&
+          text.find_first_not_of("0123456789+-.eE, \t\r\n", open + 1) < close)
+        close = std::string::npos;  // not the plain form
+    }
+  }
+  if (open != std::string::npos && close != std::string::npos) {
+    out.fast_values = true;
+    const char* p = text.data() + open + 1;
+    const char* end = text.data() + close;
+    auto skip_space = [&] {
+      while (p < end && (*p == ' ' || *p == '\t' || *p == '\r' || *p == '\n')) ++p;
+    };
+    skip_space();
+    while (p < end) {
+      float v = 0;
+      if (*p == '+') ++p;  // from_chars takes no leading '+'
+      const auto [next, ec] = std::from_chars(p, end, v);
+      if (ec != std::errc() || !std::isfinite(v))
+        throw ScanError(path, "\"depth_map.values\"[" + std::to_string(out.values.size()) +
+                                  "] is not a number");
+      out.values.push_back(v);
+      p = next;
+      skip_space();
+      if (p < end) {
+        if (*p != ',')
+          throw ScanError(path, "\"depth_map.values\": ',' expected after value " +
+                                    std::to_string(out.values.size() - 1));
+        ++p;
+        skip_space();
+        if (p == end) throw ScanError(path, "\"depth_map.values\" ends with ','");
+      }
+    }
+    std::string newlines(
+        static_cast<size_t>(std::count(text.begin() + open, text.begin() + close, '\n')), '\n');
+    text.replace(open + 1, close - open - 1, newlines);
+  }
+  try {
+    out.root = parseJson(text);
+  } catch (const std::runtime_error& e) {
+    throw ScanError(path, e.what());
+  }
+  return out;
+}
+
 }  // namespace
 
 ArkitScanReader::ArkitScanReader(const std::string& dir, const ScanOptions& options)
@@ -142,12 +213,8 @@ RawFrame ArkitScanReader::read(size_t index) const {
     throw ScanError(pathOf("RGB", "rgb", files.k, ".jpg"),
                     "missing (its size is needed to scale the intrinsics to the depth map)");
 
-  YAML::Node root;
-  try {
-    root = loadJsonFile(json_path);
-  } catch (const std::runtime_error& e) {
-    throw ScanError(json_path, e.what());
-  }
+  FrameJson parsed = parseFrameJson(json_path);
+  const YAML::Node& root = parsed.root;
   if (!root.IsMap()) throw ScanError(json_path, "not a JSON object");
   const Eigen::Matrix3d K_rgb = columnMajorMatrix(root, "intrinsic", 3, json_path);
   const Eigen::Matrix4d view = columnMajorMatrix(root, "view_matrix", 4, json_path);
@@ -160,9 +227,21 @@ RawFrame ArkitScanReader::read(size_t index) const {
   const YAML::Node values = dm["values"];
   if (!values) throw ScanError(json_path, "missing \"depth_map.values\"");
   if (!values.IsSequence()) throw ScanError(json_path, "\"depth_map.values\" is not an array");
+  if (!parsed.fast_values) {
+    // The general form, through yaml-cpp. JSON has no NaN; the app writes finite floats.
+    size_t i = 0;
+    for (const auto& v : values) {
+      float d = 0;
+      if (!v.IsScalar() || !YAML::convert<float>::decode(v, d) || !std::isfinite(d))
+        throw ScanError(json_path,
+                        "\"depth_map.values\"[" + std::to_string(i) + "] is not a number");
+      parsed.values.push_back(d);
+      ++i;
+    }
+  }
   const size_t n = size_t(dw) * size_t(dh);
-  if (values.size() != n)
-    throw ScanError(json_path, "\"depth_map.values\" has " + std::to_string(values.size()) +
+  if (parsed.values.size() != n)
+    throw ScanError(json_path, "\"depth_map.values\" has " + std::to_string(parsed.values.size()) +
                                    " values, expected width x height = " + std::to_string(dw) +
                                    " x " + std::to_string(dh) + " = " + std::to_string(n));
 
@@ -173,19 +252,7 @@ RawFrame ArkitScanReader::read(size_t index) const {
   frame.session_id = session_id_;
   frame.depth_format = static_cast<int8_t>(DepthFormat::kF32Meters);
   frame.depth.resize(n * 4);
-  {
-    size_t i = 0;
-    float* out = reinterpret_cast<float*>(frame.depth.data());
-    for (const auto& v : values) {
-      float d = 0;
-      // JSON has no NaN; the app writes finite floats. Anything else is a broken file.
-      if (!v.IsScalar() || !YAML::convert<float>::decode(v, d))
-        throw ScanError(json_path,
-                        "\"depth_map.values\"[" + std::to_string(i) + "] is not a number");
-      std::memcpy(out + i, &d, 4);
-      ++i;
-    }
-  }
+  std::memcpy(frame.depth.data(), parsed.values.data(), n * 4);
 
   // The intrinsics are for the landscape RGB image; the JPEG is its portrait rotation, so the
   // landscape width is the JPEG's height.
