@@ -249,6 +249,40 @@ TEST(MapState, RoundTripsTreeAndRegistryThroughASnapshot) {
   }
 }
 
+TEST(MapState, RoundTripsAWholeLabelledMap) {
+  MappingConfig config;
+  config.resolution = 0.05;
+  LabelledMap map(config);
+  const uint16_t cls = map.registry().categoryId("book", true);
+  const uint32_t id = map.registry().createInstance(cls, 5, "t1");
+  octomap::OcTreeKey key = map.tree().coordToKey(0.1, 0.2, 0.3);
+  map.tree().updateNode(key, true)->setLabel(cls, id, 3);
+  map.registry().assignVoxel(key, id);
+  StateMeta meta;
+  meta.last_event_seq = 9;
+  StateSnapshot snap = labelledMapSnapshot(map, meta);
+  EXPECT_EQ(snap.meta.next_instance_id, 2);  // from the registry, not the caller
+  EXPECT_TRUE(snap.sections.count("view_history"));
+
+  std::unique_ptr<LabelledMap> back = restoreLabelledMap(config, snap);
+  EXPECT_EQ(back->registry().instanceAt(key), id);
+  const LabelledOcTreeNode* node = back->tree().search(key);
+  ASSERT_NE(node, nullptr);
+  EXPECT_EQ(node->instance(), id);
+  EXPECT_EQ(back->registry().createInstance(cls, 6, "t1"), 2u);  // ids continue
+
+  MappingConfig other = config;
+  other.resolution = 0.02;
+  try {
+    restoreLabelledMap(other, snap);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("resolution"), std::string::npos) << e.what();
+  }
+  snap.sections["view_history"] = "junk";
+  EXPECT_THROW(restoreLabelledMap(config, snap), std::runtime_error);
+}
+
 TEST(MapExportContent, ColoursByInstanceAndStateAndListsConfirmedOnly) {
   SmallMap m;
   ExportContent c = collectExportContent(*m.tree, *m.registry, ExportColoring::kInstance, false);

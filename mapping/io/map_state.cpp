@@ -5,6 +5,9 @@
 #include <stdexcept>
 
 namespace changemon {
+namespace {
+constexpr const char* kViewHistory = "view_history";
+}  // namespace
 
 StateSnapshot mapStateSnapshot(const LabelledOcTree& tree, const InstanceRegistry& registry,
                                const StateMeta& meta,
@@ -51,6 +54,38 @@ MapState restoreMapState(const StateSnapshot& snapshot) {
   for (const auto& [name, bytes] : snapshot.sections)
     if (name != kTreeSection && name != kRegistrySection) state.extra_sections[name] = bytes;
   return state;
+}
+
+StateSnapshot labelledMapSnapshot(const LabelledMap& map, StateMeta meta) {
+  meta.next_instance_id = map.registry().unionFind().nextId();
+  std::ostringstream v(std::ios::binary);
+  map.viewHistory().writeTo(v);
+  if (!v) throw std::runtime_error("view history serialization failed");
+  return mapStateSnapshot(map.tree(), map.registry(), meta, {{kViewHistory, v.str()}});
+}
+
+std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
+                                                const StateSnapshot& snapshot) {
+  MapState state = restoreMapState(snapshot);
+  if (std::abs(state.tree->getResolution() - config.resolution) > 1e-9) {
+    throw std::runtime_error(
+        "saved map has resolution " + std::to_string(state.tree->getResolution()) +
+        " m, the configuration asks for " + std::to_string(config.resolution) + " m");
+  }
+  const ViewHistoryParams params = LabelledMap::viewHistoryParams(config);
+  ViewHistory views(params);
+  auto it = state.extra_sections.find(kViewHistory);
+  if (it != state.extra_sections.end()) {
+    try {
+      std::istringstream v(it->second, std::ios::binary);
+      views = ViewHistory::readFrom(v, params);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("section 'view_history': ") + e.what());
+    }
+  }
+  // The constructor applies the configuration's registry parameters.
+  return std::make_unique<LabelledMap>(config, std::move(state.tree), std::move(*state.registry),
+                                       std::move(views));
 }
 
 }  // namespace changemon
