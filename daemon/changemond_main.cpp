@@ -1,9 +1,18 @@
 // changemond: the change-monitoring service.
 #include <changemon/version.h>
 
+#include <pthread.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <memory>
+#include <thread>
 
 #include "daemon/config/config_options.h"
+#include "daemon/service/change_daemon.h"
+#include "daemon/service/logging.h"
 #include "daemon/util/arg_parser.h"
 
 int main(int argc, char** argv) {
@@ -32,6 +41,40 @@ int main(int argc, char** argv) {
     std::fputs(printConfig(config).c_str(), stdout);
     return 0;
   }
-  std::fprintf(stderr, "changemond: the service is not built yet (see issue [5/6])\n");
-  return 1;
+  // Signals are taken by one thread with sigwait(): block them before any thread starts.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+
+  std::unique_ptr<Logging> logging;
+  try {
+    logging = std::make_unique<Logging>("changemond", config.logging);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "changemond: %s\n", e.what());
+    return 2;
+  }
+  spdlog::info("changemond {} starting", CHANGEMON_VERSION);
+  ChangeDaemon daemon(config);
+  std::atomic<bool> done{false};
+  std::thread signal_thread([&] {
+    while (!done) {
+      timespec timeout{0, 200 * 1000 * 1000};
+      int sig = sigtimedwait(&signals, nullptr, &timeout);
+      if (sig == SIGHUP) {
+        spdlog::info("SIGHUP: reopening log files");
+        logging->reopen();
+      } else if (sig == SIGTERM || sig == SIGINT) {
+        spdlog::info("{}: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+        daemon.requestStop();
+      }
+    }
+  });
+  int code = daemon.run();
+  done = true;
+  signal_thread.join();
+  return code;
 }

@@ -34,6 +34,14 @@ class BoundedQueue {
     return dropped;
   }
 
+  // Back-pressure for inputs that must not lose frames (a file:// log): waits up to `timeout`
+  // until there is room. Returns true when there is room.
+  template <class Rep, class Period>
+  bool waitForRoom(std::chrono::duration<Rep, Period> timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return room_.wait_for(lock, timeout, [&] { return items_.size() < capacity_ || closed_; });
+  }
+
   // Waits up to `timeout` for an item; nullopt on timeout or once closed and empty.
   template <class Rep, class Period>
   std::optional<T> pop(std::chrono::duration<Rep, Period> timeout) {
@@ -42,6 +50,8 @@ class BoundedQueue {
     if (items_.empty()) return std::nullopt;
     T item = std::move(items_.front());
     items_.pop_front();
+    lock.unlock();
+    room_.notify_all();
     return item;
   }
 
@@ -52,6 +62,7 @@ class BoundedQueue {
       closed_ = true;
     }
     ready_.notify_all();
+    room_.notify_all();
   }
 
   size_t size() const {
@@ -72,6 +83,7 @@ class BoundedQueue {
   const size_t capacity_;
   mutable std::mutex mutex_;
   std::condition_variable ready_;
+  std::condition_variable room_;
   std::deque<T> items_;
   int64_t dropped_ = 0;
   size_t high_water_ = 0;

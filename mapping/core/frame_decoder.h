@@ -70,6 +70,13 @@ class FrameDecoder {
   int64_t accepted() const { return accepted_; }
   int64_t rejected() const;
 
+  // Newest accepted utime per rig: saved with the daemon's state so that, after a restart,
+  // frames the map already holds are recognised as old.
+  const std::map<std::string, int64_t>& rigClocks() const { return last_utime_by_rig_; }
+  void restoreRigClocks(std::map<std::string, int64_t> clocks) {
+    last_utime_by_rig_ = std::move(clocks);
+  }
+
  private:
   std::map<std::string, int64_t> last_utime_by_rig_;
   std::array<int64_t, static_cast<int>(RejectReason::kCount)> reject_counts_{};

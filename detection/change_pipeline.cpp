@@ -1,0 +1,146 @@
+#include "detection/change_pipeline.h"
+
+#include <chrono>
+#include <sstream>
+
+#include "mapping/io/map_state.h"
+
+namespace changemon {
+namespace {
+
+constexpr const char* kViewHistorySection = "view_history";
+constexpr const char* kRigClocksSection = "rig_clocks";
+
+int64_t microsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
+                                                               start)
+      .count();
+}
+
+DetectionLoop::Detectors detectorsFor(const DetectionConfig& config) {
+  DetectionLoop::Detectors which;
+  which.visibility = config.detector == "visibility";
+  which.knn = config.detector == "knn";
+  return which;
+}
+
+std::string encodeRigClocks(const std::map<std::string, int64_t>& clocks) {
+  std::ostringstream os;
+  for (const auto& [rig, utime] : clocks) os << utime << ' ' << rig << '\n';
+  return os.str();
+}
+
+std::map<std::string, int64_t> decodeRigClocks(const std::string& text) {
+  std::map<std::string, int64_t> clocks;
+  std::istringstream is(text);
+  std::string line;
+  while (std::getline(is, line)) {
+    auto space = line.find(' ');
+    if (space == std::string::npos)
+      throw std::runtime_error("state section rig_clocks: malformed line '" + line + "'");
+    clocks[line.substr(space + 1)] = std::stoll(line.substr(0, space));
+  }
+  return clocks;
+}
+
+}  // namespace
+
+ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection)
+    : mapping_config_(mapping),
+      detection_config_(detection),
+      map_(std::make_unique<LabelledMap>(mapping)),
+      loop_(std::make_unique<DetectionLoop>(detection, map_.get(), detectorsFor(detection))) {}
+
+ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection,
+                               const StateSnapshot& saved)
+    : mapping_config_(mapping), detection_config_(detection) {
+  if (!saved.meta.config_fingerprint.empty() &&
+      saved.meta.config_fingerprint != configFingerprint(mapping))
+    throw std::runtime_error("state was built with another mapping configuration (" +
+                             saved.meta.config_fingerprint + ", now " + configFingerprint(mapping) +
+                             ")");
+  MapState state = restoreMapState(saved);
+  ViewHistory views(LabelledMap::viewHistoryParams(mapping));
+  if (auto it = saved.sections.find(kViewHistorySection); it != saved.sections.end()) {
+    std::istringstream is(it->second);
+    views = ViewHistory::readFrom(is, LabelledMap::viewHistoryParams(mapping));
+  }
+  map_ = std::make_unique<LabelledMap>(mapping, std::move(state.tree), std::move(*state.registry),
+                                       std::move(views));
+  if (auto it = saved.sections.find(kRigClocksSection); it != saved.sections.end())
+    decoder_.restoreRigClocks(decodeRigClocks(it->second));
+  last_frame_utime_ = saved.meta.last_frame_utime;
+  loop_ = std::make_unique<DetectionLoop>(detection, map_.get(), detectorsFor(detection));
+}
+
+std::vector<ChangeEvent>& ChangePipeline::chosen(DetectionLoop::Events& events) {
+  return detection_config_.detector == "knn" ? events.knn : events.visibility;
+}
+
+FrameOutcome ChangePipeline::process(const RawFrame& raw) {
+  FrameOutcome out;
+  auto start = std::chrono::steady_clock::now();
+  DecodeResult decoded = decoder_.decode(raw);
+  out.timing.decode_us = microsSince(start);
+  if (!decoded.ok()) {
+    out.reason = decoded.reason;
+    out.detail = std::move(decoded.detail);
+    out.timing.total_us = out.timing.decode_us;
+    return out;
+  }
+  const DecodedFrame& frame = *decoded.frame;
+  out.accepted = true;
+  out.invalid_depth_pixels = frame.invalid_depth_pixels;
+  out.unknown_label_pixels = frame.unknown_label_pixels;
+  out.integration = map_->integrate(frame);
+  out.timing.integrate = out.integration.timing;
+  auto detect_start = std::chrono::steady_clock::now();
+  DetectionLoop::Events events = loop_->afterIntegrate(frame);
+  out.timing.detect_us = microsSince(detect_start);
+  out.events = std::move(chosen(events));
+  last_frame_utime_ = frame.utime;
+  out.timing.total_us = microsSince(start);
+  return out;
+}
+
+std::vector<ChangeEvent> ChangePipeline::finish() {
+  DetectionLoop::Events events = loop_->finish();
+  return std::move(chosen(events));
+}
+
+StateSnapshot ChangePipeline::snapshot(StateMeta meta) const {
+  meta.next_instance_id = map_->registry().unionFind().nextId();
+  meta.last_frame_utime = last_frame_utime_;
+  meta.config_fingerprint = configFingerprint(mapping_config_);
+  std::ostringstream views;
+  map_->viewHistory().writeTo(views);
+  return mapStateSnapshot(map_->tree(), map_->registry(), meta,
+                          {{kViewHistorySection, views.str()},
+                           {kRigClocksSection, encodeRigClocks(decoder_.rigClocks())}});
+}
+
+std::vector<InstanceInfo> ChangePipeline::instances(bool confirmed_only) const {
+  return map_->registry().infos(confirmed_only);
+}
+
+InstanceCounts ChangePipeline::counts() const {
+  InstanceCounts c;
+  for (const InstanceInfo& info : map_->registry().infos(false)) {
+    if (info.state == InstanceState::kTentative) {
+      ++c.tentative;
+      continue;
+    }
+    ++c.confirmed;
+    if (info.state == InstanceState::kRemoved) ++c.removed;
+  }
+  return c;
+}
+
+std::string ChangePipeline::configFingerprint(const MappingConfig& m) {
+  std::ostringstream os;
+  os << "res=" << m.resolution << ";n_sample=" << m.n_sample << ";d_merge=" << m.d_merge
+     << ";min_conf=" << m.min_confidence << ";range=" << m.min_range << ".." << m.max_range;
+  return os.str();
+}
+
+}  // namespace changemon
