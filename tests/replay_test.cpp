@@ -232,6 +232,20 @@ TEST(Replay, RateMultipleFollowsTheFrameTimestamps) {
   EXPECT_EQ(r.output, "");  // --quiet, and nothing went wrong
 }
 
+TEST(Replay, PublishesToAnLcmUrl) {
+  TempDir dir;
+  const std::string scan = dir.path() + "/scan";
+  FramesScanWriter writer(scan);
+  for (int k = 0; k < 3; ++k) writer.write(k, makeFrame(k));
+  const RunResult r = run("replay " + scan + " --lcm-url memq:// --rate max");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("-> memq://"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("published  3 frames"), std::string::npos) << r.output;
+  const RunResult bad = run("replay " + scan + " --lcm-url nosuch://x --rate max");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("nosuch://x"), std::string::npos) << bad.output;
+}
+
 TEST(Replay, UsageErrorsAndEmptyScansExitWith2) {
   TempDir dir;
   fs::create_directories(dir.path() + "/empty/RGB");

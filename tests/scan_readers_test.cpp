@@ -310,8 +310,18 @@ TEST(ArkitScanReader, BrokenInputsGiveScanErrorsNamingTheFile) {
   writeText(d + "/Frame/frame_6.json", arkitFrameJson(view));
   writeText(d + "/RGB/rgb_6.jpg", "garbage");
   writeText(d + "/Frame/frame_7.json", arkitFrameJson(view));  // no RGB
+  // A non-number in the values: not the plain form, so yaml-cpp's general path reports it.
+  writeImage(d + "/RGB/rgb_8.jpg", portraitRgb());
+  std::string with_null = arkitFrameJson(view);
+  with_null.replace(with_null.find("1.125"), 5, "null");
+  writeText(d + "/Frame/frame_8.json", with_null);
+  // A broken number inside the plain form: the fast path reports it.
+  writeImage(d + "/RGB/rgb_9.jpg", portraitRgb());
+  std::string bad_number = arkitFrameJson(view);
+  bad_number.replace(bad_number.find("1.125"), 5, "1.1.2");
+  writeText(d + "/Frame/frame_9.json", bad_number);
   auto reader = openFolderScan(d, "arkit", {});
-  ASSERT_EQ(reader->size(), 8u);
+  ASSERT_EQ(reader->size(), 10u);
   expectScanError([&] { reader->read(0); }, "Frame/frame_0.json", "missing");
   expectScanError([&] { reader->read(1); }, "Frame/frame_1.json", "depth_map");
   expectScanError([&] { reader->read(2); }, "Frame/frame_2.json", "47 values");
@@ -320,6 +330,8 @@ TEST(ArkitScanReader, BrokenInputsGiveScanErrorsNamingTheFile) {
   expectScanError([&] { reader->read(5); }, "Panoptic/panoptic_5.json", "missing");
   expectScanError([&] { reader->read(6); }, "RGB/rgb_6.jpg", "image");
   expectScanError([&] { reader->read(7); }, "RGB/rgb_7.jpg", "missing");
+  expectScanError([&] { reader->read(8); }, "Frame/frame_8.json", "[1] is not a number");
+  expectScanError([&] { reader->read(9); }, "Frame/frame_9.json", "\"depth_map.values\"");
   expectScanError([&] { openFolderScan(d + "/nope", "arkit", {}); }, d + "/nope");
   expectScanError([&] { openFolderScan(d, "kinect", {}); }, d, "kinect");
 }
