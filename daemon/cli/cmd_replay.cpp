@@ -299,7 +299,9 @@ int runReplay(int argc, char** argv) {
       std::printf("  %-24s %lld\n", reason.c_str(), static_cast<long long>(count));
     constexpr size_t kListed = 20;
     for (size_t k = 0; k < skips.size() && k < kListed; ++k)
-      std::printf("  skipped %s: %s\n", skips[k].source.c_str(), skips[k].detail.c_str());
+      std::printf("  skipped %s\n", skips[k].detail.find(skips[k].source) == 0
+                                        ? skips[k].detail.c_str()
+                                        : (skips[k].source + ": " + skips[k].detail).c_str());
     if (skips.size() > kListed) std::printf("  ... and %zu more\n", skips.size() - kListed);
     if (g_interrupted) std::printf("interrupted before the end of the scan\n");
   }
