@@ -169,7 +169,12 @@ TopDownInfo writeTopDownPng(const std::string& path, const std::vector<ExportPoi
                          ? std::min(hi[up], lo[up] + options.max_height_above_floor)
                          : hi[up];
   const double height_span = std::max(1e-6, top - lo[up]);
-  const int side = std::max(1, static_cast<int>(std::ceil(options.voxel_size / mpp - 1e-9)));
+  // Map-area pixel range [first, last] covered by a voxel centred `offset` metres from the origin.
+  auto cover = [&](double offset) {
+    int first = static_cast<int>(std::ceil((offset - half) / mpp - 0.5));
+    int last = static_cast<int>(std::ceil((offset + half) / mpp - 0.5)) - 1;
+    return std::pair<int, int>(first, std::max(first, last));
+  };
   for (const auto& p : points) {
     const double h = p.position[up];
     if (h > top) continue;
@@ -180,10 +185,13 @@ TopDownInfo writeTopDownPng(const std::string& path, const std::vector<ExportPoi
       const auto g = static_cast<uint8_t>(225 - 135 * (h - lo[up]) / height_span);
       c = {g, g, g};
     }
-    const int c0 = col(p.position[a] - half), r1 = row(p.position[b] - half);
-    for (int dr = 0; dr < side; ++dr) {
-      for (int dc = 0; dc < side; ++dc) {
-        const int r = r1 - dr, cc = c0 + dc;
+    // The pixels whose centres lie inside the voxel's square: neighbouring voxels tile the
+    // image without gaps or overlaps whatever the float rounding of their centres.
+    const auto [i0, i1] = cover(p.position[a] - origin_a);
+    const auto [j0, j1] = cover(p.position[b] - origin_b);
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        const int r = margin + map_h - 1 - j, cc = margin + i;
         if (r < 0 || r >= info.height || cc < 0 || cc >= info.width) continue;
         double& slot = best[static_cast<size_t>(r) * info.width + cc];
         if (rank <= slot) continue;
