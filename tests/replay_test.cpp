@@ -232,6 +232,38 @@ TEST(Replay, RateMultipleFollowsTheFrameTimestamps) {
   EXPECT_EQ(r.output, "");  // --quiet, and nothing went wrong
 }
 
+TEST(Replay, LogSourceSkipsTruncatedFramesAndIgnoresOtherTypes) {
+  TempDir dir;
+  const std::string log = dir.path() + "/in.lcmlog";
+  {
+    LcmLogWriter w(log);
+    RawFrame f = makeFrame(0);
+    f.utime = 10;
+    f.session_id = "rec";
+    w.write(10, "CHANGEMON_FRAMES", toFrameMessage(f));
+    std::vector<uint8_t> buf(toFrameMessage(f).getEncodedSize());
+    toFrameMessage(f).encode(buf.data(), 0, static_cast<int>(buf.size()));
+    w.write(20, "CHANGEMON_FRAMES", buf.data(), 100);  // truncated frame
+    query_t q;
+    q.utime = 30;
+    q.request_id = 1;
+    w.write(30, "CHANGEMON_QUERY", q);  // another type: not a frame
+    f.utime = 40;
+    w.write(40, "OTHER_FRAMES", toFrameMessage(f));
+  }
+  auto reader = openScan(log, "auto", {});
+  ASSERT_EQ(reader->size(), 3u);  // every rgbd_frame_t, whatever its channel
+  EXPECT_EQ(reader->read(2).utime, 40);
+  EXPECT_EQ(reader->read(0).session_id, "rec");  // recorded ids are kept
+  EXPECT_THROW(reader->read(1), ScanError);
+  const RunResult r = run("replay " + log + " --out " + dir.path() + "/out.lcmlog");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(log + ": message 2 on CHANGEMON_FRAMES is not a well-formed"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("published  2 frames"), std::string::npos) << r.output;
+}
+
 TEST(Replay, PublishesToAnLcmUrl) {
   TempDir dir;
   const std::string scan = dir.path() + "/scan";
