@@ -289,6 +289,7 @@ TEST(SessionChanges, FollowTheRules) {
           const Eigen::Vector3d after = 0.5 * (*g.moved_to_min + *g.moved_to_max);
           EXPECT_GT((after - before).norm(), 0.25);
           EXPECT_EQ(g.present_in.size(), 3u);
+          EXPECT_EQ(g.moved_in, "t1");
         } else {
           EXPECT_FALSE(g.moved_to_min.has_value());
         }

@@ -153,6 +153,7 @@ GroundTruth Simulator::groundTruthWithoutVisibility() const {
         const Eigen::AlignedBox3d box = o.aabb();
         g.moved_to_min = box.min();
         g.moved_to_max = box.max();
+        g.moved_in = sessionName(s);
       }
       g.present_in.push_back(sessionName(s));
     }
