@@ -142,6 +142,12 @@ TEST(GroundTruth, ErrorsNameFileAndField) {
   e = errorOf("[1, 2]");
   EXPECT_NE(e.find("gt.json: document: expected an object"), std::string::npos) << e;
   try {
+    saveGroundTruth(sampleGroundTruth(), ::testing::TempDir() + "no-such-dir/gt.json");
+    ADD_FAILURE() << "no error for an unwritable path";
+  } catch (const std::runtime_error& err) {
+    EXPECT_NE(std::string(err.what()).find("no-such-dir/gt.json"), std::string::npos) << err.what();
+  }
+  try {
     loadGroundTruth(::testing::TempDir() + "does-not-exist.json");
     ADD_FAILURE() << "no error for a missing file";
   } catch (const std::runtime_error& err) {

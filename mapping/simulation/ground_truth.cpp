@@ -3,10 +3,10 @@
 #include "mapping/simulation/ground_truth.h"
 
 #include <algorithm>
-#include <fstream>
 #include <set>
 #include <stdexcept>
 
+#include "mapping/io/atomic_file.h"
 #include "mapping/io/json_fields.h"
 #include "mapping/io/json_reader.h"
 #include "mapping/io/json_writer.h"
@@ -217,11 +217,7 @@ GroundTruth loadGroundTruth(const std::string& path) {
 }
 
 void saveGroundTruth(const GroundTruth& gt, const std::string& path) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw std::runtime_error(path + ": cannot open for writing");
-  out << groundTruthToJson(gt);
-  out.flush();
-  if (!out) throw std::runtime_error(path + ": write failed");
+  writeFileAtomic(path, groundTruthToJson(gt));  // throws FileError naming the path
 }
 
 }  // namespace changemon
