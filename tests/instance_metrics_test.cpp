@@ -80,8 +80,10 @@ TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
   counter.add(Eigen::Vector3f(0.11f, 0.05f, 0.05f));  // within one voxel of the box
   counter.add(Eigen::Vector3f(0.15f, 0.05f, 0.05f));  // outside
   counter.add(Eigen::Vector3f(1.05f, 0.05f, 0.05f));
-  EXPECT_EQ(objects[0].observed_points, 2);
-  EXPECT_EQ(objects[1].observed_points, 1);
+  EXPECT_DOUBLE_EQ(objects[0].observed_points, 2.0);
+  EXPECT_DOUBLE_EQ(objects[1].observed_points, 1.0);
+  counter.add(Eigen::Vector3f(1.05f, 0.05f, 0.05f), 2.5);
+  EXPECT_DOUBLE_EQ(objects[1].observed_points, 3.5);
 }
 
 }  // namespace

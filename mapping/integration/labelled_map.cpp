@@ -229,18 +229,20 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   });
   const int ring = std::max(1, int(std::lround(config_.d_merge / config_.resolution)));
   struct Vote {
-    uint32_t root;
+    uint32_t segment, root;
     int exact, near;
   };
-  std::vector<Vote> votes;
+  // 1. Votes of every segment against the map as it was before this frame.
+  std::vector<Vote> votes, segment_votes;
   std::vector<uint32_t> seen_here;
-  std::vector<uint32_t> frame_roots;  // instances claimed by earlier segments of this frame
+  std::vector<double> need(n_seg, 0.0);
   for (uint32_t s : order) {
     const auto& vox = segment_voxels_[s];
     const uint16_t cls = segment_class_[s];
     const size_t samples =
         std::min(vox.size(), size_t(std::max(1, config_.association_max_samples)));
-    votes.clear();
+    need[s] = std::max(3.0, config_.association_min_overlap * double(samples));
+    segment_votes.clear();
     for (size_t k = 0; k < samples; ++k) {
       // Evenly strided, deterministic sample of the segment's voxels.
       const octomap::OcTreeKey& key = voxels_[vox[k * vox.size() / samples]].key;
@@ -254,50 +256,69 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
                 registry_.instanceAt(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)));
             if (owner == 0) continue;
             const bool exact = dx == 0 && dy == 0 && dz == 0;
-            if (!exact && std::find(seen_here.begin(), seen_here.end(), owner) != seen_here.end())
-              continue;
+            if (std::find(seen_here.begin(), seen_here.end(), owner) != seen_here.end()) {
+              if (!exact) continue;
+            }
             const InstanceRecord* rec = registry_.instance(owner);
             if (!rec || rec->class_id != cls) continue;
-            seen_here.push_back(owner);
-            auto it = std::find_if(votes.begin(), votes.end(),
+            const bool first_near =
+                std::find(seen_here.begin(), seen_here.end(), owner) == seen_here.end();
+            if (first_near) seen_here.push_back(owner);
+            auto it = std::find_if(segment_votes.begin(), segment_votes.end(),
                                    [&](const Vote& v) { return v.root == owner; });
-            if (it == votes.end()) {
-              votes.push_back({owner, exact ? 1 : 0, 1});
+            if (it == segment_votes.end()) {
+              segment_votes.push_back({s, owner, exact ? 1 : 0, 1});
             } else {
               it->exact += exact ? 1 : 0;
-              it->near += 1;
+              it->near += first_near ? 1 : 0;
             }
           }
     }
-    const double need = std::max(3.0, config_.association_min_overlap * double(samples));
-    votes.erase(std::remove_if(votes.begin(), votes.end(),
-                               [&](const Vote& v) { return double(v.near) < need; }),
-                votes.end());
-    uint32_t chosen = 0;
-    if (votes.empty()) {
-      chosen = registry_.createInstance(cls, frame.utime, frame.session_id);
-      ++result->new_instances;
-    } else {
-      std::sort(votes.begin(), votes.end(), [](const Vote& a, const Vote& b) {
-        if (a.exact != b.exact) return a.exact > b.exact;
-        if (a.near != b.near) return a.near > b.near;
-        return a.root < b.root;
-      });
-      chosen = registry_.find(votes[0].root);
-      for (size_t c = 1; c < votes.size(); ++c) {
-        const uint32_t other = registry_.find(votes[c].root);
-        if (other == chosen || registry_.cannotLink(chosen, other)) continue;
-        const uint32_t merged = registry_.merge(chosen, other, frame.utime);
-        if (merged != 0) {
-          chosen = merged;
-          ++result->merges;
-        }
-      }
+    for (const Vote& v : segment_votes)
+      if (double(v.near) >= need[s]) votes.push_back(v);
+  }
+  // 2. Greedy one-to-one matching, strongest exact overlap first: distinct segments of one
+  // frame are distinct objects (the paper's unpaired set S), so an instance claimed by one
+  // segment is not available to another (a new book next to a known one does not join it).
+  std::sort(votes.begin(), votes.end(), [](const Vote& a, const Vote& b) {
+    if (a.exact != b.exact) return a.exact > b.exact;
+    if (a.near != b.near) return a.near > b.near;
+    if (a.segment != b.segment) return a.segment < b.segment;
+    return a.root < b.root;
+  });
+  std::vector<uint32_t> claimed;
+  auto isClaimed = [&](uint32_t root) {
+    return std::find(claimed.begin(), claimed.end(), root) != claimed.end();
+  };
+  for (const Vote& v : votes) {
+    if (segment_instance_[v.segment] != 0 || isClaimed(v.root)) continue;
+    segment_instance_[v.segment] = v.root;
+    claimed.push_back(v.root);
+  }
+  // 3. A matched segment that also overlaps other unclaimed, compatible instances exactly
+  // (its own voxels carry their labels, not just adjacency) bridges them: union, oldest kept.
+  for (const Vote& v : votes) {
+    const uint32_t mine = segment_instance_[v.segment];
+    if (mine == 0 || double(v.exact) < need[v.segment]) continue;
+    const uint32_t mine_root = registry_.find(mine), other = registry_.find(v.root);
+    if (other == mine_root || isClaimed(v.root)) continue;
+    const uint32_t merged = registry_.merge(mine_root, other, frame.utime);
+    if (merged != 0) {
+      ++result->merges;
+      claimed.push_back(v.root);
     }
-    // Distinct segments of one frame are distinct objects (the paper's unpaired set S).
-    for (uint32_t r : frame_roots) registry_.addCannotLink(r, chosen);
-    frame_roots.push_back(chosen);
-    segment_instance_[s] = chosen;
+  }
+  // 4. The rest are new objects; then every pair of this frame's instances is cannot-linked.
+  std::vector<uint32_t> frame_roots;
+  for (uint32_t s : order) {
+    if (segment_instance_[s] == 0) {
+      segment_instance_[s] =
+          registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);
+      ++result->new_instances;
+    }
+    const uint32_t root = registry_.find(segment_instance_[s]);
+    for (uint32_t r : frame_roots) registry_.addCannotLink(r, root);
+    frame_roots.push_back(root);
     ++result->segments_associated;
   }
   for (auto& id : segment_instance_)

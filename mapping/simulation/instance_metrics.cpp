@@ -50,13 +50,13 @@ uint64_t ObservedPointCounter::cellOf(const Eigen::Vector3d& p) const {
   return c(p.x()) | (c(p.y()) << 21) | (c(p.z()) << 42);
 }
 
-void ObservedPointCounter::add(const Eigen::Vector3f& pf) {
+void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight) {
   const Eigen::Vector3d p = pf.cast<double>();
   auto it = grid_.find(cellOf(p));
   if (it == grid_.end()) return;
   for (uint32_t i : it->second) {
     auto& o = (*objects_)[i];
-    if (inside(p, o.min, o.max, grow_)) ++o.observed_points;
+    if (inside(p, o.min, o.max, grow_)) o.observed_points += weight;
   }
 }
 

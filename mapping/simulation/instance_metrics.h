@@ -6,7 +6,9 @@
 //   the nearest one whose box grown by one voxel contains it (so touching books do not share);
 // - split_free_fraction: share of the evaluated objects (monitored, >= min_observed_points
 //   integrated points inside the box grown by one voxel) covered by exactly one confirmed
-//   instance (a missed object counts as not split-free);
+//   instance (a missed object counts as not split-free). Observed points are counted like
+//   n_discard counts them (InstanceRegistry): each frame's point weighs 5000 / pixels used in
+//   that frame, so the threshold means the same at any n_sample;
 // - over_merge_fraction: share of confirmed instances covering two or more objects;
 // - purity of an instance: share of its voxels inside the box, grown by one voxel, of the object
 //   it has most voxels in (0 when it covers none); purity_median over confirmed instances.
@@ -26,7 +28,7 @@ struct MetricObject {
   int32_t gt_id = 0;
   std::string category;
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
-  int64_t observed_points = 0;
+  double observed_points = 0;  // sample-equivalent, see above
 };
 
 struct MetricInstance {
@@ -37,7 +39,7 @@ struct MetricInstance {
 
 struct InstanceMetricsParams {
   double voxel = 0.02;  // m, the map's resolution
-  int64_t min_observed_points = 200;
+  double min_observed_points = 200;
   double cover_share = 0.2;
   int cover_min_voxels = 3;
 };
@@ -57,11 +59,11 @@ struct InstanceMetrics {
 std::vector<MetricObject> metricObjects(const GroundTruth& gt);
 
 // Counts integrated points inside each object's box grown by one voxel (a coarse grid keeps it
-// linear in the points).
+// linear in the points); weight: 5000 / pixels used in the point's frame.
 class ObservedPointCounter {
  public:
   ObservedPointCounter(std::vector<MetricObject>* objects, double voxel);
-  void add(const Eigen::Vector3f& p);
+  void add(const Eigen::Vector3f& p, double weight = 1.0);
 
  private:
   uint64_t cellOf(const Eigen::Vector3d& p) const;
