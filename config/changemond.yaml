@@ -144,7 +144,7 @@ service:
 state:
   # directory holding the persistent state (map, instances, event counter)
   directory: /var/lib/changemon
-  # time between state snapshots (also written on shutdown) (s, 1 .. 86400)
+  # time between state snapshots (also written on shutdown) (s, 0.1 .. 86400)
   snapshot_period_s: 60.0
   # snapshots kept; older ones are deleted once a new one is complete (1 .. 100)
   keep_generations: 2

@@ -66,7 +66,7 @@ struct StateConfig {
     v.field("directory", directory,
             "directory holding the persistent state (map, instances, event counter)");
     v.field("snapshot_period_s", snapshot_period_s,
-            "time between state snapshots (also written on shutdown)", "s", 1.0, 86400.0);
+            "time between state snapshots (also written on shutdown)", "s", 0.1, 86400.0);
     v.field("keep_generations", keep_generations,
             "snapshots kept; older ones are deleted once a new one is complete", "", 1, 100);
   }
