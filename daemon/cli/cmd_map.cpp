@@ -1,0 +1,225 @@
+// `changemon map SCAN --format arkit|frames|lcmlog [--state DIR] [--config FILE] [--set k=v]
+//  [--ground-truth gt.json [--json]]`: integrates a scan offline into the labelled map, prints
+// the instance table and the integration time per frame, optionally continues from and saves to
+// a state directory, and with ground truth prints how well the instances match the objects
+// (split-free fraction, over-merge fraction, median purity; see instance_metrics.h).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "daemon/cli/command.h"
+#include "daemon/config/config_options.h"
+#include "daemon/lcm/scan_source.h"
+#include "daemon/util/arg_parser.h"
+#include "mapping/core/frame_decoder.h"
+#include "mapping/integration/labelled_map.h"
+#include "mapping/io/map_state.h"
+#include "mapping/io/state_store.h"
+#include "mapping/simulation/instance_metrics.h"
+
+namespace changemon {
+namespace {
+
+// CPU time of this thread: on a shared machine wall time also counts other processes' turns.
+int64_t threadCpuMicros() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return int64_t(t.tv_sec) * 1000000 + t.tv_nsec / 1000;
+}
+
+double percentile(std::vector<int64_t> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size() - 1) + 0.5));
+  return double(v[k]);
+}
+
+void printInstanceTable(const std::vector<InstanceInfo>& infos) {
+  std::printf("%6s  %-12s %-10s %7s %9s %6s  %-28s %-28s\n", "id", "category", "state", "voxels",
+              "points", "frames", "bbox_min", "bbox_max");
+  for (const auto& i : infos)
+    std::printf("%6lld  %-12s %-10s %7d %9lld %6d  (%7.3f %7.3f %7.3f)   (%7.3f %7.3f %7.3f)\n",
+                static_cast<long long>(i.id), i.category.c_str(), instanceStateName(i.state),
+                i.voxel_count, static_cast<long long>(i.points_seen), i.frames_seen, i.bbox_min[0],
+                i.bbox_min[1], i.bbox_min[2], i.bbox_max[0], i.bbox_max[1], i.bbox_max[2]);
+}
+
+int runMap(int argc, char** argv) {
+  std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
+  bool json = false, tentative = false, quiet = false;
+  ConfigOptions config_options;
+  ArgParser args("changemon map",
+                 "Integrates a scan offline into the labelled map and prints the instance table.");
+  args.positional("SCAN", "scan folder (arkit, frames) or LCM log file (lcmlog)", &scan_path);
+  args.option("format", "arkit|frames|lcmlog|auto", "scan format (default auto)", &format);
+  args.option("state", "DIR",
+              "state directory: continue from its newest valid snapshot, save a new one",
+              &state_dir);
+  args.option("ground-truth", "FILE", "ground_truth.json: score instances against the objects",
+              &gt_path);
+  args.flag("json", "with --ground-truth: print the scores as one JSON object only", &json);
+  args.option("fps", "F", "frame rate of formats without timestamps (default 30)", &fps_text);
+  args.option("session", "NAME", "session id of a folder scan (default: the folder's name)",
+              &session);
+  args.option("rig", "NAME", "rig id of a folder scan (default replay)", &rig);
+  args.flag("tentative", "list tentative instances too", &tentative);
+  args.flag("quiet", "no instance table", &quiet);
+  config_options.addTo(args);
+  if (auto code = args.parse(argc, argv)) return *code;
+  if (json && gt_path.empty()) {
+    std::fprintf(stderr, "changemon map: --json needs --ground-truth\n");
+    return 2;
+  }
+
+  try {
+    const AppConfig config = config_options.load();
+    ScanOptions scan_options;
+    if (!fps_text.empty() && !parseOptionNumber("fps", fps_text, &scan_options.fps)) return 2;
+    if (!session.empty()) scan_options.session_id = session;
+    if (!rig.empty()) scan_options.rig_id = rig;
+    auto scan = openScan(scan_path, format, scan_options);
+
+    std::unique_ptr<LabelledMap> map;
+    StateMeta meta;
+    if (!state_dir.empty()) {
+      StateStore store(state_dir);
+      LoadResult loaded = store.loadNewestValid();
+      for (const auto& problem : loaded.problems)
+        std::fprintf(stderr, "changemon map: skipped %s\n", problem.c_str());
+      if (loaded.loaded) {
+        map = restoreLabelledMap(config.mapping, loaded.snapshot);
+        meta = loaded.snapshot.meta;
+        if (!json)
+          std::printf("continuing from %s (generation %lld)\n", loaded.path.c_str(),
+                      static_cast<long long>(loaded.generation));
+      }
+    }
+    if (!map) map = std::make_unique<LabelledMap>(config.mapping);
+
+    std::vector<MetricObject> objects;
+    std::unique_ptr<ObservedPointCounter> counter;
+    if (!gt_path.empty()) {
+      objects = metricObjects(loadGroundTruth(gt_path));
+      counter = std::make_unique<ObservedPointCounter>(&objects, config.mapping.resolution);
+    }
+
+    FrameDecoder decoder;
+    std::vector<int64_t> cpu_us, total_us, bp_us, dedup_us, assoc_us, tree_us, reg_us, views_us;
+    int64_t merges = 0, read_errors = 0, last_utime = 0;
+    size_t voxels = 0;
+    for (size_t k = 0; k < scan->size(); ++k) {
+      RawFrame raw;
+      try {
+        raw = scan->read(k);
+      } catch (const ScanError& e) {
+        std::fprintf(stderr, "changemon map: skipped frame %zu: %s\n", k, e.what());
+        ++read_errors;
+        continue;
+      }
+      DecodeResult decoded = decoder.decode(raw);
+      if (!decoded.ok()) {
+        std::fprintf(stderr, "changemon map: rejected %s: %s: %s\n", scan->frameSource(k).c_str(),
+                     rejectReasonName(decoded.reason), decoded.detail.c_str());
+        continue;
+      }
+      const int64_t cpu0 = threadCpuMicros();
+      const IntegrationResult r = map->integrate(*decoded.frame);
+      cpu_us.push_back(threadCpuMicros() - cpu0);
+      last_utime = decoded.frame->utime;
+      merges += r.merges;
+      voxels += r.unique_voxels;
+      total_us.push_back(r.timing.total_us);
+      bp_us.push_back(r.timing.backproject_us);
+      dedup_us.push_back(r.timing.dedup_us);
+      assoc_us.push_back(r.timing.associate_us);
+      tree_us.push_back(r.timing.tree_us);
+      reg_us.push_back(r.timing.registry_us);
+      views_us.push_back(r.timing.views_us);
+      if (counter) {
+        const double weight = 5000.0 / double(std::max<size_t>(1, map->lastPoints().size()));
+        for (const FramePoint& p : map->lastPoints()) counter->add(p.position, weight);
+      }
+    }
+
+    const auto& registry = map->registry();
+    if (!json) {
+      if (!quiet) printInstanceTable(registry.infos(!tentative));
+      int rejected = 0;
+      for (int i = 0; i < int(RejectReason::kCount); ++i)
+        rejected += int(decoder.rejectCounts()[i]);
+      std::printf(
+          "frames: %lld integrated, %d rejected, %lld unreadable; instances: %zu confirmed, %zu "
+          "tentative; merges: %lld; unique voxels per frame: %.0f\n",
+          static_cast<long long>(decoder.accepted()), rejected, static_cast<long long>(read_errors),
+          registry.confirmedCount(), registry.records().size() - registry.confirmedCount(),
+          static_cast<long long>(merges),
+          total_us.empty() ? 0.0 : double(voxels) / double(total_us.size()));
+      std::printf(
+          "integration ms/frame: cpu median %.2f, p99 %.2f; wall median %.2f, p99 %.2f (wall "
+          "median per stage: back-project %.2f, "
+          "dedup %.2f, associate %.2f, tree %.2f, registry %.2f, views %.2f); map %.1f MB, view "
+          "history %zu keyframes %.1f MB\n",
+          percentile(cpu_us, 0.5) / 1e3, percentile(cpu_us, 0.99) / 1e3,
+          percentile(total_us, 0.5) / 1e3, percentile(total_us, 0.99) / 1e3,
+          percentile(bp_us, 0.5) / 1e3, percentile(dedup_us, 0.5) / 1e3,
+          percentile(assoc_us, 0.5) / 1e3, percentile(tree_us, 0.5) / 1e3,
+          percentile(reg_us, 0.5) / 1e3, percentile(views_us, 0.5) / 1e3,
+          double(map->tree().memoryUsage()) / 1e6, map->viewHistory().size(),
+          double(map->viewHistory().bytes()) / 1e6);
+    }
+
+    if (!gt_path.empty()) {
+      std::vector<MetricInstance> confirmed;
+      for (const auto& [id, rec] : registry.records()) {
+        if (!rec.confirmed()) continue;
+        MetricInstance mi;
+        mi.id = id;
+        mi.category = registry.category(rec.class_id).name;
+        for (const auto& key : rec.footprint) mi.voxel_centers.push_back(registry.voxelCenter(key));
+        confirmed.push_back(std::move(mi));
+      }
+      InstanceMetricsParams params;
+      params.voxel = config.mapping.resolution;
+      const InstanceMetrics m = computeInstanceMetrics(objects, confirmed, params);
+      if (json) {
+        std::printf("%s\n", instanceMetricsJson(m).c_str());
+      } else {
+        std::printf(
+            "ground truth: %d objects evaluated (>= %.0f observed points), %d confirmed "
+            "instances\n  split_free_fraction %.3f (%d split, %d missed)\n  over_merge_fraction "
+            "%.3f (%d instances)\n  purity_median %.3f\n",
+            m.objects_evaluated, params.min_observed_points, m.instances_confirmed,
+            m.split_free_fraction, m.objects_split, m.objects_missed, m.over_merge_fraction,
+            m.instances_over_merged, m.purity_median);
+      }
+    }
+
+    if (!state_dir.empty()) {
+      meta.last_frame_utime = std::max(meta.last_frame_utime, last_utime);
+      StateStore store(state_dir);
+      const SaveResult saved = store.save(labelledMapSnapshot(*map, meta));
+      if (!saved.ok) {
+        std::fprintf(stderr, "changemon map: %s\n", saved.error.c_str());
+        return 1;
+      }
+      if (!json)
+        std::printf("saved %s (generation %lld, %zu bytes)\n", saved.path.c_str(),
+                    static_cast<long long>(saved.generation), saved.bytes);
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "changemon map: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace
+}  // namespace changemon
+
+CHANGEMON_COMMAND("map", "integrate a scan offline into the labelled map and list its instances",
+                  changemon::runMap);
