@@ -8,7 +8,6 @@
 namespace changemon {
 namespace {
 
-constexpr const char* kViewHistorySection = "view_history";
 constexpr const char* kRigClocksSection = "rig_clocks";
 
 int64_t microsSince(std::chrono::steady_clock::time_point start) {
@@ -59,14 +58,7 @@ ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConf
     throw std::runtime_error("state was built with another mapping configuration (" +
                              saved.meta.config_fingerprint + ", now " + configFingerprint(mapping) +
                              ")");
-  MapState state = restoreMapState(saved);
-  ViewHistory views(LabelledMap::viewHistoryParams(mapping));
-  if (auto it = saved.sections.find(kViewHistorySection); it != saved.sections.end()) {
-    std::istringstream is(it->second);
-    views = ViewHistory::readFrom(is, LabelledMap::viewHistoryParams(mapping));
-  }
-  map_ = std::make_unique<LabelledMap>(mapping, std::move(state.tree), std::move(*state.registry),
-                                       std::move(views));
+  map_ = restoreLabelledMap(mapping, saved);
   if (auto it = saved.sections.find(kRigClocksSection); it != saved.sections.end())
     decoder_.restoreRigClocks(decodeRigClocks(it->second));
   last_frame_utime_ = saved.meta.last_frame_utime;
@@ -109,14 +101,11 @@ std::vector<ChangeEvent> ChangePipeline::finish() {
 }
 
 StateSnapshot ChangePipeline::snapshot(StateMeta meta) const {
-  meta.next_instance_id = map_->registry().unionFind().nextId();
   meta.last_frame_utime = last_frame_utime_;
   meta.config_fingerprint = configFingerprint(mapping_config_);
-  std::ostringstream views;
-  map_->viewHistory().writeTo(views);
-  return mapStateSnapshot(map_->tree(), map_->registry(), meta,
-                          {{kViewHistorySection, views.str()},
-                           {kRigClocksSection, encodeRigClocks(decoder_.rigClocks())}});
+  StateSnapshot snap = labelledMapSnapshot(*map_, meta);
+  snap.sections[kRigClocksSection] = encodeRigClocks(decoder_.rigClocks());
+  return snap;
 }
 
 std::vector<InstanceInfo> ChangePipeline::instances(bool confirmed_only) const {
