@@ -17,8 +17,8 @@
 
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <istream>
+#include <memory>
 #include <ostream>
 #include <vector>
 
