@@ -19,26 +19,14 @@
 #include "mapping/io/panoptic_labels.h"
 #include "mapping/io/raw_frame_access.h"
 
+#include "tests/support/test_util.h"
+
 namespace changemon {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "replay_test_XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
+using test::TempDir;
 
 struct RunResult {
   int exit_code = -1;
