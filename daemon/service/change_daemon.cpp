@@ -430,12 +430,11 @@ int ChangeDaemon::run() {
   worker_ = std::thread([this] { workerLoop(); });
   receiver_ = std::thread([this] { receiverLoop(); });
   // A separate output LCM needs its own handler for queries.
-  while (!stop_ && !(input_ended_ && !worker_.joinable())) {
+  while (!stop_ && !input_ended_) {
     if (lcm_out_ != lcm_in_.get())
       lcm_out_->handleTimeout(100);
     else
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    if (input_ended_) break;
   }
   notifier_.stopping(shortStatus());
   receiver_.join();
