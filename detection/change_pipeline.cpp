@@ -9,6 +9,9 @@ namespace changemon {
 namespace {
 
 constexpr const char* kRigClocksSection = "rig_clocks";
+// The detection loop's state (DetectionLoop::writeStateTo, tagged and versioned). Snapshots
+// written before it existed load with an empty detector state.
+constexpr const char* kDetectionSection = "detection";
 
 int64_t microsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
@@ -63,6 +66,14 @@ ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConf
     decoder_.restoreRigClocks(decodeRigClocks(it->second));
   last_frame_utime_ = saved.meta.last_frame_utime;
   loop_ = std::make_unique<DetectionLoop>(detection, map_.get(), detectorsFor(detection));
+  if (auto it = saved.sections.find(kDetectionSection); it != saved.sections.end()) {
+    std::istringstream is(it->second);
+    try {
+      loop_->readStateFrom(is);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("state section ") + kDetectionSection + ": " + e.what());
+    }
+  }
 }
 
 std::vector<ChangeEvent>& ChangePipeline::chosen(DetectionLoop::Events& events) {
@@ -105,6 +116,9 @@ StateSnapshot ChangePipeline::snapshot(StateMeta meta) const {
   meta.config_fingerprint = configFingerprint(mapping_config_);
   StateSnapshot snap = labelledMapSnapshot(*map_, meta);
   snap.sections[kRigClocksSection] = encodeRigClocks(decoder_.rigClocks());
+  std::ostringstream detection;
+  loop_->writeStateTo(detection);
+  snap.sections[kDetectionSection] = detection.str();
   return snap;
 }
 

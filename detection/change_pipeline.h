@@ -47,8 +47,10 @@ struct InstanceCounts {
 class ChangePipeline {
  public:
   ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection);
-  // Restores map, registry, view history and per-rig clocks from a snapshot written by
-  // snapshot(); throws std::runtime_error naming the missing or broken section.
+  // Restores map, registry, view history, per-rig clocks and the detectors' evidence state from
+  // a snapshot written by snapshot() (one without the "detection" section, from before it was
+  // added, restores with empty evidence); throws std::runtime_error naming the missing or broken
+  // section.
   ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection,
                  const StateSnapshot& saved);
 

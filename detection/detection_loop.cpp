@@ -1,8 +1,16 @@
 #include "detection/detection_loop.h"
 
 #include <algorithm>
+#include <sstream>
+#include <stdexcept>
+
+#include "mapping/io/binary_stream.h"
 
 namespace changemon {
+namespace {
+constexpr char kLoopTag[4] = {'C', 'M', 'D', 'L'};
+constexpr uint32_t kLoopVersion = 1;
+}  // namespace
 
 MonitoredInstance monitoredInstanceOf(const InstanceRegistry& registry, uint32_t id) {
   MonitoredInstance m;
@@ -92,6 +100,41 @@ DetectionLoop::Events DetectionLoop::finish() {
   if (knn_) out.knn = knn_->endSession();
   applyStates(config_.detector == "knn" ? out.knn : out.visibility);
   return out;
+}
+
+void DetectionLoop::writeStateTo(std::ostream& os) const {
+  binio::putHeader(os, kLoopTag, kLoopVersion);
+  std::vector<std::pair<uint32_t, uint64_t>> synced(synced_voxels_.begin(), synced_voxels_.end());
+  std::sort(synced.begin(), synced.end());  // the same state gives the same bytes
+  binio::put<uint64_t>(os, synced.size());
+  for (const auto& [id, n] : synced) {
+    binio::put(os, id);
+    binio::put(os, n);
+  }
+  // Length-prefixed, so a loop without that detector can skip it.
+  std::ostringstream visibility;
+  if (visibility_) visibility_->writeStateTo(visibility);
+  binio::putString(os, visibility.str());
+}
+
+void DetectionLoop::readStateFrom(std::istream& is) {
+  binio::getHeader(is, kLoopTag, kLoopVersion, "detection loop state");
+  const uint64_t n = binio::get<uint64_t>(is, "synced instance count");
+  if (n > (1u << 24)) throw std::runtime_error("detection loop: implausible instance count");
+  std::unordered_map<uint32_t, size_t> synced;
+  for (uint64_t i = 0; i < n; ++i) {
+    const auto id = binio::get<uint32_t>(is, "synced instance id");
+    synced[id] = static_cast<size_t>(binio::get<uint64_t>(is, "synced instance size"));
+  }
+  std::string visibility = binio::getString(is, "visibility detector state", 1u << 31);
+  if (visibility_ && visibility.empty()) return;  // saved without it: sync everything afresh
+  if (visibility_) {
+    std::istringstream vis(visibility);
+    visibility_->readStateFrom(vis);
+  }
+  // The k-NN classifier starts empty: knn_session_ stays unset so that the next frame
+  // refreshes its samples of every instance.
+  synced_voxels_ = std::move(synced);
 }
 
 }  // namespace changemon

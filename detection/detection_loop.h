@@ -7,7 +7,9 @@
 // the same map; the instance states in the registry follow the `detector` of the config.
 
 #include <cstdint>
+#include <istream>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -44,6 +46,14 @@ class DetectionLoop {
 
   const VisibilityDetector* visibility() const { return visibility_.get(); }
   const KnnChangeClassifier* knn() const { return knn_.get(); }
+
+  // The loop's own bookkeeping (which instances were synced at what size) and the visibility
+  // detector's decision state, for snapshots taken between frames: a loop restored on the
+  // restored map decides the following frames as the uninterrupted one would. The k-NN
+  // classifier's per-session samples are not included (it restarts from the current instances).
+  // readStateFrom throws std::runtime_error naming what is wrong.
+  void writeStateTo(std::ostream& os) const;
+  void readStateFrom(std::istream& is);
 
  private:
   void sync(uint32_t id);

@@ -1,7 +1,10 @@
 #include "detection/visibility_detector.h"
 
 #include <algorithm>
+#include <stdexcept>
 #include <tuple>
+
+#include "mapping/io/binary_stream.h"
 
 namespace changemon {
 
@@ -11,6 +14,41 @@ constexpr int kMaxAddedChecks = 4;
 // A voxel that earlier views saw as the instance's own class more than this share of the
 // time was not empty: the instance was there (and only got confirmed late).
 constexpr double kAddedMaxOccupiedShare = 0.2;
+
+constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
+constexpr uint32_t kDetectorVersion = 1;
+
+void writeInstance(std::ostream& os, const MonitoredInstance& m) {
+  binio::put(os, m.id);
+  binio::putString(os, m.category);
+  for (int a = 0; a < 3; ++a) binio::put(os, m.bbox.min()[a]);
+  for (int a = 0; a < 3; ++a) binio::put(os, m.bbox.max()[a]);
+  binio::put<uint64_t>(os, m.voxels.size());
+  for (const auto& v : m.voxels)
+    for (int a = 0; a < 3; ++a) binio::put(os, v[a]);
+  binio::put(os, m.voxel_size);
+  binio::put(os, m.first_seen_utime);
+  binio::put(os, m.last_seen_utime);
+  binio::putString(os, m.first_session);
+}
+
+MonitoredInstance readInstance(std::istream& is) {
+  MonitoredInstance m;
+  m.id = binio::get<int64_t>(is, "tracked instance id");
+  m.category = binio::getString(is, "tracked instance category", 4096);
+  for (int a = 0; a < 3; ++a) m.bbox.min()[a] = binio::get<double>(is, "tracked instance box");
+  for (int a = 0; a < 3; ++a) m.bbox.max()[a] = binio::get<double>(is, "tracked instance box");
+  const uint64_t n = binio::get<uint64_t>(is, "tracked instance voxel count");
+  if (n > (1u << 24)) throw std::runtime_error("tracked instance: implausible voxel count");
+  m.voxels.resize(n);
+  for (auto& v : m.voxels)
+    for (int a = 0; a < 3; ++a) v[a] = binio::get<float>(is, "tracked instance voxel");
+  m.voxel_size = binio::get<double>(is, "tracked instance voxel size");
+  m.first_seen_utime = binio::get<int64_t>(is, "tracked instance first seen");
+  m.last_seen_utime = binio::get<int64_t>(is, "tracked instance last seen");
+  m.first_session = binio::getString(is, "tracked instance first session", 4096);
+  return m;
+}
 }  // namespace
 
 std::vector<Eigen::Vector3f> footprintSubsample(const std::vector<Eigen::Vector3f>& voxels,
@@ -185,6 +223,59 @@ std::vector<InstanceDecisionStatus> VisibilityDetector::statuses() const {
   std::vector<InstanceDecisionStatus> out;
   for (const auto& [id, t] : tracked_) out.push_back(*status(id));
   return out;
+}
+
+void VisibilityDetector::writeStateTo(std::ostream& os) const {
+  binio::putHeader(os, kDetectorTag, kDetectorVersion);
+  binio::putString(os, current_session_);
+  binio::put(os, session_start_utime_);
+  binio::put<uint64_t>(os, tracked_.size());
+  for (const auto& [id, t] : tracked_) {
+    writeInstance(os, t.info);
+    binio::put<uint64_t>(os, t.source_voxels);
+    t.evidence.writeTo(os);
+    binio::put(os, static_cast<int8_t>(t.decided));
+    binio::put(os, t.supported_frames);
+    binio::put<uint8_t>(os, t.added_pending);
+    binio::put<uint8_t>(os, t.added_recheck);
+    binio::put(os, t.added_checks);
+    binio::put<uint8_t>(os, t.added);
+  }
+}
+
+void VisibilityDetector::readStateFrom(std::istream& is) {
+  binio::getHeader(is, kDetectorTag, kDetectorVersion, "visibility detector state");
+  std::string session = binio::getString(is, "detector session", 4096);
+  const int64_t session_start = binio::get<int64_t>(is, "detector session start");
+  const uint64_t n = binio::get<uint64_t>(is, "tracked instance count");
+  if (n > (1u << 24)) throw std::runtime_error("visibility detector: implausible instance count");
+  std::map<int64_t, Tracked> tracked;
+  for (uint64_t i = 0; i < n; ++i) {
+    Tracked t;
+    t.info = readInstance(is);
+    t.source_voxels = binio::get<uint64_t>(is, "tracked instance source voxels");
+    t.evidence = InstanceEvidenceState::readFrom(is);
+    if (t.evidence.footprintSize() != t.info.voxels.size())
+      throw std::runtime_error("tracked instance " + std::to_string(t.info.id) + ": evidence for " +
+                               std::to_string(t.evidence.footprintSize()) +
+                               " voxels, footprint of " + std::to_string(t.info.voxels.size()));
+    const auto decided = binio::get<int8_t>(is, "tracked instance decision");
+    if (decided != static_cast<int8_t>(MonitoredState::kPresent) &&
+        decided != static_cast<int8_t>(MonitoredState::kRemoved))
+      throw std::runtime_error("tracked instance " + std::to_string(t.info.id) +
+                               ": unknown decision " + std::to_string(decided));
+    t.decided = static_cast<MonitoredState>(decided);
+    t.supported_frames = binio::get<int32_t>(is, "tracked instance supported frames");
+    t.added_pending = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
+    t.added_recheck = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
+    t.added_checks = binio::get<int32_t>(is, "tracked instance added checks");
+    t.added = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
+    if (!tracked.emplace(t.info.id, std::move(t)).second)
+      throw std::runtime_error("visibility detector: instance listed twice");
+  }
+  tracked_ = std::move(tracked);
+  current_session_ = std::move(session);
+  session_start_utime_ = session_start;
 }
 
 }  // namespace changemon

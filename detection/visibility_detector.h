@@ -12,8 +12,10 @@
 // (max_footprint_voxels) for the instances in view only.
 
 #include <cstdint>
+#include <istream>
 #include <map>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -66,6 +68,14 @@ class VisibilityDetector {
     int64_t voxels_checked = 0;
   };
   const FrameStats& lastFrameStats() const { return stats_; }
+
+  // The decision state of every tracked instance (footprint subsample, evidence, decided state,
+  // ADDED bookkeeping) and the current session, for the daemon's snapshots: a detector restored
+  // with readStateFrom decides the following frames exactly as the one that wrote it. Binary,
+  // tagged and versioned; readStateFrom replaces the state, and throws std::runtime_error naming
+  // what is wrong (the detector is then unchanged).
+  void writeStateTo(std::ostream& os) const;
+  void readStateFrom(std::istream& is);
 
  private:
   struct Tracked {

@@ -2,8 +2,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mapping/io/binary_stream.h"
 
 namespace changemon {
+namespace {
+constexpr char kEvidenceTag[4] = {'C', 'M', 'E', 'S'};
+constexpr uint32_t kEvidenceVersion = 1;
+}  // namespace
 
 InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig& config) {
   InstanceEvidenceParams p;
@@ -108,6 +116,63 @@ bool InstanceEvidenceState::removalDecided(const InstanceEvidenceParams& params)
 
 bool InstanceEvidenceState::returnDecided(const InstanceEvidenceParams& params) const {
   return log_odds_ < 0 && present_.frames >= params.min_evidence_frames;
+}
+
+}  // namespace changemon
+
+namespace changemon {
+
+void EvidenceEpisode::writeTo(std::ostream& os) const {
+  binio::putVector(os, observed_bits);
+  binio::put(os, observed_voxels);
+  binio::put(os, frames);
+  binio::put(os, first_utime);
+  binio::put(os, evidence_voxels);
+  binio::put(os, contradicted_voxels);
+}
+
+EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_size) {
+  EvidenceEpisode e;
+  e.observed_bits = binio::getVector<uint64_t>(is, "evidence episode bits", 1u << 24);
+  if (e.observed_bits.size() != (footprint_size + 63) / 64)
+    throw std::runtime_error("evidence episode: " + std::to_string(e.observed_bits.size()) +
+                             " bit words for a footprint of " + std::to_string(footprint_size));
+  e.observed_voxels = binio::get<int32_t>(is, "evidence episode observed voxels");
+  e.frames = binio::get<int32_t>(is, "evidence episode frames");
+  e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
+  e.evidence_voxels = binio::get<int64_t>(is, "evidence episode evidence voxels");
+  e.contradicted_voxels = binio::get<int64_t>(is, "evidence episode contradicted voxels");
+  int32_t bits = 0;
+  for (uint64_t w : e.observed_bits) bits += __builtin_popcountll(w);
+  if (bits != e.observed_voxels || e.frames < 0 || e.contradicted_voxels < 0 ||
+      e.contradicted_voxels > e.evidence_voxels)
+    throw std::runtime_error("evidence episode: inconsistent counts");
+  return e;
+}
+
+void InstanceEvidenceState::writeTo(std::ostream& os) const {
+  binio::putHeader(os, kEvidenceTag, kEvidenceVersion);
+  binio::put<uint64_t>(os, footprint_size_);
+  binio::put(os, log_odds_);
+  binio::put(os, last_seen_utime_);
+  binio::put(os, frames_with_evidence_);
+  absent_.writeTo(os);
+  present_.writeTo(os);
+}
+
+InstanceEvidenceState InstanceEvidenceState::readFrom(std::istream& is) {
+  binio::getHeader(is, kEvidenceTag, kEvidenceVersion, "instance evidence state");
+  InstanceEvidenceState s;
+  const uint64_t n = binio::get<uint64_t>(is, "evidence footprint size");
+  if (n > (1u << 24)) throw std::runtime_error("evidence: implausible footprint size");
+  s.footprint_size_ = static_cast<size_t>(n);
+  s.log_odds_ = binio::get<double>(is, "evidence log-odds");
+  if (!std::isfinite(s.log_odds_)) throw std::runtime_error("evidence: log-odds not finite");
+  s.last_seen_utime_ = binio::get<int64_t>(is, "evidence last seen utime");
+  s.frames_with_evidence_ = binio::get<int64_t>(is, "evidence frame count");
+  s.absent_ = EvidenceEpisode::readFrom(is, s.footprint_size_);
+  s.present_ = EvidenceEpisode::readFrom(is, s.footprint_size_);
+  return s;
 }
 
 }  // namespace changemon

@@ -10,6 +10,8 @@
 // few frames.
 
 #include <cstdint>
+#include <istream>
+#include <ostream>
 #include <vector>
 
 #include "detection/detection_config.h"
@@ -55,6 +57,11 @@ struct EvidenceEpisode {
   double contradictedFraction() const {
     return evidence_voxels ? static_cast<double>(contradicted_voxels) / evidence_voxels : 0.0;
   }
+
+  // Binary form for the daemon's snapshots (mapping/io/binary_stream.h); readFrom throws
+  // std::runtime_error naming the field that is truncated or inconsistent with footprint_size.
+  void writeTo(std::ostream& os) const;
+  static EvidenceEpisode readFrom(std::istream& is, size_t footprint_size);
 };
 
 class InstanceEvidenceState {
@@ -88,6 +95,11 @@ class InstanceEvidenceState {
   // RETURNED (for a removed instance): more likely present than absent again, after at least
   // min_evidence_frames supported frames in a row.
   bool returnDecided(const InstanceEvidenceParams& params) const;
+
+  // Everything above, so a restarted daemon goes on deciding where it stopped (binary, tagged
+  // and versioned; readFrom throws std::runtime_error naming what is wrong).
+  void writeTo(std::ostream& os) const;
+  static InstanceEvidenceState readFrom(std::istream& is);
 
  private:
   size_t footprint_size_ = 0;
