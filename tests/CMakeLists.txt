@@ -16,6 +16,12 @@ foreach(test_source ${TEST_SOURCES})
   gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# Kernel micro-benchmarks (tests/bench), when Google Benchmark is installed.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()
+
 # libFuzzer targets, off by default and not run by CI (tests/fuzz/frame_decoder_fuzz.cpp).
 if(CHANGEMON_FUZZ)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
