@@ -9,12 +9,13 @@ mapping:
   n_sample: 5000
   # nearest neighbours examined per point in the label merge (1 .. 1000)
   k_merge: 30
-  # distance under which a segment's point joins an instance (m, 0 .. 1)
+  # distance along the camera ray under which a segment's voxel lies on an instance (m, 0 .. 1)
   d_merge: 0.02
   # points an instance needs before it is confirmed, at n_sample 5000: each frame adds segment
-  # points x 5000 / pixels used in the frame, so other sample sizes and n_sample 0 scale it
+  # points x 5000 / pixels used in the frame, so other sample sizes and n_sample 0 scale it (paper:
+  # 1000, for whole-room scans; 100 suits objects that collect hundreds of points in a pass)
   # (points, 0 .. 100000000)
-  n_discard: 1000
+  n_discard: 100
   # voxel edge length of the labelled octree (m, 0.005 .. 1)
   resolution: 0.02
   # lowest ARKit depth confidence kept: 0 low, 1 medium, 2 high (0 .. 2)
@@ -24,17 +25,27 @@ mapping:
   # depth beyond this is ignored (m, 0 .. 100)
   max_range: 5.0
   # frames an instance must be seen in to be confirmed (frames, 1 .. 100000)
-  min_frames: 3
+  min_frames: 5
   # thing classes that become monitored instances (list)
   monitored_categories: [book, bottle, cup, chair, keyboard, laptop, cell phone]
   # segments with fewer distinct voxels than this are not associated with an instance
   # (voxels, 1 .. 1000000)
   association_min_voxels: 3
-  # share of a segment's voxels (at least 3) within d_merge of an instance for the segment to join
-  # it; rejects one-voxel bleed between touching objects (0 .. 1)
-  association_min_overlap: 0.05
+  # share of a segment's sampled voxels (at least 3) with an instance's voxel within d_merge along
+  # the camera ray for the segment to join it; rejects mask bleed onto touching objects (0 .. 1)
+  association_min_overlap: 0.3
+  # share of a segment's voxels on an instance another segment of the frame claimed for it to join
+  # that instance as a piece of a split mask (0 .. 1)
+  association_fragment_overlap: 0.6
+  # share of a matched segment's voxels on a second instance for the two instances to be united (two
+  # partial views of one object), unless cannot-linked (0 .. 1)
+  association_bridge_overlap: 0.3
+  # share of a segment's voxels next to an instance (one voxel in any direction) for the segment to
+  # join it when no instance matches along the ray and no other segment of the frame claimed it
+  # (0 .. 1)
+  association_fallback_overlap: 0.8
   # segment voxels examined per segment and frame in the association (voxels, 1 .. 1000000)
-  association_max_samples: 64
+  association_max_samples: 256
   # votes at which a voxel's label saturates (contrary votes needed to relabel it)
   # (votes, 1 .. 65535)
   label_weight_cap: 16

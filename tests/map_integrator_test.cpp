@@ -70,6 +70,43 @@ TEST(LabelledMap, TouchingSameClassBooksInOneFrameStayTwoInstances) {
   EXPECT_TRUE(rootsOfCategory(map.registry(), "table").empty());
 }
 
+// A book put next to a known one on the shelf, in frames where the segmenter misses the known
+// one (so no cannot-link can keep them apart): its voxels lie beside the known book's, across
+// the camera ray, never along it, so it must become its own instance.
+size_t booksAfterNeighbourArrives(const MappingConfig& config, uint32_t* known, Box* newcomer) {
+  const Box a{Eigen::Vector3d(0, -0.04, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.04, 0.92), "book"};
+  Box a_missed = a;
+  a_missed.labelled = false;
+  LabelledMap map(config);
+  for (int i = 0; i < 5; ++i)
+    map.integrate(
+        renderBoxes({table(), a}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+  const auto before = rootsOfCategory(map.registry(), "book");
+  EXPECT_EQ(before.size(), 1u);
+  *known = before.empty() ? 0 : before[0];
+  for (int i = 5; i < 10; ++i)
+    map.integrate(renderBoxes({table(), a_missed, b}, frontView(i), i, 1000 * i, "t0", 128, 96,
+                              106.0, 100 * i + 1));
+  *newcomer = b;
+  size_t with_voxels = 0;
+  for (uint32_t id : rootsOfCategory(map.registry(), "book"))
+    if (purity(map.registry(), id, b) > 0.8) ++with_voxels;
+  return with_voxels;
+}
+
+TEST(LabelledMap, NewBookBesideAKnownOneIsANewInstanceEvenWhenTheKnownOneIsMissed) {
+  uint32_t known = 0;
+  Box b;
+  // An instance lying mostly on the newcomer, distinct from the known book's.
+  EXPECT_EQ(booksAfterNeighbourArrives(testConfig(), &known, &b), 1u);
+  // Contrast: accepting any voxel beside an instance (the cube neighbourhood as the main test)
+  // lets the newcomer join the known book.
+  MappingConfig loose = testConfig();
+  loose.association_fallback_overlap = 0.2;
+  EXPECT_EQ(booksAfterNeighbourArrives(loose, &known, &b), 0u);
+}
+
 TEST(LabelledMap, SameObjectWithFreshSegmentIdsEachFrameIsOneInstance) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
   LabelledMap map(testConfig());

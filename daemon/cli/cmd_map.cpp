@@ -49,9 +49,47 @@ void printInstanceTable(const std::vector<InstanceInfo>& infos) {
                 i.bbox_min[1], i.bbox_min[2], i.bbox_max[0], i.bbox_max[1], i.bbox_max[2]);
 }
 
+// Why the scores are what they are: every evaluated object not covered by exactly one
+// confirmed instance, with the tentative instances lying on it, and every over-merged instance.
+void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative,
+                      const InstanceRegistry& registry) {
+  const auto ids = [](const std::vector<int64_t>& v) {
+    std::string s;
+    for (int64_t id : v) s += (s.empty() ? "" : ",") + std::to_string(id);
+    return s.empty() ? std::string("-") : s;
+  };
+  const auto points = [&](const std::vector<int64_t>& v) {
+    std::string s;
+    for (int64_t id : v) {
+      const InstanceRecord* rec = registry.instance(uint32_t(id));
+      s += (s.empty() ? "" : ",") +
+           std::to_string(rec ? int64_t(rec->equivalent_points) : int64_t(0)) + "/" +
+           std::to_string(rec ? rec->frames_seen : 0);
+    }
+    return s.empty() ? std::string("-") : s;
+  };
+  for (size_t k = 0; k < m.evaluated.size(); ++k) {
+    const auto& o = m.evaluated[k];
+    if (o.covering.size() == 1) continue;
+    const auto& t = tentative.evaluated[k].covering;
+    std::printf(
+        "  object %d %-10s %6.0f pts: %s, confirmed [%s], tentative [%s] points/frames [%s]\n",
+        o.gt_id, o.category.c_str(), o.observed_points, o.covering.empty() ? "missed" : "split",
+        ids(o.covering).c_str(), ids(t).c_str(), points(t).c_str());
+  }
+  for (const auto& mi : m.over_merged) {
+    std::string gts;
+    for (size_t k = 0; k < mi.gt_ids.size(); ++k)
+      gts += (gts.empty() ? "" : ", ") + std::to_string(mi.gt_ids[k]) + " (" +
+             std::to_string(mi.voxels_in[k]) + " voxels)";
+    std::printf("  instance %lld (%d voxels) covers objects %s\n", static_cast<long long>(mi.id),
+                mi.voxels, gts.c_str());
+  }
+}
+
 int runMap(int argc, char** argv) {
   std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
-  bool json = false, tentative = false, quiet = false;
+  bool json = false, tentative = false, quiet = false, explain = false;
   ConfigOptions config_options;
   ArgParser args("changemon map",
                  "Integrates a scan offline into the labelled map and prints the instance table.");
@@ -68,6 +106,10 @@ int runMap(int argc, char** argv) {
               &session);
   args.option("rig", "NAME", "rig id of a folder scan (default replay)", &rig);
   args.flag("tentative", "list tentative instances too", &tentative);
+  args.flag("explain",
+            "with --ground-truth: list each object that is not covered by exactly one confirmed "
+            "instance (with the tentative instances on it) and each over-merged instance",
+            &explain);
   args.flag("quiet", "no instance table", &quiet);
   config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
@@ -174,18 +216,19 @@ int runMap(int argc, char** argv) {
     }
 
     if (!gt_path.empty()) {
-      std::vector<MetricInstance> confirmed;
+      std::vector<MetricInstance> confirmed, unconfirmed;
       for (const auto& [id, rec] : registry.records()) {
-        if (!rec.confirmed()) continue;
         MetricInstance mi;
         mi.id = id;
         mi.category = registry.category(rec.class_id).name;
         for (const auto& key : rec.footprint) mi.voxel_centers.push_back(registry.voxelCenter(key));
-        confirmed.push_back(std::move(mi));
+        (rec.confirmed() ? confirmed : unconfirmed).push_back(std::move(mi));
       }
       InstanceMetricsParams params;
       params.voxel = config.mapping.resolution;
       const InstanceMetrics m = computeInstanceMetrics(objects, confirmed, params);
+      if (explain && !json)
+        printExplanation(m, computeInstanceMetrics(objects, unconfirmed, params), registry);
       if (json) {
         std::printf("%s\n", instanceMetricsJson(m).c_str());
       } else {

@@ -13,21 +13,24 @@ struct MappingConfig {
   int n_sample = 5000;    // pixels drawn per frame (seeded by the frame); 0 keeps every pixel
   int k_merge = 30;       // neighbours examined per point in the label merge
   double d_merge = 0.02;  // m: a segment joins an instance with voxels closer than this
-  int n_discard = 1000;   // points an instance needs before it is confirmed (at n_sample 5000)
+  int n_discard = 100;    // points an instance needs before it is confirmed (at n_sample 5000)
   // --- reconstruction ---
   double resolution = 0.02;  // m: voxel edge length of the labelled octree
   int min_confidence = 2;    // lowest ARKit confidence level kept (0 low, 1 medium, 2 high)
   double min_range = 0.1;    // m: depth below this is ignored
   double max_range = 5.0;    // m: depth beyond this is ignored
-  int min_frames = 3;        // frames an instance must be seen in before it is confirmed
+  int min_frames = 5;        // frames an instance must be seen in before it is confirmed
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   // --- instance association (mapping/integration/labelled_map.h) ---
-  int association_min_voxels = 3;         // smaller segments are not associated (no instance)
-  double association_min_overlap = 0.05;  // share of a segment's voxels near a candidate
-  int association_max_samples = 64;       // segment voxels examined per segment and frame
-  int label_weight_cap = 16;              // votes at which a voxel's label saturates
-  int instance_sample_size = 2000;        // reservoir of points kept per instance (k-NN)
+  int association_min_voxels = 3;             // smaller segments are not associated (no instance)
+  double association_min_overlap = 0.3;       // share of a segment on an instance to join it
+  double association_fragment_overlap = 0.6;  // ... to join one another segment claimed
+  double association_bridge_overlap = 0.3;    // ... to unite a second instance with its own
+  double association_fallback_overlap = 0.8;  // ... beside it, when nothing matches on the ray
+  int association_max_samples = 256;          // segment voxels examined per segment and frame
+  int label_weight_cap = 16;                  // votes at which a voxel's label saturates
+  int instance_sample_size = 2000;            // reservoir of points kept per instance (k-NN)
   // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---
   int keyframe_capacity = 1500;             // keyframes kept (about 12 KB each at 256x192)
   double keyframe_min_translation = 0.15;   // m the camera moves before a new keyframe
@@ -40,12 +43,14 @@ struct MappingConfig {
             "pixels", 0, 1 << 24);
     v.field("k_merge", k_merge, "nearest neighbours examined per point in the label merge", "", 1,
             1000);
-    v.field("d_merge", d_merge, "distance under which a segment's point joins an instance", "m",
+    v.field("d_merge", d_merge,
+            "distance along the camera ray under which a segment's voxel lies on an instance", "m",
             0.0, 1.0);
     v.field("n_discard", n_discard,
             "points an instance needs before it is confirmed, at n_sample 5000: each frame adds "
             "segment points x 5000 / pixels used in the frame, so other sample sizes and "
-            "n_sample 0 scale it",
+            "n_sample 0 scale it (paper: 1000, for whole-room scans; 100 suits objects that "
+            "collect hundreds of points in a pass)",
             "points", 0, 100000000);
     v.field("resolution", resolution, "voxel edge length of the labelled octree", "m", 0.005, 1.0);
     v.field("min_confidence", min_confidence,
@@ -60,8 +65,22 @@ struct MappingConfig {
             "segments with fewer distinct voxels than this are not associated with an instance",
             "voxels", 1, 1000000);
     v.field("association_min_overlap", association_min_overlap,
-            "share of a segment's voxels (at least 3) within d_merge of an instance for the "
-            "segment to join it; rejects one-voxel bleed between touching objects",
+            "share of a segment's sampled voxels (at least 3) with an instance's voxel within "
+            "d_merge along the camera ray for the segment to join it; rejects mask bleed onto "
+            "touching objects",
+            "", 0.0, 1.0);
+    v.field("association_fragment_overlap", association_fragment_overlap,
+            "share of a segment's voxels on an instance another segment of the frame claimed "
+            "for it to join that instance as a piece of a split mask",
+            "", 0.0, 1.0);
+    v.field("association_bridge_overlap", association_bridge_overlap,
+            "share of a matched segment's voxels on a second instance for the two instances to "
+            "be united (two partial views of one object), unless cannot-linked",
+            "", 0.0, 1.0);
+    v.field("association_fallback_overlap", association_fallback_overlap,
+            "share of a segment's voxels next to an instance (one voxel in any direction) for "
+            "the segment to join it when no instance matches along the ray and no other "
+            "segment of the frame claimed it",
             "", 0.0, 1.0);
     v.field("association_max_samples", association_max_samples,
             "segment voxels examined per segment and frame in the association", "voxels", 1,

@@ -11,6 +11,11 @@
 //       so at n_sample 5000 this is exactly the paper's rule and at n_sample 0 (every pixel,
 //       ~30k-49k used) n_discard is in effect scaled by pixels_used / 5000; and
 //   (b) it was seen in at least min_frames frames.
+// Default n_discard is 100, not the paper's 1000: the paper's objects were whole-room scans
+// where an object collects 10^4 sampled points; a 300-frame pass over a small object here
+// collects 10^2 to 10^3, and about half of what falls in its box (the box grown by a voxel
+// also holds the support under it; masks are eroded, missed or split). 100 points over at least
+// min_frames 5 frames still rejects the segmenter's one-frame spurious blobs.
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -41,8 +46,8 @@ struct CategoryInfo {
 };
 
 struct RegistryParams {
-  double n_discard = 1000;      // sample-equivalent points before confirmation (see above)
-  int min_frames = 3;           // frames seen before confirmation
+  double n_discard = 100;       // sample-equivalent points before confirmation (see above)
+  int min_frames = 5;           // frames seen before confirmation
   uint32_t sample_size = 2000;  // reservoir capacity per instance
 };
 

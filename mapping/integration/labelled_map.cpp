@@ -227,62 +227,88 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     return segment_voxels_[a].size() > segment_voxels_[b].size();
   });
-  const int ring = std::max(1, int(std::lround(config_.d_merge / config_.resolution)));
+
+  // 1. Overlap of every segment with the map as it was before this frame. A segment voxel
+  // counts for an instance when the instance owns a voxel within d_merge of it along the
+  // camera ray: depth noise and mixed pixels scatter a surface along the ray, while the
+  // neighbour a few centimetres to the side (the next book on the shelf) lies across it, so
+  // looking along the ray tolerates the one without mistaking the other for the same object.
+  const int steps = std::max(1, int(std::lround(config_.d_merge / config_.resolution)));
+  const double res = config_.resolution;
+  const Eigen::Vector3d eye = frame.world_T_camera.translation();
   struct Vote {
     uint32_t segment, root;
-    int exact, near;
+    int hits;             // sampled segment voxels with the instance along the ray
+    double share;         // hits / sampled voxels
+    double around_share;  // share with the instance anywhere in the voxel's 26-neighbourhood
   };
-  // 1. Votes of every segment against the map as it was before this frame.
   std::vector<Vote> votes, segment_votes;
-  std::vector<uint32_t> seen_here;
-  std::vector<double> need(n_seg, 0.0);
+  std::vector<uint32_t> owners, around;
   for (uint32_t s : order) {
     const auto& vox = segment_voxels_[s];
     const uint16_t cls = segment_class_[s];
     const size_t samples =
         std::min(vox.size(), size_t(std::max(1, config_.association_max_samples)));
-    need[s] = std::max(3.0, config_.association_min_overlap * double(samples));
     segment_votes.clear();
     for (size_t k = 0; k < samples; ++k) {
       // Evenly strided, deterministic sample of the segment's voxels.
       const octomap::OcTreeKey& key = voxels_[vox[k * vox.size() / samples]].key;
-      seen_here.clear();
-      for (int dx = -ring; dx <= ring; ++dx)
-        for (int dy = -ring; dy <= ring; ++dy)
-          for (int dz = -ring; dz <= ring; ++dz) {
+      const Eigen::Vector3d c((double(key[0]) - 32768.0 + 0.5) * res,
+                              (double(key[1]) - 32768.0 + 0.5) * res,
+                              (double(key[2]) - 32768.0 + 0.5) * res);
+      const Eigen::Vector3d step = (c - eye).normalized() * res;
+      owners.clear();
+      for (int t = -steps; t <= steps; ++t) {
+        const Eigen::Vector3d q = c + double(t) * step;
+        const double kx = std::floor(q.x() / res) + 32768.0, ky = std::floor(q.y() / res) + 32768.0,
+                     kz = std::floor(q.z() / res) + 32768.0;
+        if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
+        const uint32_t owner =
+            registry_.instanceAt(octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz)));
+        if (owner == 0 || std::find(owners.begin(), owners.end(), owner) != owners.end()) continue;
+        const InstanceRecord* rec = registry_.instance(owner);
+        if (!rec || rec->class_id != cls) continue;
+        owners.push_back(owner);
+      }
+      // Also across the ray, for the fallback below.
+      around.clear();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
             const int x = key[0] + dx, y = key[1] + dy, z = key[2] + dz;
             if (x < 0 || y < 0 || z < 0 || x > 65535 || y > 65535 || z > 65535) continue;
             const uint32_t owner =
                 registry_.instanceAt(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)));
-            if (owner == 0) continue;
-            const bool exact = dx == 0 && dy == 0 && dz == 0;
-            if (std::find(seen_here.begin(), seen_here.end(), owner) != seen_here.end()) {
-              if (!exact) continue;
-            }
+            if (owner == 0 || std::find(around.begin(), around.end(), owner) != around.end())
+              continue;
             const InstanceRecord* rec = registry_.instance(owner);
             if (!rec || rec->class_id != cls) continue;
-            const bool first_near =
-                std::find(seen_here.begin(), seen_here.end(), owner) == seen_here.end();
-            if (first_near) seen_here.push_back(owner);
-            auto it = std::find_if(segment_votes.begin(), segment_votes.end(),
-                                   [&](const Vote& v) { return v.root == owner; });
-            if (it == segment_votes.end()) {
-              segment_votes.push_back({s, owner, exact ? 1 : 0, 1});
-            } else {
-              it->exact += exact ? 1 : 0;
-              it->near += first_near ? 1 : 0;
-            }
+            around.push_back(owner);
           }
+      const auto voteFor = [&](uint32_t owner) -> Vote& {
+        auto it = std::find_if(segment_votes.begin(), segment_votes.end(),
+                               [&](const Vote& v) { return v.root == owner; });
+        if (it != segment_votes.end()) return *it;
+        segment_votes.push_back({s, owner, 0, 0.0, 0.0});
+        return segment_votes.back();
+      };
+      for (uint32_t owner : owners) ++voteFor(owner).hits;
+      for (uint32_t owner : around) voteFor(owner).around_share += 1.0;
     }
-    for (const Vote& v : segment_votes)
-      if (double(v.near) >= need[s]) votes.push_back(v);
+    for (Vote& v : segment_votes) {
+      v.share = double(v.hits) / double(samples);
+      v.around_share /= double(samples);
+      if ((v.hits >= 3 && v.share >= config_.association_min_overlap) ||
+          v.around_share >= config_.association_fallback_overlap)
+        votes.push_back(v);
+    }
   }
-  // 2. Greedy one-to-one matching, strongest exact overlap first: distinct segments of one
-  // frame are distinct objects (the paper's unpaired set S), so an instance claimed by one
-  // segment is not available to another (a new book next to a known one does not join it).
+  // 2. Greedy one-to-one matching, largest overlap first: distinct segments of one frame are
+  // distinct objects (the paper's unpaired set S), so an instance claimed by one segment is not
+  // available to another (a new book next to a known one does not join it).
   std::sort(votes.begin(), votes.end(), [](const Vote& a, const Vote& b) {
-    if (a.exact != b.exact) return a.exact > b.exact;
-    if (a.near != b.near) return a.near > b.near;
+    if (a.share != b.share) return a.share > b.share;
+    if (a.hits != b.hits) return a.hits > b.hits;
     if (a.segment != b.segment) return a.segment < b.segment;
     return a.root < b.root;
   });
@@ -291,15 +317,38 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
     return std::find(claimed.begin(), claimed.end(), root) != claimed.end();
   };
   for (const Vote& v : votes) {
-    if (segment_instance_[v.segment] != 0 || isClaimed(v.root)) continue;
+    if (segment_instance_[v.segment] != 0 || isClaimed(v.root) ||
+        v.share < config_.association_min_overlap || v.hits < 3)
+      continue;
     segment_instance_[v.segment] = v.root;
     claimed.push_back(v.root);
   }
-  // 3. A matched segment that also overlaps other unclaimed, compatible instances exactly
-  // (its own voxels carry their labels, not just adjacency) bridges them: union, oldest kept.
+  // 2b. Fallback for a segment with no match along the ray: an instance it lies beside almost
+  // everywhere (a flat object seen at a grazing angle, sparse samples that fall in neighbouring
+  // voxels each frame), if no other segment of the frame claimed it.
+  for (const Vote& v : votes) {
+    if (segment_instance_[v.segment] != 0 || isClaimed(v.root) ||
+        v.around_share < config_.association_fallback_overlap)
+      continue;
+    segment_instance_[v.segment] = v.root;
+    claimed.push_back(v.root);
+  }
+  // 3. A segment lying almost entirely on an instance another segment claimed is a piece of a
+  // split mask, not a second object: it joins that instance (and no cannot-link is added).
+  std::vector<uint8_t> fragment(n_seg, 0);
+  for (const Vote& v : votes) {
+    if (segment_instance_[v.segment] != 0 || v.share < config_.association_fragment_overlap ||
+        v.hits < 3)
+      continue;
+    segment_instance_[v.segment] = v.root;
+    fragment[v.segment] = 1;
+  }
+  // 4. A matched segment that also overlaps other unclaimed, compatible instances substantially
+  // bridges them (two partial views of one object): union, oldest id kept. Cannot-links refuse
+  // the union of objects once seen apart.
   for (const Vote& v : votes) {
     const uint32_t mine = segment_instance_[v.segment];
-    if (mine == 0 || double(v.exact) < need[v.segment]) continue;
+    if (mine == 0 || fragment[v.segment] || v.share < config_.association_bridge_overlap) continue;
     const uint32_t mine_root = registry_.find(mine), other = registry_.find(v.root);
     if (other == mine_root || isClaimed(v.root)) continue;
     const uint32_t merged = registry_.merge(mine_root, other, frame.utime);
@@ -308,7 +357,7 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       claimed.push_back(v.root);
     }
   }
-  // 4. The rest are new objects; then every pair of this frame's instances is cannot-linked.
+  // 5. The rest are new objects; then every pair of this frame's instances is cannot-linked.
   std::vector<uint32_t> frame_roots;
   for (uint32_t s : order) {
     if (segment_instance_[s] == 0) {
@@ -316,10 +365,11 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
           registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);
       ++result->new_instances;
     }
+    ++result->segments_associated;
     const uint32_t root = registry_.find(segment_instance_[s]);
+    if (std::find(frame_roots.begin(), frame_roots.end(), root) != frame_roots.end()) continue;
     for (uint32_t r : frame_roots) registry_.addCannotLink(r, root);
     frame_roots.push_back(root);
-    ++result->segments_associated;
   }
   for (auto& id : segment_instance_)
     if (id != 0) id = registry_.find(id);

@@ -67,6 +67,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   m.instances_confirmed = int(confirmed.size());
   const double g = params.voxel;
   std::vector<int> covering(objects.size(), 0);
+  std::vector<std::vector<int64_t>> covering_ids(objects.size());
   std::vector<double> purities;
   for (const auto& inst : confirmed) {
     std::map<size_t, int> assigned;  // object index -> voxels
@@ -98,6 +99,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
     for (const auto& [o, count] : assigned) {
       if (count >= need) {
         ++covering[o];
+        covering_ids[o].push_back(inst.id);
         ++covers;
       }
       if (count > dominant_count) {
@@ -105,7 +107,16 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
         dominant = o;
       }
     }
-    if (covers >= 2) ++m.instances_over_merged;
+    if (covers >= 2) {
+      ++m.instances_over_merged;
+      InstanceMetrics::MergedInstance merged{inst.id, {}, {}, int(n)};
+      for (const auto& [o, count] : assigned)
+        if (count >= need) {
+          merged.gt_ids.push_back(objects[o].gt_id);
+          merged.voxels_in.push_back(count);
+        }
+      m.over_merged.push_back(std::move(merged));
+    }
     double purity = 0;
     if (dominant < objects.size() && n > 0) {
       int in = 0;
@@ -119,6 +130,8 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   for (size_t o = 0; o < objects.size(); ++o) {
     if (objects[o].observed_points < params.min_observed_points) continue;
     ++m.objects_evaluated;
+    m.evaluated.push_back(
+        {objects[o].gt_id, objects[o].category, objects[o].observed_points, covering_ids[o]});
     if (covering[o] == 1) ++split_free;
     if (covering[o] == 0) ++m.objects_missed;
     if (covering[o] >= 2) ++m.objects_split;

@@ -53,6 +53,22 @@ struct InstanceMetrics {
   int objects_split = 0;   // covered by two or more confirmed instances
   int objects_missed = 0;  // covered by none
   int instances_over_merged = 0;
+
+  // The detail behind the scores, for `changemon map --explain`.
+  struct ObjectCoverage {
+    int32_t gt_id = 0;
+    std::string category;
+    double observed_points = 0;
+    std::vector<int64_t> covering;  // confirmed instance ids covering it
+  };
+  struct MergedInstance {
+    int64_t id = 0;
+    std::vector<int32_t> gt_ids;  // objects it covers
+    std::vector<int> voxels_in;   // its voxels assigned to each of them
+    int voxels = 0;               // all its voxels
+  };
+  std::vector<ObjectCoverage> evaluated;    // the evaluated objects, in ground-truth order
+  std::vector<MergedInstance> over_merged;  // instances covering two or more objects
 };
 
 // The monitored objects of a ground truth (moved ones twice), with zero observed points.
