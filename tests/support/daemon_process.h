@@ -1,0 +1,113 @@
+#pragma once
+// Running changemond (and lcm-logger, replay ...) as child processes in the service tests:
+// spawn with output to a log file, wait with a timeout, read the status messages of an output
+// log, re-run a test inside a private network namespace.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "daemon/lcm/lcm_log.h"
+#include "tests/support/test_util.h"
+
+namespace changemon::test {
+
+// Starts argv[0] (a path) with stdout and stderr appended to `log`.
+inline pid_t spawnProcess(const std::vector<std::string>& args, const std::string& log) {
+  pid_t pid = fork();
+  if (pid == 0) {
+    FILE* f = std::fopen(log.c_str(), "a");
+    if (f) {
+      dup2(fileno(f), 1);
+      dup2(fileno(f), 2);
+    }
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Exit code, or -signal, or -1000 on timeout (the process is then killed).
+inline int waitForProcess(pid_t pid, double timeout_s) {
+  auto deadline = std::chrono::steady_clock::now() +
+                  std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  while (std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid)
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  return -1000;
+}
+
+inline std::string readTextFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Waits until `log` contains `text`; false on timeout.
+inline bool waitForLogLine(const std::string& log, const std::string& text, double timeout_s) {
+  auto deadline = std::chrono::steady_clock::now() +
+                  std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (readTextFile(log).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return false;
+}
+
+// The CHANGEMON_STATUS messages of an LCM log, in order.
+inline std::vector<status_t> statusesInLog(const std::string& output_log) {
+  std::vector<status_t> out;
+  LcmLogReader reader(output_log);
+  while (auto m = reader.next()) {
+    status_t s;
+    if (m->channel == "CHANGEMON_STATUS" && decodeMessage(m->data, &s)) out.push_back(s);
+  }
+  return out;
+}
+
+inline int64_t rejectCountOf(const status_t& s, const std::string& reason) {
+  for (int i = 0; i < s.num_reject_reasons; ++i)
+    if (s.reject_reasons[i] == reason) return s.reject_counts[i];
+  return 0;
+}
+
+inline std::string selfExecutable() {
+  char self[4096];
+  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) return "";
+  self[n] = 0;
+  return self;
+}
+
+// For a test that needs udpm: outside the namespace, re-runs this binary's `test_name` inside a
+// private network namespace (CHANGEMON_IN_NETNS=1) and checks that it passed; returns true when
+// the caller is that outer run and should return.
+inline bool rerunInPrivateNetworkNamespace(const std::string& test_name) {
+  if (std::getenv("CHANGEMON_IN_NETNS")) return false;
+  auto r =
+      runCommand(inPrivateNetworkNamespace("CHANGEMON_IN_NETNS=1 " + shellQuote(selfExecutable()) +
+                                           " --gtest_filter=" + shellQuote(test_name)));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
+  return true;
+}
+
+}  // namespace changemon::test
