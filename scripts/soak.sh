@@ -5,9 +5,11 @@
 # and again (each replay as a new rig, so its clock starts fresh) until --seconds have passed;
 # `changemon events --status` records the daemon's status messages. Prints the frames published,
 # received, integrated and dropped, and integrate_ms_p99 (the daemon's p99 over its last 1024
-# frames: the last report and the worst report of the run).
+# frames: the last report and the worst report of the run). The daemon runs on its built-in
+# defaults plus the settings below (a config file could be newer than the binary).
 #
 # usage: scripts/soak.sh [--seconds 300] [--n-sample 0] [--resolution 0.02] [--keep DIR]
+#                        [--set key=value ...]   (more changemond settings)
 # Binaries: $CHANGEMOND / $CHANGEMON, else build/daemon/changemond and build/daemon/changemon.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -16,13 +18,15 @@ seconds=300
 n_sample=0
 resolution=0.02
 keep=""
+extra=""
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
     --n-sample) n_sample="$2"; shift 2 ;;
     --resolution) resolution="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --set) extra="$extra --set $2"; shift 2 ;;
+    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
     *) echo "soak.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -60,12 +64,12 @@ echo "== soak: ${seconds} s at 60 Hz over $url in a private network namespace" \
 # Runs inside the namespace: $1 work dir, $2 seconds, then the binaries, URL and settings.
 inner='
 set -eu
-work=$1 seconds=$2 changemond=$3 changemon=$4 url=$5 resolution=$6 n_sample=$7
+work=$1 seconds=$2 changemond=$3 changemon=$4 url=$5 resolution=$6 n_sample=$7 extra=$8
 ip link set lo up && ip link set lo multicast on && ip route add 224.0.0.0/4 dev lo
-"$changemond" --config config/changemond.yaml \
+"$changemond" \
   --set "lcm.input_url=$url&recv_buf_size=8388608" --set "lcm.output_url=$url" \
   --set "state.directory=$work/state" --set "mapping.resolution=$resolution" \
-  --set "mapping.n_sample=$n_sample" --set service.status_period_s=1 \
+  --set "mapping.n_sample=$n_sample" --set service.status_period_s=1 $extra \
   >"$work/changemond.log" 2>&1 &
 daemon=$!
 "$changemon" events --status --lcm-url "$url" --timeout $((seconds + 15)) >"$work/status.txt" 2>&1 &
@@ -86,7 +90,7 @@ kill -TERM "$events" 2>/dev/null || true
 wait "$events" 2>/dev/null || true
 '
 unshare -rn sh -c "$inner" soak "$work" "$seconds" "$changemond" "$changemon" "$url" \
-  "$resolution" "$n_sample"
+  "$resolution" "$n_sample" "$extra"
 
 replays=$(cat "$work/replays.txt" 2>/dev/null || echo 0)
 published=$((replays * 600))
@@ -96,7 +100,10 @@ if [[ -z "$last" ]]; then
   tail -20 "$work/changemond.log" >&2
   exit 1
 fi
-worst_p99=$(grep -oE 'p99 [0-9.]+ ms' "$work/status.txt" | awk '{ if ($2 > m) m = $2 } END { print m + 0 }')
+# The daemon's p99 covers its last 1024 frames: the first reports cover only the warm-up.
+worst_p99=$(grep -oE 'frames [0-9]+ received.*p99 [0-9.]+ ms' "$work/status.txt" |
+  sed -E 's/frames ([0-9]+) received.*p99 ([0-9.]+) ms/\1 \2/' |
+  awk '$1 >= 1024 { if ($2 > m) m = $2 } END { print m + 0 }')
 received=$(sed -E 's/.*frames ([0-9]+) received.*/\1/' <<<"$last")
 integrated=$(sed -E 's/.*, ([0-9]+) integrated.*/\1/' <<<"$last")
 dropped=$(sed -E 's/.*, ([0-9]+) dropped.*/\1/' <<<"$last")
@@ -107,4 +114,4 @@ echo "frames_received $received"
 echo "frames_integrated $integrated"
 echo "frames_dropped $dropped"
 echo "frames_lost_before_daemon $((published - received))"
-echo "integrate_ms_p99 $p99 (last report), $worst_p99 (worst report)"
+echo "integrate_ms_p99 $p99 (last report), $worst_p99 (worst report once 1024 frames were in)"
