@@ -57,6 +57,30 @@ TEST(InstanceMetrics, SplitOverMergeAndPurityByHand) {
     EXPECT_TRUE(j[k].IsDefined()) << k;
 }
 
+TEST(InstanceMetrics, AVoxelStraddlingTouchingBooksIsNoOverMerge) {
+  // Books touching at x = 0.025, off the 2 cm grid: the voxel column at x 0.02..0.04
+  // holds surface of either book.
+  std::vector<MetricObject> objects = {
+      {1, "book", Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.025, 0.2, 0.2), 500},
+      {2, "book", Eigen::Vector3d(0.025, 0, 0), Eigen::Vector3d(0.06, 0.2, 0.2), 500}};
+  // Instance 1: book 1's columns (centres x 0.01, 0.03); instance 2: book 2's last column
+  // (x 0.05) only. Column x 0.03 has its centre in book 2's box but is explained by book 1.
+  std::vector<MetricInstance> inst = {
+      {1, "book", voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.04, 0.2, 0.2))},
+      {2, "book", voxels(Eigen::Vector3d(0.04, 0, 0), Eigen::Vector3d(0.06, 0.2, 0.2))}};
+  InstanceMetricsParams p;
+  InstanceMetrics m = computeInstanceMetrics(objects, inst, p);
+  EXPECT_EQ(m.instances_over_merged, 0);
+  EXPECT_EQ(m.objects_split, 0);
+  EXPECT_NEAR(m.split_free_fraction, 1.0, 1e-12);
+  // Both books in one instance: book 2's column at x 0.05 is explained only by book 2.
+  inst = {{1, "book", voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.06, 0.2, 0.2))}};
+  m = computeInstanceMetrics(objects, inst, p);
+  EXPECT_EQ(m.instances_over_merged, 1);
+  ASSERT_EQ(m.over_merged.size(), 1u);
+  EXPECT_EQ(m.over_merged[0].gt_ids, (std::vector<int32_t>{1, 2}));
+}
+
 TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
   GroundTruth gt;
   GroundTruthObject o;

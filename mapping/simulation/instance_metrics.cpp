@@ -70,26 +70,59 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   std::vector<std::vector<int64_t>> covering_ids(objects.size());
   std::vector<double> purities;
   for (const auto& inst : confirmed) {
-    std::map<size_t, int> assigned;  // object index -> voxels
-    for (const auto& c : inst.voxel_centers) {
-      size_t best = objects.size();
-      double best_d = std::numeric_limits<double>::max();
+    // Candidates of each voxel: the same-category objects whose box its cube intersects (a
+    // voxel straddling two touching books holds surface of either), else the nearest one
+    // within one voxel.
+    std::vector<std::vector<size_t>> candidates(inst.voxel_centers.size());
+    std::map<size_t, int> unambiguous;  // object index -> voxels with it as only candidate
+    for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
+      const Eigen::Vector3d& c = inst.voxel_centers[v];
+      size_t nearest = objects.size();
+      double nearest_d = std::numeric_limits<double>::max();
       for (size_t o = 0; o < objects.size(); ++o) {
         if (objects[o].category != inst.category) continue;
-        if (inside(c, objects[o].min, objects[o].max, 0.0)) {
-          best = o;
-          best_d = -1;
-          break;
-        }
-        if (inside(c, objects[o].min, objects[o].max, g)) {
+        if (inside(c, objects[o].min, objects[o].max, 0.5 * g)) {
+          candidates[v].push_back(o);
+        } else if (inside(c, objects[o].min, objects[o].max, g)) {
           const double d = distanceToBox(c, objects[o].min, objects[o].max);
-          if (d < best_d) {
-            best_d = d;
-            best = o;
+          if (d < nearest_d) {
+            nearest_d = d;
+            nearest = o;
           }
         }
       }
-      if (best < objects.size()) ++assigned[best];
+      if (candidates[v].empty() && nearest < objects.size()) candidates[v].push_back(nearest);
+      if (candidates[v].size() == 1) ++unambiguous[candidates[v][0]];
+    }
+    // The instance's own object: most unambiguous voxels. A straddling voxel counts for it when
+    // it is among the voxel's candidates, else for the candidate whose box holds the centre
+    // deepest, so only voxels the own object cannot explain make a second object covered.
+    size_t own = objects.size();
+    int own_count = 0;
+    for (const auto& [o, count] : unambiguous)
+      if (count > own_count) {
+        own_count = count;
+        own = o;
+      }
+    std::map<size_t, int> assigned;  // object index -> voxels
+    for (size_t v = 0; v < candidates.size(); ++v) {
+      const auto& cand = candidates[v];
+      if (cand.empty()) continue;
+      if (cand.size() == 1 || std::find(cand.begin(), cand.end(), own) != cand.end()) {
+        ++assigned[cand.size() == 1 ? cand[0] : own];
+        continue;
+      }
+      const Eigen::Vector3d& c = inst.voxel_centers[v];
+      size_t deepest = cand[0];
+      double depth = -std::numeric_limits<double>::max();
+      for (size_t o : cand) {
+        const Eigen::Vector3d in = (c - objects[o].min).cwiseMin(objects[o].max - c);
+        if (in.minCoeff() > depth) {
+          depth = in.minCoeff();
+          deepest = o;
+        }
+      }
+      ++assigned[deepest];
     }
     const double n = double(inst.voxel_centers.size());
     const double need = std::max(double(params.cover_min_voxels), params.cover_share * n);

@@ -2,8 +2,14 @@
 // How well the map's instances match the ground-truth objects (issue 4's targets):
 // - an object is "covered" by a confirmed instance of its category when at least
 //   max(cover_min_voxels, cover_share * instance voxels) of the instance's voxels are assigned to
-//   it; each voxel centre is assigned to the same-category object whose box contains it, else to
-//   the nearest one whose box grown by one voxel contains it (so touching books do not share);
+//   it. A voxel's candidates are the same-category objects whose box its cube intersects, else
+//   the nearest one whose box grown by one voxel contains its centre. A voxel with one
+//   candidate is assigned to it. A voxel straddling touching objects (two books side by side:
+//   its cube holds surface of either, and which one depends on where the grid falls) is
+//   assigned to the instance's own object (the one with most single-candidate voxels) when
+//   that is a candidate, else to the candidate whose box holds its centre deepest. So a
+//   second object counts as covered only through voxels the instance's own object cannot
+//   explain: a clean map of a book row scores no over-merge, two books in one instance do;
 // - split_free_fraction: share of the evaluated objects (monitored, >= min_observed_points
 //   integrated points inside the box grown by one voxel) covered by exactly one confirmed
 //   instance (a missed object counts as not split-free). Observed points are counted like
