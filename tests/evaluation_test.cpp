@@ -220,6 +220,11 @@ TEST(ChangeMetricsTest, HandMadeSceneGivesKnownScores) {
   EXPECT_EQ(c.unmatchedEvents(), 5);
   EXPECT_EQ(s.unmatched.size(), 5u);
   EXPECT_EQ(s.false_alarms.size(), 2u);
+  // Missed changes the later pass saw: J (added, visible 0.8); F was never seen, E is partial.
+  ASSERT_EQ(s.missed.size(), 1u);
+  EXPECT_EQ(s.missed[0].gt_id, 10);
+  EXPECT_EQ(s.missed[0].truth, "added");
+  EXPECT_EQ(s.missed[0].session, "t1");
 
   const ChangeRates r = ratesOf(c);
   EXPECT_DOUBLE_EQ(*r.recall_no_change, 1.0 / 3);

@@ -99,6 +99,9 @@ ChangeRates ratesOf(const ChangeCounts& c) {
 }
 
 namespace {
+std::array<double, 3> boxCentre(const Box& b) {
+  return {0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1]), 0.5 * (b.min[2] + b.max[2])};
+}
 
 void countKind(ChangeCounts* c, ChangeKind kind) {
   if (kind == ChangeKind::kRemoved) ++c->removed_events;
@@ -182,6 +185,9 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         const int bucket = visibilityBucket(tg.visible_fraction);
         ++c.removed_by_visibility[bucket];
         if (returned_by[t]) ++c.returned_on_removed;
+        if (!removed_by[t] && bucket == kObserved)
+          notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "removed",
+                                   tg.visible_fraction, boxCentre(tg.box)});
         if (!removed_by[t]) break;
         predicted = 1;
         ++c.removed_detected;
@@ -206,6 +212,9 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
       }
       case TruthClass::kAdded:
         ++c.added;
+        if (!added_by[t] && visibilityBucket(tg.visible_fraction) == kObserved)
+          notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "added",
+                                   tg.visible_fraction, boxCentre(tg.box)});
         if (added_by[t]) {
           predicted = 2;
           ++c.added_detected;

@@ -101,6 +101,16 @@ struct NotedEvent {
   double visible_fraction = 0;   // of that object in the event's pass
 };
 
+// A change the later pass could see (visible fraction >= 0.5) that no event reported.
+struct MissedChange {
+  std::string scene, session;
+  int32_t gt_id = 0;
+  std::string category;
+  std::string truth;  // "removed" or "added"
+  double visible_fraction = 0;
+  std::array<double, 3> centre{};  // of its box
+};
+
 struct PairScore {
   std::string reference_session, session;
   ChangeCounts counts;
@@ -112,6 +122,7 @@ struct SceneScore {
   ChangeCounts counts;  // all pairs plus the events no pair scores
   std::vector<NotedEvent> unmatched;
   std::vector<NotedEvent> false_alarms;
+  std::vector<MissedChange> missed;
 };
 
 // Scores all events of one scene (any order; they are sorted by utime, event_seq).

@@ -252,6 +252,20 @@ std::string reportToTable(const EvaluationReport& report) {
     for (const SceneScore& s : report.scenes)
       for (const NotedEvent& n : s.false_alarms) appendEventRow(&out, n);
   }
+  size_t n_missed = 0;
+  for (const SceneScore& s : report.scenes) n_missed += s.missed.size();
+  appendf(&out,
+          "Changes the later pass saw (visible fraction >= 0.5) that no event reported: %zu\n",
+          n_missed);
+  if (n_missed) {
+    appendf(&out, "  %-18s %-8s %6s  %-8s %-11s %7s  %s\n", "scene", "session", "object", "truth",
+            "category", "visible", "centre");
+    for (const SceneScore& s : report.scenes)
+      for (const MissedChange& m : s.missed)
+        appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f  (%.2f, %.2f, %.2f)\n", m.scene.c_str(),
+                m.session.c_str(), m.gt_id, m.truth.c_str(), m.category.c_str(), m.visible_fraction,
+                m.centre[0], m.centre[1], m.centre[2]);
+  }
   appendf(&out, "Events that match nothing: %zu\n", n_unmatched);
   if (n_unmatched) {
     appendf(&out, event_header, "scene", "session", "seq", "utime", "kind", "category", "instance",
