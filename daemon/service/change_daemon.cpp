@@ -54,8 +54,13 @@ ChangeDaemon::~ChangeDaemon() {
 void ChangeDaemon::requestStop() { stop_ = true; }
 
 void ChangeDaemon::setStateError(const std::string& error) {
+  if (error.empty() && !state_error_.empty())
+    spdlog::warn("state directory usable again (the last problem was: {})", state_error_);
   state_error_ = error;
-  if (!error.empty()) state_log_.warn("state", "STATE DIRECTORY PROBLEM: " + error);
+  // Error level and upper case: an operator must notice that nothing new is being stored.
+  if (!error.empty())
+    state_log_.error("state", "STATE DIRECTORY PROBLEM: " + error +
+                                  "; still detecting and publishing, retrying");
 }
 
 // --- start-up ---------------------------------------------------------------------------------

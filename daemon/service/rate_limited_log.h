@@ -16,6 +16,13 @@ class RateLimitedLog {
       : period_(period) {}
 
   void warn(const std::string& key, const std::string& message) {
+    log(spdlog::level::warn, key, message);
+  }
+  void error(const std::string& key, const std::string& message) {
+    log(spdlog::level::err, key, message);
+  }
+
+  void log(spdlog::level::level_enum level, const std::string& key, const std::string& message) {
     auto now = std::chrono::steady_clock::now();
     Entry& e = entries_[key];
     if (e.logged_once && now - e.last < period_) {
@@ -23,10 +30,10 @@ class RateLimitedLog {
       return;
     }
     if (e.suppressed > 0)
-      spdlog::warn("{} ({} more like it in the last {} s)", message, e.suppressed,
-                   std::chrono::duration_cast<std::chrono::seconds>(now - e.last).count());
+      spdlog::log(level, "{} ({} more like it in the last {} s)", message, e.suppressed,
+                  std::chrono::duration_cast<std::chrono::seconds>(now - e.last).count());
     else
-      spdlog::warn("{}", message);
+      spdlog::log(level, "{}", message);
     e.logged_once = true;
     e.last = now;
     e.suppressed = 0;

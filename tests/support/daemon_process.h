@@ -99,12 +99,18 @@ inline std::string selfExecutable() {
 
 // For a test that needs udpm: outside the namespace, re-runs this binary's `test_name` inside a
 // private network namespace (CHANGEMON_IN_NETNS=1) and checks that it passed; returns true when
-// the caller is that outer run and should return.
-inline bool rerunInPrivateNetworkNamespace(const std::string& test_name) {
+// the caller is that outer run and should return. With `mount_namespace` the namespace also has
+// its own mounts, so the test may mount a tmpfs (a small disk it can fill) without root.
+inline bool rerunInPrivateNetworkNamespace(const std::string& test_name,
+                                           bool mount_namespace = false) {
   if (std::getenv("CHANGEMON_IN_NETNS")) return false;
-  auto r =
-      runCommand(inPrivateNetworkNamespace("CHANGEMON_IN_NETNS=1 " + shellQuote(selfExecutable()) +
-                                           " --gtest_filter=" + shellQuote(test_name)));
+  std::string command =
+      inPrivateNetworkNamespace("CHANGEMON_IN_NETNS=1 " + shellQuote(selfExecutable()) +
+                                " --gtest_filter=" + shellQuote(test_name));
+  const std::string plain = "unshare -rn ";
+  if (mount_namespace && command.rfind(plain, 0) == 0)
+    command.replace(0, plain.size(), "unshare -rnm ");
+  auto r = runCommand(command);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
   return true;
