@@ -53,7 +53,8 @@ struct BenchOptions {
   int threads = 2;
   bool quick = false;
   bool octomap = true;
-  int growth_loop_frames = 600;  // frames of one simulator run in the growth phase
+  int growth_loop_frames = 500;  // frames of one simulator run (two passes) in the growth phases
+  // The first point plus multiples of the loop (see runGrowthLockstep).
   std::vector<int64_t> growth_points = {1000, 5000, 10000};
   std::vector<int> instance_targets = {50, 200, 1000};
   int octomap_frames = 5;
@@ -111,12 +112,22 @@ struct OctomapResult {
 };
 
 struct GrowthResult {
-  std::vector<double> window_ms;  // median CPU ms per window, one per growth point
+  std::vector<double> window_ms;         // median CPU ms per window, one per growth point
+  std::vector<StageSums> window_stages;  // summed stage wall micros per window
+  std::vector<size_t> window_frames;
   double rss_mid_mb = 0, rss_end_mb = 0, peak_rss_mb = 0;
   size_t tree_bytes = 0, view_bytes = 0, registry_bytes = 0;
   size_t keyframes = 0, confirmed = 0;
   Eigen::Vector3d room = Eigen::Vector3d::Zero();
   int loop_frames = 0;
+  // Lockstep run (runGrowthLockstep): per growth point, the old pipeline's window median and
+  // the concurrently measured young pipeline's (at the first point); the first pair is equal.
+  std::vector<double> lockstep_old_ms, lockstep_young_ms;
+  double ratio() const {
+    return lockstep_young_ms.empty() || lockstep_young_ms.back() <= 0
+               ? 0
+               : lockstep_old_ms.back() / lockstep_young_ms.back();
+  }
 };
 
 struct InstanceResult {
@@ -273,6 +284,8 @@ GrowthResult runGrowth(const BenchOptions& o) {
   const int64_t total = o.growth_points.back(), mid = o.growth_points[1];
   std::vector<double> cpu_ms;
   cpu_ms.reserve(size_t(total));
+  std::vector<PipelineTiming> timings;
+  timings.reserve(size_t(total));
   RunResult scratch;
   int64_t index = 0;
   for (int loop = 0; index < total; ++loop) {
@@ -282,7 +295,7 @@ GrowthResult runGrowth(const BenchOptions& o) {
       bench::restamp(index, &frame);
       frame.session_id = "loop" + std::to_string(loop) + "-" + raw.session_id;
       scratch.cpu_ms.clear();
-      timedProcess(pipeline, frame, &scratch);
+      timings.push_back(timedProcess(pipeline, frame, &scratch).timing);
       cpu_ms.push_back(scratch.cpu_ms.back());
       ++index;
       if (index == mid) g.rss_mid_mb = bench::residentMb();
@@ -294,6 +307,10 @@ GrowthResult runGrowth(const BenchOptions& o) {
     g.window_ms.push_back(
         bench::summarize(std::vector<double>(cpu_ms.begin() + begin, cpu_ms.begin() + point))
             .median);
+    StageSums stages;
+    for (int64_t k = begin; k < point; ++k) stages.add(timings[size_t(k)]);
+    g.window_stages.push_back(stages);
+    g.window_frames.push_back(size_t(point - begin));
   }
   g.peak_rss_mb = bench::peakResidentMb();
   const LabelledMap& map = pipeline.map();
@@ -305,36 +322,114 @@ GrowthResult runGrowth(const BenchOptions& o) {
   return g;
 }
 
-InstanceResult runInstances(const std::vector<RawFrame>& frames, int target) {
-  InstanceResult r;
-  r.target = target;
-  ChangePipeline pipeline(mappingFor(0.02, 0), DetectionConfig{});
-  int64_t index = 0;
-  auto feed = [&](RunResult* run) {
-    for (const RawFrame& raw : frames) {
-      RawFrame frame = raw;
-      bench::restamp(index++, &frame);
-      timedProcess(pipeline, frame, run);
-    }
-  };
-  feed(nullptr);
+// A pipeline holding the cached frames' room once and then synthetic confirmed instances
+// (bench_support.h) until `target` are confirmed; `next_index` continues its frame stream.
+struct InstancePipeline {
+  std::unique_ptr<ChangePipeline> pipeline;
+  int64_t next_index = 0;
+  InstanceResult result;
+};
+
+InstancePipeline buildInstancePipeline(const std::vector<RawFrame>& frames, int target) {
+  InstancePipeline ip;
+  ip.result.target = target;
+  ip.pipeline = std::make_unique<ChangePipeline>(mappingFor(0.02, 0), DetectionConfig{});
+  ChangePipeline& pipeline = *ip.pipeline;
+  for (const RawFrame& raw : frames) {
+    RawFrame frame = raw;
+    bench::restamp(ip.next_index++, &frame);
+    timedProcess(pipeline, frame, nullptr);
+  }
   const CameraIntrinsics camera = frames.front().depth_camera;
   while (pipeline.map().registry().confirmedCount() < size_t(target)) {
-    if (r.blocks > 10 * target / bench::kInstancesPerBlock + 10)
+    if (ip.result.blocks > 10 * target / bench::kInstancesPerBlock + 10)
       throw std::runtime_error("synthetic instance frames did not confirm instances (" +
                                std::to_string(pipeline.map().registry().confirmedCount()) +
-                               " confirmed after " + std::to_string(r.blocks) + " blocks)");
-    RawFrame block = bench::instanceBlockFrame(r.blocks++, camera);
+                               " confirmed after " + std::to_string(ip.result.blocks) + " blocks)");
+    RawFrame block = bench::instanceBlockFrame(ip.result.blocks++, camera);
     for (int k = 0; k < bench::kFramesPerBlock; ++k) {
-      bench::restamp(index++, &block);
+      bench::restamp(ip.next_index++, &block);
       timedProcess(pipeline, block, nullptr);
     }
   }
-  r.confirmed = pipeline.map().registry().confirmedCount();
-  RunResult timed;
-  feed(&timed);
-  r.cpu = bench::summarize(timed.cpu_ms);
-  return r;
+  ip.result.confirmed = pipeline.map().registry().confirmedCount();
+  return ip;
+}
+
+// Times the cached frames again on every instance pipeline in lockstep (frame k on each
+// pipeline in turn), so a change of the machine's load hits every instance count alike.
+std::vector<InstanceResult> runInstances(const std::vector<RawFrame>& frames,
+                                         const std::vector<int>& targets) {
+  std::vector<InstancePipeline> pipelines;
+  for (int target : targets) pipelines.push_back(buildInstancePipeline(frames, target));
+  std::vector<RunResult> timed(pipelines.size());
+  for (const RawFrame& raw : frames)
+    for (size_t i = 0; i < pipelines.size(); ++i) {
+      RawFrame frame = raw;
+      bench::restamp(pipelines[i].next_index++, &frame);
+      timedProcess(*pipelines[i].pipeline, frame, &timed[i]);
+    }
+  std::vector<InstanceResult> out;
+  for (size_t i = 0; i < pipelines.size(); ++i) {
+    pipelines[i].result.cpu = bench::summarize(timed[i].cpu_ms);
+    out.push_back(pipelines[i].result);
+  }
+  return out;
+}
+
+// Growth with frames, robust to the machine's load: one pipeline ("old") is fed the loop of
+// cached frames up to the last growth point; for each later point P a fresh pipeline ("young")
+// starts at frame P - P0 and is fed the same images in lockstep (frame by frame, alternating),
+// so its window ending at its frame P0 coincides in time and content with the old pipeline's
+// window ending at P. Ratio = old median / young median over those windows.
+void runGrowthLockstep(const BenchOptions& o, GrowthResult* g) {
+  const std::vector<RawFrame> loop =
+      bench::simulateFrames(bench::benchSimOptions(o.scene, o.seed, o.growth_loop_frames / 2));
+  const int64_t L = int64_t(loop.size()), first = o.growth_points.front();
+  const int64_t total = o.growth_points.back();
+  struct Young {
+    int64_t start = 0;
+    std::unique_ptr<ChangePipeline> pipeline;
+    std::vector<double> cpu_ms;
+  };
+  std::vector<Young> young;
+  for (size_t i = 1; i < o.growth_points.size(); ++i) {
+    Young y;
+    y.start = o.growth_points[i] - first;
+    if (y.start % L != 0 || L > first)
+      throw std::logic_error("growth points must be the first point plus loop multiples");
+    young.push_back(std::move(y));
+  }
+  ChangePipeline old_pipeline(mappingFor(0.02, 0), DetectionConfig{});
+  std::vector<double> old_ms;
+  auto frameAt = [&](int64_t index) {
+    RawFrame frame = loop[size_t(index % L)];
+    bench::restamp(index, &frame);
+    frame.session_id = "loop" + std::to_string(index / L) + "-" + frame.session_id;
+    return frame;
+  };
+  RunResult old_run;
+  for (int64_t i = 0; i < total; ++i) {
+    timedProcess(old_pipeline, frameAt(i), &old_run);
+    for (Young& y : young) {
+      if (i < y.start || i >= y.start + first) continue;
+      if (!y.pipeline)
+        y.pipeline = std::make_unique<ChangePipeline>(mappingFor(0.02, 0), DetectionConfig{});
+      RunResult run;
+      timedProcess(*y.pipeline, frameAt(i - y.start), &run);
+      y.cpu_ms.push_back(run.cpu_ms.back());
+      if (i == y.start + first - 1) y.pipeline.reset();
+    }
+  }
+  auto windowMedian = [&](const std::vector<double>& ms, int64_t end) {
+    return bench::summarize(std::vector<double>(ms.begin() + (end - L), ms.begin() + end)).median;
+  };
+  g->lockstep_old_ms.push_back(windowMedian(old_run.cpu_ms, first));
+  g->lockstep_young_ms.push_back(g->lockstep_old_ms.front());
+  for (size_t i = 0; i < young.size(); ++i) {
+    g->lockstep_old_ms.push_back(windowMedian(old_run.cpu_ms, o.growth_points[i + 1]));
+    g->lockstep_young_ms.push_back(windowMedian(young[i].cpu_ms, first));
+  }
 }
 
 // Evenly spread frame indices for the baseline.
@@ -391,7 +486,7 @@ void writeJson(const Report& r) {
   }
   j.field("peak_rss_mb", r.growth.peak_rss_mb);
   const auto& w = r.growth.window_ms;
-  j.field("growth_ratio_frames", safeRatio(w.back(), w.front()));
+  j.field("growth_ratio_frames", r.growth.ratio());
   j.field("growth_ratio_instances",
           safeRatio(r.instances.back().cpu.median, r.instances.front().cpu.median));
   if (r.have_two_threads)
@@ -430,8 +525,19 @@ void writeJson(const Report& r) {
   }
   // Growth and memory.
   j.key("growth_points").array(r.options.growth_points);
-  j.key("growth_ms").array(r.growth.window_ms);
+  j.key("growth_ms_lockstep_old").array(r.growth.lockstep_old_ms);
+  j.key("growth_ms_lockstep_young").array(r.growth.lockstep_young_ms);
+  j.key("growth_ms_single_run").array(r.growth.window_ms);
+  j.field("growth_ratio_frames_single_run", safeRatio(w.back(), w.front()));
   j.field("growth_window_frames", r.growth.loop_frames);
+  j.key("growth_stage_mean_ms").beginArray();  // per window, mean wall ms per stage
+  for (size_t i = 0; i < r.growth.window_stages.size(); ++i) {
+    j.beginObject();
+    for (const auto& [stage, us] : r.growth.window_stages[i].named())
+      j.field(stage, double(us) / 1e3 / double(std::max<size_t>(1, r.growth.window_frames[i])));
+    j.endObject();
+  }
+  j.endArray();
   j.field("rss_mb_5k", r.growth.rss_mid_mb);
   j.field("rss_mb_10k", r.growth.rss_end_mb);
   j.field("rss_growth_5k_10k", safeRatio(r.growth.rss_end_mb, r.growth.rss_mid_mb) - 1.0);
@@ -514,12 +620,28 @@ void printTable(const Report& r) {
         safeRatio(octomapMedian(r), bench::summarize(r.pipeline_ms_octomap_frames).median));
   const GrowthResult& g = r.growth;
   std::printf(
-      "growth, 2cm full, room %.1f x %.1f x %.1f m, a %d-frame loop of the simulator's passes:",
+      "growth, 2cm full, room %.1f x %.1f x %.1f m, a %d-frame loop of the simulator's passes, "
+      "single run:",
       g.room.x(), g.room.y(), g.room.z(), g.loop_frames);
   for (size_t i = 0; i < g.window_ms.size(); ++i)
     std::printf(" %.2f ms @%lld", g.window_ms[i],
                 static_cast<long long>(r.options.growth_points[i]));
-  std::printf(" (ratio %.2f)\n", safeRatio(g.window_ms.back(), g.window_ms.front()));
+  std::printf(" (single-run ratio %.2f)\n", safeRatio(g.window_ms.back(), g.window_ms.front()));
+  std::printf(
+      "  lockstep, old pipeline vs a young one (at frame %lld) on the same frames at the same "
+      "time:",
+      static_cast<long long>(r.options.growth_points.front()));
+  for (size_t i = 0; i < g.lockstep_old_ms.size(); ++i)
+    std::printf(" @%lld %.2f/%.2f ms", static_cast<long long>(r.options.growth_points[i]),
+                g.lockstep_old_ms[i], g.lockstep_young_ms[i]);
+  std::printf(" (growth ratio %.2f)\n", g.ratio());
+  for (size_t i = 0; i < g.window_stages.size(); ++i) {
+    std::printf("  window @%lld mean wall ms:", static_cast<long long>(r.options.growth_points[i]));
+    for (const auto& [stage, us] : g.window_stages[i].named())
+      std::printf(" %s %.2f", stage,
+                  double(us) / 1e3 / double(std::max<size_t>(1, g.window_frames[i])));
+    std::printf("\n");
+  }
   std::printf(
       "memory: rss %.1f MB @%lld, %.1f MB @%lld (+%.1f%%), peak %.1f MB; map %.1f MB (tree %.1f, "
       "view history %.1f in %zu keyframes, registry %.1f serialized); %zu confirmed\n",
@@ -538,7 +660,7 @@ void printTable(const Report& r) {
       verdict(full2.fps() >= 60), kTargetFrameMs, verdict(s2.p99 <= kTargetFrameMs),
       r.have_octomap ? verdict(safeRatio(octomapMedian(r), s2.median) >= 50) : "n/a",
       verdict(g.peak_rss_mb <= 250),
-      verdict(safeRatio(g.window_ms.back(), g.window_ms.front()) <= 1.2 &&
+      verdict(g.ratio() <= 1.2 &&
               safeRatio(r.instances.back().cpu.median, r.instances.front().cpu.median) <= 1.2));
   std::printf("process peak rss %.1f MB (with the frame cache); bench took %.0f s\n",
               r.process_peak_rss_mb, r.total_s);
@@ -569,7 +691,7 @@ int runBench(int argc, char** argv) {
   if (o.quick) {
     o.frames = 20;
     o.growth_loop_frames = 20;
-    o.growth_points = {20, 60, 100};
+    o.growth_points = {40, 100, 200};
     o.octomap_frames = 2;
   }
   if (!frames_text.empty()) {
@@ -612,6 +734,8 @@ int runBench(int argc, char** argv) {
       std::fprintf(stderr, "%s: growth and memory (%lld frames)...\n", kProgram,
                    static_cast<long long>(o.growth_points.back()));
     r.growth = runGrowth(o);
+    if (!json) std::fprintf(stderr, "%s: growth, lockstep old/young pipelines...\n", kProgram);
+    runGrowthLockstep(o, &r.growth);
 
     if (!json)
       std::fprintf(stderr, "%s: throughput (%d frames x 4 configurations)...\n", kProgram,
@@ -638,7 +762,7 @@ int runBench(int argc, char** argv) {
       r.have_octomap = true;
     }
     if (!json) std::fprintf(stderr, "%s: instances...\n", kProgram);
-    for (int target : o.instance_targets) r.instances.push_back(runInstances(frames, target));
+    r.instances = runInstances(frames, o.instance_targets);
     r.process_peak_rss_mb = bench::peakResidentMb();
     r.total_s = double(bench::wallMicros() - start) / 1e6;
     if (json)
