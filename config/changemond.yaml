@@ -46,6 +46,15 @@ mapping:
   association_fallback_overlap: 0.8
   # segment voxels examined per segment and frame in the association (voxels, 1 .. 1000000)
   association_max_samples: 256
+  # depth points per frame used to align a later pass (session) to the map built before it,
+  # correcting the rig's relocalisation error (0: no registration) (points, 0 .. 100000)
+  registration_points: 800
+  # first frames of a session that are each aligned (the correction converges) (frames, 0 .. 100000)
+  registration_full_frames: 10
+  # after those, one refinement every this many frames (0: none) (frames, 0 .. 1000000)
+  registration_every_frames: 0
+  # point pairs farther apart than this are outliers in the alignment (m, 0.005 .. 1)
+  registration_max_distance: 0.05
   # votes at which a voxel's label saturates (contrary votes needed to relabel it)
   # (votes, 1 .. 65535)
   label_weight_cap: 16

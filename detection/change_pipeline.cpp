@@ -91,7 +91,10 @@ FrameOutcome ChangePipeline::process(const RawFrame& raw) {
     out.timing.total_us = out.timing.decode_us;
     return out;
   }
-  const DecodedFrame& frame = *decoded.frame;
+  DecodedFrame& frame = *decoded.frame;
+  const auto align_start = std::chrono::steady_clock::now();
+  map_->alignToMap(&frame);  // before anything uses the pose
+  out.timing.align_us = microsSince(align_start);
   out.accepted = true;
   out.invalid_depth_pixels = frame.invalid_depth_pixels;
   out.unknown_label_pixels = frame.unknown_label_pixels;

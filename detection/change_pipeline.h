@@ -22,6 +22,7 @@ namespace changemon {
 
 struct PipelineTiming {
   int64_t decode_us = 0;
+  int64_t align_us = 0;         // registration of the frame's pass to the map
   IntegrationTiming integrate;  // integrate.total_us is the whole integration
   int64_t detect_us = 0;
   int64_t total_us = 0;

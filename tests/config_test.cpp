@@ -136,7 +136,9 @@ TEST(Config, DefaultsAreThePapersTable2) {
   EXPECT_EQ(c.mapping.n_sample, 5000);
   EXPECT_EQ(c.mapping.k_merge, 30);
   EXPECT_DOUBLE_EQ(c.mapping.d_merge, 0.02);
-  EXPECT_EQ(c.mapping.n_discard, 1000);
+  // The one deliberate departure: the paper's 1000 suits whole-room scans; objects here collect
+  // hundreds of points per pass (InstanceRegistry's comment has the reasoning).
+  EXPECT_EQ(c.mapping.n_discard, 100);
   EXPECT_EQ(c.detection.n_change, 5);
   EXPECT_EQ(c.detection.k_change, 30);
   EXPECT_DOUBLE_EQ(c.detection.r_change, 0.1);
@@ -353,6 +355,9 @@ TEST(ConfigErrors, WholeFileProblems) {
   e = errorOf("two_docs", "mapping: {}\n---\nlcm: {}\n");
   EXPECT_NE(e.find("config_test_two_docs.yaml:"), std::string::npos) << e;
   EXPECT_NE(e.find("more than one YAML document"), std::string::npos) << e;
+  // yaml-cpp's LoadAll never returned on this (empty documents until memory ran out).
+  e = errorOf("lone_comma", ",");
+  EXPECT_NE(e.find("config_test_lone_comma.yaml"), std::string::npos) << e;
   e = errorOf("dup", "mapping:\n  k_merge: 3\n  k_merge: 4\n");
   EXPECT_NE(e.find(":3: mapping.k_merge: duplicate key (first given at "), std::string::npos) << e;
   try {

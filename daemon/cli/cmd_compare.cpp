@@ -202,7 +202,8 @@ int run(int argc, char** argv) {
                          rejectReasonName(decoded.reason), decoded.detail.c_str());
           continue;
         }
-        const DecodedFrame& frame = *decoded.frame;
+        DecodedFrame& frame = *decoded.frame;
+        map.alignToMap(&frame);  // before anything uses the pose
         // "Before" is the first part, or the first session of a single log.
         if (totals.before_session.empty()) totals.before_session = frame.session_id;
         bool is_after = single_log ? frame.session_id != totals.before_session : part > 0;

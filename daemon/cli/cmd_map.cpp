@@ -170,6 +170,7 @@ int runMap(int argc, char** argv) {
         continue;
       }
       const int64_t cpu0 = threadCpuMicros();
+      map->alignToMap(&*decoded.frame);
       const IntegrationResult r = map->integrate(*decoded.frame);
       cpu_us.push_back(threadCpuMicros() - cpu0);
       last_utime = decoded.frame->utime;

@@ -31,6 +31,11 @@ struct MappingConfig {
   int association_max_samples = 256;          // segment voxels examined per segment and frame
   int label_weight_cap = 16;                  // votes at which a voxel's label saturates
   int instance_sample_size = 2000;            // reservoir of points kept per instance (k-NN)
+  // --- registration of later passes to the map (mapping/registration/session_aligner.h) ---
+  int registration_points = 800;            // depth points per frame used (0: no registration)
+  int registration_full_frames = 10;        // first frames of a session aligned one by one
+  int registration_every_frames = 0;        // then one refinement every this many frames
+  double registration_max_distance = 0.05;  // m: point pairs farther apart are outliers
   // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---
   int keyframe_capacity = 1500;             // keyframes kept (about 12 KB each at 256x192)
   double keyframe_min_translation = 0.15;   // m the camera moves before a new keyframe
@@ -85,6 +90,17 @@ struct MappingConfig {
     v.field("association_max_samples", association_max_samples,
             "segment voxels examined per segment and frame in the association", "voxels", 1,
             1000000);
+    v.field("registration_points", registration_points,
+            "depth points per frame used to align a later pass (session) to the map built "
+            "before it, correcting the rig's relocalisation error (0: no registration)",
+            "points", 0, 100000);
+    v.field("registration_full_frames", registration_full_frames,
+            "first frames of a session that are each aligned (the correction converges)", "frames",
+            0, 100000);
+    v.field("registration_every_frames", registration_every_frames,
+            "after those, one refinement every this many frames (0: none)", "frames", 0, 1000000);
+    v.field("registration_max_distance", registration_max_distance,
+            "point pairs farther apart than this are outliers in the alignment", "m", 0.005, 1.0);
     v.field("label_weight_cap", label_weight_cap,
             "votes at which a voxel's label saturates (contrary votes needed to relabel it)",
             "votes", 1, 65535);

@@ -89,11 +89,25 @@ RegistryParams LabelledMap::registryParams(const MappingConfig& c) {
   return p;
 }
 
+SessionAlignerParams LabelledMap::alignerParams(const MappingConfig& c) {
+  SessionAlignerParams p;
+  p.enabled = c.registration_points > 0;
+  p.max_points = std::max(1, c.registration_points);
+  p.full_frames = c.registration_full_frames;
+  p.every_frames = c.registration_every_frames;
+  p.max_distance = c.registration_max_distance;
+  p.min_range = c.min_range;
+  p.max_range = c.max_range;
+  p.min_confidence = c.min_confidence;
+  return p;
+}
+
 LabelledMap::LabelledMap(const MappingConfig& config)
     : config_(config),
       tree_(std::make_unique<LabelledOcTree>(config.resolution)),
       registry_(config.resolution, registryParams(config)),
-      views_(viewHistoryParams(config)) {
+      views_(viewHistoryParams(config)),
+      aligner_(alignerParams(config)) {
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }
 
@@ -102,7 +116,8 @@ LabelledMap::LabelledMap(const MappingConfig& config, std::unique_ptr<LabelledOc
     : config_(config),
       tree_(std::move(tree)),
       registry_(std::move(registry)),
-      views_(std::move(views)) {
+      views_(std::move(views)),
+      aligner_(alignerParams(config)) {
   registry_.setParams(registryParams(config));
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }

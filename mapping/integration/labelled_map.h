@@ -32,6 +32,7 @@
 #include "mapping/core/view_history.h"
 #include "mapping/instances/instance_registry.h"
 #include "mapping/octree/labelled_octree.h"
+#include "mapping/registration/session_aligner.h"
 
 namespace changemon {
 
@@ -70,6 +71,11 @@ class LabelledMap {
               InstanceRegistry registry, ViewHistory views);
 
   IntegrationResult integrate(const DecodedFrame& frame);
+  // Corrects the frame's pose for its pass's registration error against the map as it is
+  // (SessionAligner). Call before integrate() and before anything else uses the pose.
+  AlignmentStep alignToMap(DecodedFrame* frame) { return aligner_.align(frame, *tree_); }
+  const SessionAligner& aligner() const { return aligner_; }
+  SessionAligner& aligner() { return aligner_; }
 
   LabelledOcTree& tree() { return *tree_; }
   const LabelledOcTree& tree() const { return *tree_; }
@@ -88,6 +94,7 @@ class LabelledMap {
   // The view-history parameters a MappingConfig implies.
   static ViewHistoryParams viewHistoryParams(const MappingConfig& config);
   static RegistryParams registryParams(const MappingConfig& config);
+  static SessionAlignerParams alignerParams(const MappingConfig& config);
 
  private:
   void selectPixels(const DecodedFrame& frame);
@@ -99,6 +106,7 @@ class LabelledMap {
   std::unique_ptr<LabelledOcTree> tree_;
   InstanceRegistry registry_;
   ViewHistory views_;
+  SessionAligner aligner_;
   int64_t frames_ = 0;
 
   // Per-frame scratch, kept to avoid allocations.

@@ -7,6 +7,7 @@
 namespace changemon {
 namespace {
 constexpr const char* kViewHistory = "view_history";
+constexpr const char* kAlignment = "alignment";
 }  // namespace
 
 StateSnapshot mapStateSnapshot(const LabelledOcTree& tree, const InstanceRegistry& registry,
@@ -61,7 +62,10 @@ StateSnapshot labelledMapSnapshot(const LabelledMap& map, StateMeta meta) {
   std::ostringstream v(std::ios::binary);
   map.viewHistory().writeTo(v);
   if (!v) throw std::runtime_error("view history serialization failed");
-  return mapStateSnapshot(map.tree(), map.registry(), meta, {{kViewHistory, v.str()}});
+  std::ostringstream a(std::ios::binary);
+  map.aligner().writeTo(a);
+  return mapStateSnapshot(map.tree(), map.registry(), meta,
+                          {{kViewHistory, v.str()}, {kAlignment, a.str()}});
 }
 
 std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
@@ -83,9 +87,21 @@ std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
       throw std::runtime_error(std::string("section 'view_history': ") + e.what());
     }
   }
+  std::map<std::string, SessionCorrection> corrections;
+  auto al = state.extra_sections.find(kAlignment);
+  if (al != state.extra_sections.end()) {
+    try {
+      std::istringstream a(al->second, std::ios::binary);
+      corrections = SessionAligner::readCorrections(a);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("section 'alignment': ") + e.what());
+    }
+  }
   // The constructor applies the configuration's registry parameters.
-  return std::make_unique<LabelledMap>(config, std::move(state.tree), std::move(*state.registry),
-                                       std::move(views));
+  auto map = std::make_unique<LabelledMap>(config, std::move(state.tree),
+                                           std::move(*state.registry), std::move(views));
+  map->aligner().setCorrections(std::move(corrections));
+  return map;
 }
 
 }  // namespace changemon

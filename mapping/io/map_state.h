@@ -1,7 +1,8 @@
 #pragma once
 // The map as a StateStore snapshot: the labelled octree (section "tree", OctoMap's .ot bytes),
 // the instance registry (section "registry", InstanceRegistry::writeTo), the view history
-// (section "view_history", ViewHistory::writeTo; optional) plus StateMeta.
+// (section "view_history", ViewHistory::writeTo; optional), the per-session pose corrections
+// (section "alignment", SessionAligner::writeTo; optional) plus StateMeta.
 // The daemon's snapshots, `changemon map --state` and `changemon export` all go through these
 // two functions, so the section names and encodings live in one place. Other sections (e.g.
 // "view_history" for the tree-and-registry form) are carried through in `extra_sections`.

@@ -1,0 +1,278 @@
+#include "mapping/registration/session_aligner.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <nanoflann.hpp>
+#include <stdexcept>
+
+#include "mapping/core/frame_decoder.h"
+#include "mapping/io/binary_stream.h"
+
+namespace changemon {
+
+namespace {
+
+struct CloudAdaptor {
+  const std::vector<Eigen::Vector3f>* pts;
+  size_t kdtree_get_point_count() const { return pts->size(); }
+  float kdtree_get_pt(size_t i, size_t dim) const { return (*pts)[i][static_cast<int>(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
+                                        CloudAdaptor, 3, uint32_t>;
+
+constexpr int kNormalNeighbours = 40;  // a surface is 1-3 voxels thick: look wide enough
+constexpr double kHuberDelta = 0.01;   // m
+
+double rotationDeg(const Eigen::Isometry3d& t) {
+  return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI;
+}
+
+}  // namespace
+
+struct SessionAligner::Reference {
+  std::vector<Eigen::Vector3f> points;
+  std::vector<Eigen::Vector3f> normals;
+  std::vector<Eigen::Vector3f> centroids;  // of the neighbourhood: a point of the surface
+  std::vector<uint8_t> normal_state;       // 0 not computed, 1 planar, 2 not planar
+  CloudAdaptor adaptor{&points};
+  std::unique_ptr<KdTree> index;
+
+  void build() {
+    normals.assign(points.size(), Eigen::Vector3f::Zero());
+    centroids.assign(points.size(), Eigen::Vector3f::Zero());
+    normal_state.assign(points.size(), 0);
+    index = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    index->buildIndex();
+  }
+
+  // Normal of the surface at reference point i (PCA of its neighbours), computed once. The
+  // plane goes through the neighbourhood's centroid, not the voxel centre: a surface lies
+  // anywhere inside its voxels, and aligning to centres would pull every point onto the
+  // nearest layer of centres (a half-voxel error that fits perfectly).
+  const Eigen::Vector3f* normal(uint32_t i) {
+    if (normal_state[i] == 0) {
+      uint32_t idx[kNormalNeighbours];
+      float dist[kNormalNeighbours];
+      const size_t found = index->knnSearch(points[i].data(), kNormalNeighbours, idx, dist);
+      normal_state[i] = 2;
+      if (found >= 12) {
+        Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+        for (size_t k = 0; k < found; ++k) mean += points[idx[k]].cast<double>();
+        mean /= double(found);
+        Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+        for (size_t k = 0; k < found; ++k) {
+          const Eigen::Vector3d d = points[idx[k]].cast<double>() - mean;
+          cov += d * d.transpose();
+        }
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+        const Eigen::Vector3d ev = eig.eigenvalues();  // ascending
+        // Planar: the smallest spread well below the middle one (edges and corners give no
+        // reliable normal). A surface on a voxel boundary is two voxel layers thick, which is
+        // why the neighbourhood is wide and the bound loose.
+        if (ev(1) > 0 && ev(0) < 0.5 * ev(1)) {
+          normals[i] = eig.eigenvectors().col(0).cast<float>();
+          centroids[i] = mean.cast<float>();
+          normal_state[i] = 1;
+        }
+      }
+    }
+    return normal_state[i] == 1 ? &normals[i] : nullptr;
+  }
+};
+
+SessionAligner::SessionAligner(SessionAlignerParams params) : params_(params) {}
+SessionAligner::~SessionAligner() = default;
+SessionAligner::SessionAligner(SessionAligner&&) noexcept = default;
+SessionAligner& SessionAligner::operator=(SessionAligner&&) noexcept = default;
+
+std::string SessionAligner::keyOf(const DecodedFrame& frame) {
+  return frame.rig_id + "/" + frame.session_id;
+}
+
+Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
+                                             const std::string& session_id) const {
+  auto it = sessions_.find(rig_id + "/" + session_id);
+  return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
+}
+
+void SessionAligner::setCorrections(std::map<std::string, SessionCorrection> corrections) {
+  sessions_ = std::move(corrections);
+}
+
+constexpr uint32_t kCorrectionsVersion = 2;
+
+void SessionAligner::writeTo(std::ostream& os) const {
+  binio::put<uint32_t>(os, kCorrectionsVersion);
+  binio::put<uint32_t>(os, uint32_t(sessions_.size()));
+  for (const auto& [key, c] : sessions_) {
+    binio::putString(os, key);
+    binio::put<int64_t>(os, c.frames);
+    binio::put<uint8_t>(os, c.converged ? 1 : 0);
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 4; ++k) binio::put<double>(os, c.pose.matrix()(r, k));
+  }
+}
+
+std::map<std::string, SessionCorrection> SessionAligner::readCorrections(std::istream& is) {
+  const uint32_t version = binio::get<uint32_t>(is, "alignment version");
+  if (version != kCorrectionsVersion)
+    throw std::runtime_error("alignment version " + std::to_string(version) + " is not " +
+                             std::to_string(kCorrectionsVersion));
+  const uint32_t n = binio::get<uint32_t>(is, "alignment count");
+  if (n > 1000000) throw std::runtime_error("alignment count " + std::to_string(n) + " too large");
+  std::map<std::string, SessionCorrection> out;
+  for (uint32_t i = 0; i < n; ++i) {
+    const std::string key = binio::getString(is, "alignment session key", 4096);
+    const int64_t frames = binio::get<int64_t>(is, "alignment frame count");
+    if (frames < 0) throw std::runtime_error("alignment of '" + key + "' has a negative count");
+    const bool converged = binio::get<uint8_t>(is, "alignment converged flag") != 0;
+    Eigen::Isometry3d c = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 4; ++k) c.matrix()(r, k) = binio::get<double>(is, "alignment pose");
+    if (!c.matrix().allFinite() ||
+        (c.linear().transpose() * c.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
+            1e-6)
+      throw std::runtime_error("alignment of '" + key + "' is not a rigid transform");
+    out[key] = {c, frames, converged};
+  }
+  return out;
+}
+
+void SessionAligner::startSession(const std::string& key, const LabelledOcTree& tree) {
+  current_ = key;
+  reference_.reset();
+  const double res = tree.getResolution();
+  std::vector<Eigen::Vector3f> centres;
+  for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
+    if (!tree.isNodeOccupied(*it)) continue;
+    const double size = it.getSize();
+    const int n = std::max(1, int(std::lround(size / res)));
+    if (n == 1) {
+      centres.emplace_back(float(it.getX()), float(it.getY()), float(it.getZ()));
+      continue;
+    }
+    if (n > 8) continue;  // a pruned block this large is no surface
+    const double lo = -0.5 * size + 0.5 * res;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k)
+          centres.emplace_back(float(it.getX() + lo + i * res), float(it.getY() + lo + j * res),
+                               float(it.getZ() + lo + k * res));
+  }
+  // The first pass has nothing to align to: it is the reference of the others.
+  if (centres.size() < size_t(std::max(1, params_.min_pairs)) * 4) return;
+  reference_ = std::make_unique<Reference>();
+  const size_t stride = std::max<size_t>(1, (centres.size() + params_.max_reference_points - 1) /
+                                                std::max<size_t>(1, params_.max_reference_points));
+  reference_->points.reserve(centres.size() / stride + 1);
+  for (size_t i = 0; i < centres.size(); i += stride) reference_->points.push_back(centres[i]);
+  reference_->build();
+}
+
+AlignmentStep SessionAligner::refine(const DecodedFrame& frame, Eigen::Isometry3d* correction) {
+  AlignmentStep step;
+  // A regular pixel grid, about max_points valid depths.
+  const int w = frame.width(), h = frame.height();
+  const double cells = double(w) * double(h) / double(std::max(1, params_.max_points));
+  const int stride = std::max(1, int(std::floor(std::sqrt(cells))));
+  const bool has_conf = frame.confidence.size() == frame.depth_m.size();
+  source_.clear();
+  for (int v = stride / 2; v < h; v += stride)
+    for (int u = stride / 2; u < w; u += stride) {
+      const size_t i = size_t(v) * size_t(w) + size_t(u);
+      const double d = frame.depth_m[i];
+      if (!(d >= params_.min_range && d <= params_.max_range)) continue;
+      if (has_conf && frame.confidence[i] < params_.min_confidence) continue;
+      source_.push_back(pixelToCamera(frame.camera, u, v, d));
+    }
+  if (int(source_.size()) < params_.min_pairs) return step;
+
+  const Eigen::Isometry3d before = *correction;
+  Eigen::Isometry3d c = *correction;
+  for (int iter = 0; iter < params_.iterations; ++iter) {
+    const double max_d = iter == 0 ? params_.max_distance : 0.6 * params_.max_distance;
+    const Eigen::Isometry3d world_T_cam = c * frame.world_T_camera;
+    Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+    int pairs = 0;
+    double sum_r2 = 0;
+    for (const Eigen::Vector3d& pc : source_) {
+      const Eigen::Vector3d p = world_T_cam * pc;
+      const Eigen::Vector3f pf = p.cast<float>();
+      uint32_t idx;
+      float dist2;
+      if (reference_->index->knnSearch(pf.data(), 1, &idx, &dist2) != 1) continue;
+      if (dist2 > max_d * max_d) continue;
+      const Eigen::Vector3f* nf = reference_->normal(idx);
+      if (!nf) continue;
+      const Eigen::Vector3d n = nf->cast<double>();
+      const double r = n.dot(p - reference_->centroids[idx].cast<double>());
+      const double weight = std::abs(r) <= kHuberDelta ? 1.0 : kHuberDelta / std::abs(r);
+      Eigen::Matrix<double, 6, 1> j;
+      j << p.cross(n), n;
+      hessian += weight * j * j.transpose();
+      gradient += weight * j * r;
+      ++pairs;
+      sum_r2 += r * r;
+    }
+    step.pairs = pairs;
+    step.rms = pairs ? std::sqrt(sum_r2 / pairs) : 0;
+    if (pairs < params_.min_pairs) break;
+    // Damped: a direction the view does not constrain (a single wall) stays where it was.
+    hessian.diagonal().array() += 1e-6 * double(pairs);
+    const Eigen::Matrix<double, 6, 1> xi = -hessian.ldlt().solve(gradient);
+    if (!xi.allFinite()) break;
+    const Eigen::Vector3d omega = xi.head<3>();
+    Eigen::Isometry3d delta = Eigen::Isometry3d::Identity();
+    const double angle = omega.norm();
+    if (angle > 0) delta.linear() = Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix();
+    delta.translation() = xi.tail<3>();
+    c = delta * c;
+    step.aligned = true;
+    if (angle < 1e-5 && xi.tail<3>().norm() < 1e-5) break;
+  }
+  if (!step.aligned) return step;
+  if (c.translation().norm() > params_.max_translation ||
+      rotationDeg(c) > params_.max_rotation_deg) {
+    *correction = before;  // implausible: keep what we had
+    step.aligned = false;
+    return step;
+  }
+  *correction = c;
+  return step;
+}
+
+AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& tree) {
+  AlignmentStep step;
+  if (!params_.enabled) return step;
+  const std::string key = keyOf(*frame);
+  SessionCorrection& session = sessions_[key];
+  const int64_t seen = ++session.frames;
+  // A new session builds its reference from the map as it is now. While rigs interleave, only
+  // a session still converging takes the (costly) rebuild; the others keep their correction.
+  if (key != current_ && seen <= params_.full_frames) startSession(key, tree);
+  Eigen::Isometry3d c = session.pose;
+  const bool due =
+      seen <= params_.full_frames || (params_.every_frames > 0 && seen % params_.every_frames == 0);
+  if (reference_ && key == current_ && due && !session.converged) {
+    step = refine(*frame, &c);
+    if (step.aligned) {
+      // Converged when a whole frame's steps moved it less than a millimetre and 0.02 deg:
+      // the remaining full frames are skipped (each costs a few milliseconds).
+      const Eigen::Isometry3d change = c * session.pose.inverse();
+      session.converged = seen >= 2 && change.translation().norm() < 0.001 &&
+                          rotationDeg(change) < 0.02 && params_.every_frames == 0;
+      session.pose = c;
+    }
+  }
+  frame->world_T_camera = c * frame->world_T_camera;
+  return step;
+}
+
+}  // namespace changemon
