@@ -22,11 +22,6 @@ if(benchmark_FOUND)
   add_subdirectory(bench)
 endif()
 
-# libFuzzer targets, off by default and not run by CI (tests/fuzz/frame_decoder_fuzz.cpp).
-if(CHANGEMON_FUZZ)
-  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    add_subdirectory(fuzz)
-  else()
-    message(WARNING "CHANGEMON_FUZZ needs clang (CXX=clang++); no fuzz targets")
-  endif()
-endif()
+# Fuzz targets: deterministic smoke drivers in ctest with any compiler; libFuzzer builds with
+# -DCHANGEMON_FUZZ=ON and clang (tests/fuzz/CMakeLists.txt).
+add_subdirectory(fuzz)

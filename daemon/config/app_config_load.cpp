@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
+
 #include "daemon/config/app_config.h"
 #include "daemon/config/config_keys.h"
 #include "daemon/config/config_load_visitor.h"
@@ -52,24 +54,53 @@ std::string tabHint(const std::string& text, const YAML::Mark& mark) {
   return indent.find('\t') == std::string::npos ? "" : " (indent with spaces: YAML forbids tabs)";
 }
 
+// Counts the documents of a YAML text, stopping at `limit`. yaml-cpp's LoadAll never returns on
+// some inputs (a lone "," yields empty documents forever until memory runs out: found by the
+// config_loader fuzz smoke driver), so the loader never calls it. `second_line` gets the 1-based
+// line where a second document starts (0 if unknown).
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents == 2 && !mark.is_null()) second_line = mark.line + 1;
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+
+  int documents = 0;
+  int second_line = 0;
+};
+
 void applyText(const std::string& text, const std::string& name, AppConfig* config,
                LoadReport* report) {
-  std::vector<YAML::Node> documents;
+  YAML::Node first;
+  DocumentCounter counter;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    while (counter.documents < 2 && parser.HandleNextDocument(counter)) {
+    }
+    if (counter.documents == 1) first = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::string where = name;
     if (!e.mark.is_null())
       where += ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1);
     throw ConfigError(where + ": YAML syntax error: " + yamlErrorText(e) + tabHint(text, e.mark));
   }
-  if (documents.empty()) return;  // an empty file (or only comments): all defaults
-  if (documents.size() > 1) {
-    const YAML::Mark m = documents[1].Mark();
-    throw ConfigError(name + (m.is_null() ? "" : ":" + std::to_string(m.line + 1)) +
+  if (counter.documents == 0) return;  // an empty file (or only comments): all defaults
+  if (counter.documents > 1)
+    throw ConfigError(name +
+                      (counter.second_line ? ":" + std::to_string(counter.second_line) : "") +
                       ": more than one YAML document; a config file holds one");
-  }
-  const YAML::Node& root = documents[0];
+  const YAML::Node& root = first;
   if (root.IsNull()) return;
   if (!root.IsMap()) {
     const YAML::Mark m = root.Mark();

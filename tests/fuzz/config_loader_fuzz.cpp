@@ -1,8 +1,8 @@
 // libFuzzer target for the configuration loader: arbitrary bytes as a YAML config file, and
 // after the first NUL byte one --set assignment per line. Loading may only ever throw
 // ConfigError; a crash, a sanitizer report or any other exception is a bug. A configuration
-// that loads must print (printConfig) to YAML that loads back to the same printout. Build and
-// run (not part of CI):
+// that loads must print (printConfig) to YAML that loads back to the same printout. CI runs it
+// through the smoke driver (ctest -R fuzz_config_loader); coverage-guided with libFuzzer:
 //
 //   CXX=clang++ cmake -S . -B build-fuzz -DCHANGEMON_FUZZ=ON
 //   cmake --build build-fuzz --target config_loader_fuzz

@@ -1,7 +1,8 @@
 // libFuzzer target for the daemon's frame input path: arbitrary bytes as an encoded
 // rgbd_frame_t through frameWireProblem/decodeMessage (decodeFrameMessage), toRawFrame and
 // decodeFrame. A crash, a sanitizer report, an escaping exception or a broken invariant of an
-// accepted frame is a bug. Build and run (not part of CI):
+// accepted frame is a bug. CI runs it through the deterministic smoke driver (ctest -R
+// fuzz_frame_decoder, tests/fuzz/fuzz_driver_main.cpp); coverage-guided with libFuzzer:
 //
 //   CXX=clang++ cmake -S . -B build-fuzz -DCHANGEMON_FUZZ=ON
 //   cmake --build build-fuzz --target frame_decoder_fuzz frame_decoder_fuzz_seeds
