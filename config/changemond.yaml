@@ -26,6 +26,10 @@ mapping:
   max_range: 5.0
   # frames an instance must be seen in to be confirmed (frames, 1 .. 100000)
   min_frames: 5
+  # integrated frames after which a tentative instance no frame has seen again is forgotten
+  # (spurious detections, fragments), so a long-running map does not accumulate them
+  # (frames, 1 .. 100000000)
+  tentative_max_idle_frames: 900
   # thing classes that become monitored instances (list)
   monitored_categories: [book, bottle, cup, chair, keyboard, laptop, cell phone]
   # segments with fewer distinct voxels than this are not associated with an instance
@@ -151,7 +155,7 @@ lcm:
 service:
   # frames waiting for integration; a frame arriving at a full queue is dropped (and counted)
   # (frames, 1 .. 10000)
-  queue_capacity: 8
+  queue_capacity: 128
   # time between status messages (s, 0.01 .. 3600)
   status_period_s: 1.0
   # time between unsolicited instance lists (a query is answered at once) (s, 0.1 .. 86400)

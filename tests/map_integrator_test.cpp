@@ -107,6 +107,30 @@ TEST(LabelledMap, NewBookBesideAKnownOneIsANewInstanceEvenWhenTheKnownOneIsMisse
   EXPECT_EQ(booksAfterNeighbourArrives(loose, &known, &b), 0u);
 }
 
+TEST(LabelledMap, StaleTentativeInstancesAreForgottenConfirmedOnesStay) {
+  const Box book{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  const Box cup{Eigen::Vector3d(0.05, 0.1, 0.7), Eigen::Vector3d(0.13, 0.18, 0.8), "cup"};
+  MappingConfig c = testConfig();
+  c.min_frames = 3;
+  c.tentative_max_idle_frames = 10;
+  LabelledMap map(c);
+  // The cup is seen in two frames only (stays tentative), the book in every frame.
+  for (int i = 0; i < 70; ++i) {
+    std::vector<Box> boxes = {table(), book};
+    if (i < 2) boxes.push_back(cup);
+    map.integrate(renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+    if (i == 30) ASSERT_EQ(rootsOfCategory(map.registry(), "cup").size(), 1u);
+  }
+  // Frame 64 discarded it (seen last at frame 2, idle 62 > 10); its voxels are free again.
+  EXPECT_TRUE(rootsOfCategory(map.registry(), "cup").empty());
+  const auto books = rootsOfCategory(map.registry(), "book");
+  ASSERT_EQ(books.size(), 1u);
+  EXPECT_TRUE(map.registry().instance(books[0])->confirmed());
+  size_t owned = 0;
+  for (const auto& [id, r] : map.registry().records()) owned += r.footprint.size();
+  EXPECT_EQ(map.registry().footprintVoxels(), owned);
+}
+
 TEST(LabelledMap, SameObjectWithFreshSegmentIdsEachFrameIsOneInstance) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
   LabelledMap map(testConfig());

@@ -34,7 +34,10 @@ struct LcmConfig {
 };
 
 struct ServiceConfig {
-  int queue_capacity = 8;            // frames waiting for integration; beyond this they are dropped
+  // Frames waiting for integration; beyond this the oldest is dropped. 128 frames (about 2 s at
+  // 60 Hz, ~40 MB at 256x192) absorb the worker's periodic snapshot (about a second for a
+  // room at 2 cm), which the worker then catches up on at 3-5 ms per frame.
+  int queue_capacity = 128;
   double status_period_s = 1.0;      // s between status_t messages
   double instances_period_s = 10.0;  // s between unsolicited instance lists
   double drain_timeout_s = 5.0;      // s the queue may take to drain on shutdown

@@ -22,6 +22,7 @@ struct MappingConfig {
   int min_frames = 5;        // frames an instance must be seen in before it is confirmed
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
+  int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
   // --- instance association (mapping/integration/labelled_map.h) ---
   int association_min_voxels = 3;             // smaller segments are not associated (no instance)
   double association_min_overlap = 0.3;       // share of a segment on an instance to join it
@@ -64,6 +65,11 @@ struct MappingConfig {
     v.field("max_range", max_range, "depth beyond this is ignored", "m", 0.0, 100.0);
     v.field("min_frames", min_frames, "frames an instance must be seen in to be confirmed",
             "frames", 1, 100000);
+    v.field("tentative_max_idle_frames", tentative_max_idle_frames,
+            "integrated frames after which a tentative instance no frame has seen again is "
+            "forgotten (spurious detections, fragments), so a long-running map does not "
+            "accumulate them",
+            "frames", 1, 100000000);
     v.field("monitored_categories", monitored_categories,
             "thing classes that become monitored instances");
     v.field("association_min_voxels", association_min_voxels,

@@ -126,6 +126,22 @@ void InstanceRegistry::assignVoxel(const octomap::OcTreeKey& key, uint32_t id) {
   rec->second.footprint.push_back(key);
 }
 
+size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_idle_frames) {
+  size_t discarded = 0;
+  for (auto it = records_.begin(); it != records_.end();) {
+    const InstanceRecord& r = it->second;
+    if (r.state != InstanceState::kTentative ||
+        frame_index - r.last_frame_index <= max_idle_frames) {
+      ++it;
+      continue;
+    }
+    for (const auto& key : r.footprint) voxel_owner_.erase(packKey(key));
+    it = records_.erase(it);
+    ++discarded;
+  }
+  return discarded;
+}
+
 void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
   if (r.state == InstanceState::kTentative && r.equivalent_points >= params_.n_discard &&
       r.frames_seen >= params_.min_frames)

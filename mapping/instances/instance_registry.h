@@ -113,6 +113,10 @@ class InstanceRegistry {
   void recordObservation(uint32_t id, int64_t frame_index, int64_t points, double equivalent_points,
                          int64_t utime, const std::string& session);
   PointReservoir* sampleOf(uint32_t id);
+  // Forgets tentative instances no frame has seen for more than max_idle_frames integrated
+  // frames (spurious detections, fragments that never grew): their records and voxels go, so
+  // a long-running map does not accumulate them. Ids are not reused. Returns how many went.
+  size_t discardStaleTentative(int64_t frame_index, int64_t max_idle_frames);
   void setState(uint32_t id, InstanceState state);  // for the detection loop
 
   // --- reading ---

@@ -445,6 +445,10 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
                          [&](size_t k) { return points_[idx[k]].position; });
     }
   }
+  // Every 64 frames: the cost of the scan is spread thin.
+  if (frames_ % 64 == 0)
+    result.tentative_discarded =
+        registry_.discardStaleTentative(frames_, config_.tentative_max_idle_frames);
   const auto t5 = Clock::now();
   result.keyframe = views_.observe(frame);
   const auto t6 = Clock::now();

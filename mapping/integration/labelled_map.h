@@ -50,6 +50,7 @@ struct IntegrationResult {
   int64_t points = 0;  // pixels used
   size_t unique_voxels = 0;
   int segments_associated = 0;
+  size_t tentative_discarded = 0;  // stale tentative instances forgotten with this frame
   int new_instances = 0;
   int merges = 0;
   size_t label_changes = 0;
