@@ -1,13 +1,14 @@
 // `changemon events`: prints the daemon's change events live, one readable line each (or JSON
 // lines), and with --status its status line. A restarted daemon may re-publish its last events
 // (at-least-once delivery after a crash); repeats are recognised by event_seq and not printed.
+// The URL and channels default to the daemon's (its --config FILE and --set, same loader).
 
 #include <chrono>
 #include <cstdio>
 #include <set>
 
 #include "daemon/cli/command.h"
-#include "daemon/config/service_config.h"
+#include "daemon/config/config_options.h"
 #include "daemon/lcm/event_message.h"
 #include "daemon/lcm/status_text.h"
 #include "daemon/util/arg_parser.h"
@@ -45,20 +46,32 @@ struct EventPrinter {
 };
 
 int runEvents(int argc, char** argv) {
-  LcmConfig defaults;
-  std::string url = defaults.output_url, channel = defaults.events_channel,
-              status_channel = defaults.status_channel, count = "0", timeout = "0";
+  // Empty: not given, take the configuration's.
+  std::string url, channel, status_channel, count = "0", timeout = "0";
   bool json = false, status = false;
+  ConfigOptions config_options;
   ArgParser args("changemon events", "Prints change events live as the daemon publishes them.");
-  args.option("lcm-url", "URL", "LCM URL to listen on (default: the daemon's output URL)", &url);
-  args.option("channel", "NAME", "events channel (default CHANGEMON_EVENTS)", &channel);
+  args.option("lcm-url", "URL", "LCM URL to listen on (default: the config's lcm.output_url)",
+              &url);
+  args.option("channel", "NAME", "events channel (default: the config's lcm.events_channel)",
+              &channel);
   args.flag("json", "print JSON lines (the events.jsonl form) instead of readable lines", &json);
   args.flag("status", "also print the daemon's status line", &status);
-  args.option("status-channel", "NAME", "status channel (default CHANGEMON_STATUS)",
+  args.option("status-channel", "NAME", "status channel (default: the config's lcm.status_channel)",
               &status_channel);
   args.option("count", "N", "exit after N events (default: run until interrupted)", &count);
   args.option("timeout", "S", "exit after S seconds (default: no limit)", &timeout);
+  config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
+  try {
+    const LcmConfig lcm_config = config_options.load().lcm;
+    if (url.empty()) url = lcm_config.output_url;
+    if (channel.empty()) channel = lcm_config.events_channel;
+    if (status_channel.empty()) status_channel = lcm_config.status_channel;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "changemon events: configuration error:\n%s\n", e.what());
+    return 2;
+  }
   long long max_events = 0;
   double timeout_s = 0;
   if (!parseOptionInteger("count", count, &max_events) ||

@@ -1,5 +1,6 @@
 // `changemon instances`: asks a running daemon for its instance list (query_t on
-// CHANGEMON_QUERY) and prints the reply (instance_list_t on CHANGEMON_INSTANCES).
+// CHANGEMON_QUERY) and prints the reply (instance_list_t on CHANGEMON_INSTANCES). The URL and
+// channels default to the daemon's (its --config FILE and --set, same loader).
 
 #include <unistd.h>
 
@@ -7,7 +8,7 @@
 #include <cstdio>
 
 #include "daemon/cli/command.h"
-#include "daemon/config/service_config.h"
+#include "daemon/config/config_options.h"
 #include "daemon/lcm/instance_message.h"
 #include "daemon/lcm/lcm_url.h"
 #include "daemon/util/arg_parser.h"
@@ -40,18 +41,30 @@ void printTable(const std::vector<InstanceInfo>& instances) {
 }
 
 int runInstances(int argc, char** argv) {
-  LcmConfig defaults;
-  std::string url = defaults.output_url, query_channel = defaults.query_channel,
-              list_channel = defaults.instances_channel, timeout = "5";
+  // Empty: not given, take the configuration's.
+  std::string url, query_channel, list_channel, timeout = "5";
   bool json = false;
+  ConfigOptions config_options;
   ArgParser args("changemon instances", "Asks the running daemon for its instance list.");
-  args.option("lcm-url", "URL", "the daemon's output LCM URL", &url);
-  args.option("query-channel", "NAME", "default CHANGEMON_QUERY", &query_channel);
-  args.option("channel", "NAME", "instance list channel, default CHANGEMON_INSTANCES",
-              &list_channel);
+  args.option("lcm-url", "URL",
+              "the daemon's output LCM URL (default: the config's lcm.output_url)", &url);
+  args.option("query-channel", "NAME", "query channel (default: the config's lcm.query_channel)",
+              &query_channel);
+  args.option("channel", "NAME",
+              "instance list channel (default: the config's lcm.instances_channel)", &list_channel);
   args.option("timeout", "S", "seconds to wait for the reply (default 5)", &timeout);
   args.flag("json", "print instances.json form (instance_t field names)", &json);
+  config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
+  try {
+    const LcmConfig lcm_config = config_options.load().lcm;
+    if (url.empty()) url = lcm_config.output_url;
+    if (query_channel.empty()) query_channel = lcm_config.query_channel;
+    if (list_channel.empty()) list_channel = lcm_config.instances_channel;
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "changemon instances: configuration error:\n%s\n", e.what());
+    return 2;
+  }
   double timeout_s = 5;
   if (!parseOptionNumber("timeout", timeout, &timeout_s)) return 2;
 
