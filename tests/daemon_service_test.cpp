@@ -259,6 +259,17 @@ TEST_F(DaemonServiceTest, SigtermDrainsAndSavesAndTheNextStartContinues) {
   auto journal = readEventsJsonl(run / "state/events.jsonl");
   std::set<int64_t> seqs;
   for (const auto& e : journal) EXPECT_TRUE(seqs.insert(e.event_seq).second) << e.event_seq;
+
+  // The snapshot carried the detectors' evidence too: stopped and restarted, the daemon decides
+  // exactly what an uninterrupted run decides, field for field.
+  test::TempDir reference;
+  ASSERT_EQ(runDaemon(daemonArgs(scanLog(), reference / "out.lcmlog", reference / "state"),
+                      reference / "log"),
+            0);
+  auto expected = readEventsJsonl(reference / "state/events.jsonl");
+  ASSERT_EQ(journal.size(), expected.size());
+  for (size_t i = 0; i < journal.size(); ++i)
+    EXPECT_EQ(eventToJsonLine(journal[i]), eventToJsonLine(expected[i])) << "event " << i;
 }
 
 // The kill -9 test publishes over udpm, recorded by lcm-logger, so "reached the bus" means what
@@ -320,6 +331,12 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
   }
   for (const auto& e : expected) want.push_back(changeKey(e));
   EXPECT_EQ(got, want) << "the interrupted run decided differently";
+  // ... and with the same evidence behind each decision (the snapshots carry the detectors'
+  // state, so a restart does not start gathering evidence afresh).
+  if (journal.size() == expected.size()) {
+    for (size_t i = 0; i < journal.size(); ++i)
+      EXPECT_EQ(eventToJsonLine(journal[i]), eventToJsonLine(expected[i])) << "event " << i;
+  }
   std::set<int64_t> published_seqs;
   collectPublished(run / "bus.lcmlog", &published_seqs);
   for (const auto& e : journal) EXPECT_TRUE(published_seqs.count(e.event_seq)) << e.event_seq;
