@@ -80,7 +80,12 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
   for (uint32_t raw : seen)
     if (raw != 0) sync(reg.root(raw));
-  if (visibility_) out.visibility = visibility_->processFrame(frame);
+  if (visibility_) {
+    const InstanceRegistry* registry = &map_->registry();
+    out.visibility = visibility_->processFrame(
+        frame, &map_->lastSegmentInstances(),
+        [registry](uint32_t a, uint32_t b) { return registry->cannotLink(a, b); });
+  }
   if (knn_) {
     // P_t(i) is the instance as it stands when a session starts: refresh every sample first.
     if (frame.session_id != knn_session_) {

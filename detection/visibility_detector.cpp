@@ -160,14 +160,16 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   events->push_back(ev);
 }
 
-std::vector<ChangeEvent> VisibilityDetector::processFrame(const DecodedFrame& frame) {
+std::vector<ChangeEvent> VisibilityDetector::processFrame(
+    const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
+    std::function<bool(uint32_t, uint32_t)> distinct) {
   std::vector<ChangeEvent> events;
   if (frame.session_id != current_session_ || session_start_utime_ == 0) {
     if (frame.session_id != current_session_) session_start_utime_ = frame.utime;
     current_session_ = frame.session_id;
   }
   stats_ = FrameStats{};
-  EvidenceFrame ef(frame, evidence_params_);
+  EvidenceFrame ef(frame, evidence_params_, segment_instances, std::move(distinct));
   for (auto& [id, t] : tracked_) {
     ++stats_.tracked;
     if (t.added_pending && t.added_recheck && t.added_checks < kMaxAddedChecks) {
@@ -177,8 +179,8 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(const DecodedFrame& fr
     if (!ef.boxMayBeInView(t.info.bbox)) continue;
     ++stats_.in_view;
     stats_.voxels_checked += static_cast<int64_t>(t.info.voxels.size());
-    FootprintEvidence e =
-        evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size, &per_voxel_);
+    FootprintEvidence e = evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size,
+                                            &per_voxel_, static_cast<uint32_t>(t.info.id));
     FrameVerdict verdict = t.evidence.update(e, per_voxel_, frame.utime, state_params_);
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
     if (t.decided == MonitoredState::kPresent) {

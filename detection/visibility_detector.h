@@ -12,6 +12,7 @@
 // (max_footprint_voxels) for the instances in view only.
 
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <map>
 #include <optional>
@@ -56,7 +57,11 @@ class VisibilityDetector {
   void eraseInstance(int64_t id);
 
   // Checks every tracked instance in view of `frame`; returns the events it decided.
-  std::vector<ChangeEvent> processFrame(const DecodedFrame& frame);
+  // `segment_instances`: per segment, the map instance it was associated with (see
+  // evaluateFootprint); null when unknown.
+  std::vector<ChangeEvent> processFrame(const DecodedFrame& frame,
+                                        const std::vector<uint32_t>* segment_instances = nullptr,
+                                        std::function<bool(uint32_t, uint32_t)> distinct = nullptr);
 
   std::optional<InstanceDecisionStatus> status(int64_t id) const;
   std::vector<InstanceDecisionStatus> statuses() const;  // by id

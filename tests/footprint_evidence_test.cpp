@@ -100,6 +100,26 @@ TEST(FootprintEvidence, MaskBleedAtTheBorderStaysSupport) {
   EXPECT_EQ(e.other_class, 0);
 }
 
+TEST(FootprintEvidence, ANeighbourOfTheSameClassKnownToDifferIsNoSupport) {
+  // A cup where ours stood, but the map associated its segment with instance 9, not ours (7).
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.5f, "cup");
+  const DecodedFrame f = s.frame();
+  const std::vector<uint32_t> segment_instances(f.segments.size(), 9);
+  const auto distinct = [](uint32_t a, uint32_t b) { return a != b; };  // cannot-linked
+  EvidenceFrame known(f, FootprintEvidenceParams(), &segment_instances, distinct);
+  FootprintEvidence e = evaluateFootprint(known, "cup", cupVoxels(), kVoxel, nullptr, 7);
+  EXPECT_EQ(e.support, 0);
+  EXPECT_EQ(e.contradicted(), 0);  // no evidence either way: associations can be wrong
+  EXPECT_EQ(e.unlabelled_surface, 25);
+  // Our own instance's segment, or a same-class instance not known to differ (a fragment of the
+  // same object), still supports it.
+  EXPECT_EQ(evaluateFootprint(known, "cup", cupVoxels(), kVoxel, nullptr, 9).support, 25);
+  EvidenceFrame unknown(f, FootprintEvidenceParams(), &segment_instances,
+                        [](uint32_t, uint32_t) { return false; });
+  EXPECT_EQ(evaluateFootprint(unknown, "cup", cupVoxels(), kVoxel, nullptr, 7).support, 25);
+}
+
 TEST(FootprintEvidence, SomethingInFrontIsOcclusion) {
   // A person passing between the camera and the cup.
   SyntheticFrame s = wallFrame();

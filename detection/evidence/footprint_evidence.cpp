@@ -18,8 +18,14 @@ FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfi
   return p;
 }
 
-EvidenceFrame::EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params)
-    : frame_(frame), params_(params), camera_T_world_(frame.world_T_camera.inverse()) {}
+EvidenceFrame::EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params,
+                             const std::vector<uint32_t>* segment_instances,
+                             std::function<bool(uint32_t, uint32_t)> distinct)
+    : frame_(frame),
+      params_(params),
+      camera_T_world_(frame.world_T_camera.inverse()),
+      segment_instances_(segment_instances),
+      distinct_(std::move(distinct)) {}
 
 const std::vector<uint8_t>& EvidenceFrame::categoryMask(const std::string& category) const {
   for (const auto& [name, mask] : masks_)
@@ -64,13 +70,15 @@ namespace {
 struct Neighbourhood {
   int valid = 0, behind = 0, front = 0;
   int at_class = 0, at_other = 0, at_unlabelled = 0;
-  bool class_near = false;  // the instance's class somewhere in the neighbourhood, any depth
+  int at_other_instance = 0;  // the class, but a segment of another instance
+  bool class_near = false;    // the instance's class somewhere in the neighbourhood, any depth
   bool centre_valid = false;
 };
 
 VoxelEvidence classify(const Neighbourhood& n) {
   if (n.at_class > 0) return VoxelEvidence::kSupport;
   if (n.valid == 0 || (!n.centre_valid && 2 * n.valid < 3)) return VoxelEvidence::kUnobserved;
+  if (n.at_other_instance > 0) return VoxelEvidence::kUnlabelledSurface;
   int at = n.at_other + n.at_unlabelled;
   if (at > 0) {
     // The surface is at the voxel but not labelled as the instance. With the instance's class
@@ -86,7 +94,7 @@ VoxelEvidence classify(const Neighbourhood& n) {
 
 FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::string& category,
                                     const std::vector<Eigen::Vector3f>& voxels, double voxel_size,
-                                    std::vector<VoxelEvidence>* per_voxel) {
+                                    std::vector<VoxelEvidence>* per_voxel, uint32_t instance_id) {
   const DecodedFrame& f = frame.frame();
   const FootprintEvidenceParams& params = frame.params();
   const std::vector<uint8_t>& mask = frame.categoryMask(category);
@@ -97,6 +105,7 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
   const int r = std::max(0, params.max_neighbourhood_px);
 
   FootprintEvidence out;
+  std::vector<uint8_t> segment_kind(f.segments.size(), 0);
   if (per_voxel) per_voxel->assign(voxels.size(), VoxelEvidence::kUnobserved);
   for (size_t i = 0; i < voxels.size(); ++i) {
     VoxelEvidence e = VoxelEvidence::kUnobserved;
@@ -125,7 +134,14 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
             } else if (diff < -tol) {
               ++n.front;
             } else if (is_class) {
-              ++n.at_class;
+              // Once per segment and instance: 0 unknown, 1 own class, 2 another object.
+              uint8_t& kind = segment_kind[size_t(seg)];
+              if (kind == 0)
+                kind = instance_id && frame.segmentIsOtherObject(seg, instance_id) ? 2 : 1;
+              if (kind == 2)
+                ++n.at_other_instance;
+              else
+                ++n.at_class;
             } else if (seg >= 0) {
               ++n.at_other;
             } else {

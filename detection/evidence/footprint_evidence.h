@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -60,11 +61,28 @@ struct FootprintEvidence {
 // per category, which of the frame's segments carry it.
 class EvidenceFrame {
  public:
-  EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params);
+  // `segment_instances`, when given: per segment of the frame, the map instance it was
+  // associated with (LabelledMap::lastSegmentInstances; 0 = none).
+  // `distinct(a, b)`: whether two instances are known to be different objects (cannot-linked:
+  // seen apart in one frame); only those make a segment "another object's".
+  EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceParams& params,
+                const std::vector<uint32_t>* segment_instances = nullptr,
+                std::function<bool(uint32_t, uint32_t)> distinct = nullptr);
 
   const DecodedFrame& frame() const { return frame_; }
   const FootprintEvidenceParams& params() const { return params_; }
   const Eigen::Isometry3d& cameraTWorld() const { return camera_T_world_; }
+  // The instance a segment was associated with (0 = none or unknown).
+  uint32_t segmentInstance(int segment) const {
+    return segment_instances_ && segment >= 0 && size_t(segment) < segment_instances_->size()
+               ? (*segment_instances_)[size_t(segment)]
+               : 0;
+  }
+  // Whether the segment belongs to an object known to differ from `instance`.
+  bool segmentIsOtherObject(int segment, uint32_t instance) const {
+    const uint32_t owner = segmentInstance(segment);
+    return owner != 0 && owner != instance && distinct_ && distinct_(owner, instance);
+  }
   // One byte per segment of the frame: 1 where the segment's category equals `category`.
   const std::vector<uint8_t>& categoryMask(const std::string& category) const;
   // Conservative frustum test: false only when no part of the box can be in the image within
@@ -75,6 +93,8 @@ class EvidenceFrame {
   const DecodedFrame& frame_;
   FootprintEvidenceParams params_;
   Eigen::Isometry3d camera_T_world_;
+  const std::vector<uint32_t>* segment_instances_;
+  std::function<bool(uint32_t, uint32_t)> distinct_;
   mutable std::vector<std::pair<std::string, std::vector<uint8_t>>> masks_;
 };
 
@@ -83,8 +103,14 @@ double surfaceTolerance(const FootprintEvidenceParams& params, double depth, dou
 
 // Sorts every voxel of `voxels` (world centres) into its evidence class for one frame.
 // `per_voxel`, when given, receives one VoxelEvidence per voxel (same order).
+// `instance_id` (when not 0, with an EvidenceFrame that knows the segments' instances): a pixel
+// of the instance's class whose segment the map associated with another instance known to be a
+// different object is no support: it is the neighbour (a book next to a removed one shows its
+// side where the removed one stood). It counts as a surface without evidence, not as a
+// contradiction, because the association itself can be wrong between touching objects.
 FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::string& category,
                                     const std::vector<Eigen::Vector3f>& voxels, double voxel_size,
-                                    std::vector<VoxelEvidence>* per_voxel = nullptr);
+                                    std::vector<VoxelEvidence>* per_voxel = nullptr,
+                                    uint32_t instance_id = 0);
 
 }  // namespace changemon
