@@ -22,9 +22,9 @@ class PipelineSnapshotTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     test::TempDir scene;
-    auto r = test::runCommand(std::string(CHANGEMON_BIN) + " sim --preset lab --seed 1 --noise clean " +
-                              "--frames-per-session 90 --format lcmlog --out " +
-                              test::shellQuote(scene.path()));
+    auto r = test::runCommand(
+        std::string(CHANGEMON_BIN) + " sim --preset lab --seed 1 --noise clean " +
+        "--frames-per-session 90 --format lcmlog --out " + test::shellQuote(scene.path()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     frames_ = new std::vector<RawFrame>;
     LcmLogReader reader(scene / "scan.lcmlog");
