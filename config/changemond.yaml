@@ -54,7 +54,7 @@ mapping:
   # correcting the rig's relocalisation error (0: no registration) (points, 0 .. 100000)
   registration_points: 800
   # first frames of a session that are each aligned (the correction converges) (frames, 0 .. 100000)
-  registration_full_frames: 10
+  registration_full_frames: 20
   # after those, one refinement every this many frames (0: none) (frames, 0 .. 1000000)
   registration_every_frames: 0
   # point pairs farther apart than this are outliers in the alignment (m, 0.005 .. 1)

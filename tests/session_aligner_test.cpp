@@ -75,7 +75,7 @@ TEST(SessionAligner, CorrectsALaterPassToTheMap) {
   mapFirstPass(&map);
   const Eigen::Isometry3d error = passError();
   Eigen::Isometry3d residual = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < 12; ++i) {
+  for (int i = 0; i < 22; ++i) {
     DecodedFrame f = frameOf(i + 3, "t1", error);
     const Eigen::Isometry3d truth = renderBoxes(room(), view(i + 3), 0, 0).world_T_camera;
     const AlignmentStep step = map.alignToMap(&f);
@@ -89,7 +89,7 @@ TEST(SessionAligner, CorrectsALaterPassToTheMap) {
   EXPECT_LT(rotationDeg(residual), 0.15);
   const Eigen::Isometry3d c = map.aligner().correction("rig", "t1");
   EXPECT_LT((c * error).translation().norm(), 0.005);
-  // Once a frame's steps move it less than a millimetre, the rest of the session skips ICP.
+  // After full_frames (20) aligned frames the rest of the session keeps the correction.
   EXPECT_TRUE(map.aligner().corrections().at("rig/t1").converged);
 }
 

@@ -34,7 +34,7 @@ struct MappingConfig {
   int instance_sample_size = 2000;            // reservoir of points kept per instance (k-NN)
   // --- registration of later passes to the map (mapping/registration/session_aligner.h) ---
   int registration_points = 800;            // depth points per frame used (0: no registration)
-  int registration_full_frames = 10;        // first frames of a session aligned one by one
+  int registration_full_frames = 20;        // first frames of a session aligned one by one
   int registration_every_frames = 0;        // then one refinement every this many frames
   double registration_max_distance = 0.05;  // m: point pairs farther apart are outliers
   // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---

@@ -263,11 +263,8 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   if (reference_ && key == current_ && due && !session.converged) {
     step = refine(*frame, &c);
     if (step.aligned) {
-      // Converged when a whole frame's steps moved it less than a millimetre and 0.02 deg:
-      // the remaining full frames are skipped (each costs a few milliseconds).
-      const Eigen::Isometry3d change = c * session.pose.inverse();
-      session.converged = seen >= 2 && change.translation().norm() < 0.001 &&
-                          rotationDeg(change) < 0.02 && params_.every_frames == 0;
+      // Converged once `full_frames` frames were aligned and no refinement follows.
+      session.converged = seen >= params_.full_frames && params_.every_frames == 0;
       session.pose = c;
     }
   }

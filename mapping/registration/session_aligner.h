@@ -36,7 +36,7 @@ struct SessionAlignerParams {
   bool enabled = true;
   int max_points = 800;                     // depth points per frame used by ICP
   int iterations = 4;                       // Gauss-Newton steps per aligned frame
-  int full_frames = 10;                     // first frames of a session aligned one by one
+  int full_frames = 20;                     // first frames of a session aligned one by one
   int every_frames = 30;                    // then one refinement every this many frames
   double max_distance = 0.05;               // m: point pairs farther apart are outliers
   double max_translation = 0.15;            // m: larger total corrections are refused
