@@ -119,7 +119,9 @@ TEST(LabelledMap, StaleTentativeInstancesAreForgottenConfirmedOnesStay) {
     std::vector<Box> boxes = {table(), book};
     if (i < 2) boxes.push_back(cup);
     map.integrate(renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
-    if (i == 30) ASSERT_EQ(rootsOfCategory(map.registry(), "cup").size(), 1u);
+    if (i == 30) {
+      ASSERT_EQ(rootsOfCategory(map.registry(), "cup").size(), 1u);
+    }
   }
   // Frame 64 discarded it (seen last at frame 2, idle 62 > 10); its voxels are free again.
   EXPECT_TRUE(rootsOfCategory(map.registry(), "cup").empty());

@@ -79,7 +79,9 @@ TEST(SessionAligner, CorrectsALaterPassToTheMap) {
     DecodedFrame f = frameOf(i + 3, "t1", error);
     const Eigen::Isometry3d truth = renderBoxes(room(), view(i + 3), 0, 0).world_T_camera;
     const AlignmentStep step = map.alignToMap(&f);
-    if (i == 0) EXPECT_TRUE(step.aligned);
+    if (i == 0) {
+      EXPECT_TRUE(step.aligned);
+    }
     residual = f.world_T_camera * truth.inverse();
     map.integrate(f);
   }
