@@ -103,11 +103,10 @@ TEST_F(PipelineSnapshotTest, RestoredMidScanDecidesLikeTheUninterruptedRun) {
   expectRestoredDecidesAlike({45, 90, 115, 120, 150});
 }
 
-// Restored while the second pass is still being aligned (its frames 5 and 15): fails since
-// eb6bb3c, because SessionAligner rebuilds its reference from the restored map, which by then
-// holds the new session's own frames (the snapshot keeps only the corrections). To be enabled
-// when the aligner's reference survives a restore (mapping/registration, not this test's code).
-TEST_F(PipelineSnapshotTest, DISABLED_RestoredWhileTheSecondPassIsAlignedDecidesAlike) {
+// Restored while the second pass is still being aligned (its frames 5 and 15): the snapshot
+// carries the aligner's reference, not only its corrections, so the restart aligns to the same
+// map the uninterrupted run did.
+TEST_F(PipelineSnapshotTest, RestoredWhileTheSecondPassIsAlignedDecidesAlike) {
   expectRestoredDecidesAlike({95, 105});
 }
 

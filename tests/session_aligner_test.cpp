@@ -126,7 +126,7 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   std::string bytes = os.str();
   std::istringstream truncated(bytes.substr(0, bytes.size() - 5), std::ios::binary);
   try {
-    SessionAligner::readCorrections(truncated);
+    SessionAligner::readState(truncated);
     FAIL() << "a truncated section must not load";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("alignment"), std::string::npos) << e.what();

@@ -87,12 +87,12 @@ std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
       throw std::runtime_error(std::string("section 'view_history': ") + e.what());
     }
   }
-  std::map<std::string, SessionCorrection> corrections;
+  SessionAligner::State alignment;
   auto al = state.extra_sections.find(kAlignment);
   if (al != state.extra_sections.end()) {
     try {
       std::istringstream a(al->second, std::ios::binary);
-      corrections = SessionAligner::readCorrections(a);
+      alignment = SessionAligner::readState(a);
     } catch (const std::exception& e) {
       throw std::runtime_error(std::string("section 'alignment': ") + e.what());
     }
@@ -100,7 +100,7 @@ std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
   // The constructor applies the configuration's registry parameters.
   auto map = std::make_unique<LabelledMap>(config, std::move(state.tree),
                                            std::move(*state.registry), std::move(views));
-  map->aligner().setCorrections(std::move(corrections));
+  map->aligner().restore(std::move(alignment));
   return map;
 }
 

@@ -101,14 +101,11 @@ Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
   return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
 }
 
-void SessionAligner::setCorrections(std::map<std::string, SessionCorrection> corrections) {
-  sessions_ = std::move(corrections);
-}
-
-constexpr uint32_t kCorrectionsVersion = 2;
+constexpr uint32_t kStateVersion = 3;
+constexpr uint32_t kMaxReferencePoints = 10000000;
 
 void SessionAligner::writeTo(std::ostream& os) const {
-  binio::put<uint32_t>(os, kCorrectionsVersion);
+  binio::put<uint32_t>(os, kStateVersion);
   binio::put<uint32_t>(os, uint32_t(sessions_.size()));
   for (const auto& [key, c] : sessions_) {
     binio::putString(os, key);
@@ -117,16 +114,24 @@ void SessionAligner::writeTo(std::ostream& os) const {
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 4; ++k) binio::put<double>(os, c.pose.matrix()(r, k));
   }
+  // The reference only while its session still aligns: afterwards it is never used again.
+  auto it = sessions_.find(current_);
+  const bool aligning = reference_ && it != sessions_.end() && !it->second.converged;
+  binio::putString(os, aligning ? current_ : std::string());
+  binio::put<uint32_t>(os, aligning ? uint32_t(reference_->points.size()) : 0u);
+  if (aligning)
+    for (const Eigen::Vector3f& p : reference_->points)
+      for (int k = 0; k < 3; ++k) binio::put<float>(os, p[k]);
 }
 
-std::map<std::string, SessionCorrection> SessionAligner::readCorrections(std::istream& is) {
+SessionAligner::State SessionAligner::readState(std::istream& is) {
   const uint32_t version = binio::get<uint32_t>(is, "alignment version");
-  if (version != kCorrectionsVersion)
+  if (version != kStateVersion)
     throw std::runtime_error("alignment version " + std::to_string(version) + " is not " +
-                             std::to_string(kCorrectionsVersion));
+                             std::to_string(kStateVersion));
   const uint32_t n = binio::get<uint32_t>(is, "alignment count");
   if (n > 1000000) throw std::runtime_error("alignment count " + std::to_string(n) + " too large");
-  std::map<std::string, SessionCorrection> out;
+  State state;
   for (uint32_t i = 0; i < n; ++i) {
     const std::string key = binio::getString(is, "alignment session key", 4096);
     const int64_t frames = binio::get<int64_t>(is, "alignment frame count");
@@ -139,9 +144,39 @@ std::map<std::string, SessionCorrection> SessionAligner::readCorrections(std::is
         (c.linear().transpose() * c.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
             1e-6)
       throw std::runtime_error("alignment of '" + key + "' is not a rigid transform");
-    out[key] = {c, frames, converged};
+    state.sessions[key] = {c, frames, converged};
   }
-  return out;
+  state.reference_key = binio::getString(is, "alignment reference key", 4096);
+  const uint32_t points = binio::get<uint32_t>(is, "alignment reference size");
+  if (points > kMaxReferencePoints)
+    throw std::runtime_error("alignment reference of " + std::to_string(points) +
+                             " points is too large");
+  if (points > 0 && state.sessions.count(state.reference_key) == 0)
+    throw std::runtime_error("alignment reference belongs to unknown session '" +
+                             state.reference_key + "'");
+  state.reference_points.resize(points);
+  for (Eigen::Vector3f& p : state.reference_points)
+    for (int k = 0; k < 3; ++k) {
+      p[k] = binio::get<float>(is, "alignment reference point");
+      if (!std::isfinite(p[k])) throw std::runtime_error("alignment reference point not finite");
+    }
+  return state;
+}
+
+void SessionAligner::restore(State state) {
+  sessions_ = std::move(state.sessions);
+  current_.clear();
+  reference_.reset();
+  if (!state.reference_points.empty()) {
+    current_ = std::move(state.reference_key);
+    setReference(std::move(state.reference_points));
+  }
+}
+
+void SessionAligner::setReference(std::vector<Eigen::Vector3f> points) {
+  reference_ = std::make_unique<Reference>();
+  reference_->points = std::move(points);
+  reference_->build();
 }
 
 void SessionAligner::startSession(const std::string& key, const LabelledOcTree& tree) {
@@ -167,12 +202,12 @@ void SessionAligner::startSession(const std::string& key, const LabelledOcTree& 
   }
   // The first pass has nothing to align to: it is the reference of the others.
   if (centres.size() < size_t(std::max(1, params_.min_pairs)) * 4) return;
-  reference_ = std::make_unique<Reference>();
   const size_t stride = std::max<size_t>(1, (centres.size() + params_.max_reference_points - 1) /
                                                 std::max<size_t>(1, params_.max_reference_points));
-  reference_->points.reserve(centres.size() / stride + 1);
-  for (size_t i = 0; i < centres.size(); i += stride) reference_->points.push_back(centres[i]);
-  reference_->build();
+  std::vector<Eigen::Vector3f> points;
+  points.reserve(centres.size() / stride + 1);
+  for (size_t i = 0; i < centres.size(); i += stride) points.push_back(centres[i]);
+  setReference(std::move(points));
 }
 
 AlignmentStep SessionAligner::refine(const DecodedFrame& frame, Eigen::Isometry3d* correction) {

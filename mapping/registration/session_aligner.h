@@ -74,17 +74,26 @@ class SessionAligner {
   // The correction of a (rig, session), identity if unknown.
   Eigen::Isometry3d correction(const std::string& rig_id, const std::string& session_id) const;
   const std::map<std::string, SessionCorrection>& corrections() const { return sessions_; }
-  // Restores corrections (a snapshot); sessions continue from them.
-  void setCorrections(std::map<std::string, SessionCorrection> corrections);
-  // The corrections as a snapshot section (versioned); readCorrections throws
-  // std::runtime_error naming what is broken.
+
+  // Everything a restart needs to continue exactly as an uninterrupted run: the corrections and,
+  // while a session is still being aligned, the reference it aligns to (the map as it was when
+  // the session started; the restored map already holds some of the session's own frames).
+  struct State {
+    std::map<std::string, SessionCorrection> sessions;
+    std::string reference_key;  // empty: no session being aligned
+    std::vector<Eigen::Vector3f> reference_points;
+  };
+  // As a snapshot section (versioned); readState throws std::runtime_error naming what is
+  // broken.
   void writeTo(std::ostream& os) const;
-  static std::map<std::string, SessionCorrection> readCorrections(std::istream& is);
+  static State readState(std::istream& is);
+  void restore(State state);
 
  private:
   struct Reference;  // kd-tree over the reference voxel centres, normals computed on demand
   static std::string keyOf(const DecodedFrame& frame);
   void startSession(const std::string& key, const LabelledOcTree& tree);
+  void setReference(std::vector<Eigen::Vector3f> points);
   AlignmentStep refine(const DecodedFrame& frame, Eigen::Isometry3d* correction);
 
   SessionAlignerParams params_;
