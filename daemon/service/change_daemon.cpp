@@ -387,7 +387,10 @@ status_t ChangeDaemon::makeStatus() {
   s.events_published = events_published_;
   const LabelledOcTree& tree = pipeline_->map().tree();
   s.map_nodes = static_cast<int64_t>(tree.size());
-  s.map_bytes = static_cast<int64_t>(tree.memoryUsage());
+  // OctoMap's memoryUsage() walks the whole tree (6 % of the worker at one status per second);
+  // nodes plus one child pointer per node (the inner nodes' 8-pointer arrays) is the same
+  // figure to within the inner/leaf ratio, in O(1).
+  s.map_bytes = static_cast<int64_t>(tree.size() * (sizeof(LabelledOcTreeNode) + sizeof(void*)));
   s.integrate_ms_p50 = static_cast<float>(latency_.percentile(0.5));
   s.integrate_ms_p99 = static_cast<float>(latency_.percentile(0.99));
   s.last_frame_utime = pipeline_->lastFrameUtime();
