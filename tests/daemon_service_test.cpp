@@ -19,6 +19,7 @@
 #include "daemon/lcm/frame_message.h"
 #include "daemon/lcm/lcm_log.h"
 #include "detection/io/event_json.h"
+#include "tests/support/daemon_process.h"
 #include "tests/support/test_util.h"
 
 namespace changemon {
@@ -60,36 +61,9 @@ class DaemonServiceTest : public ::testing::Test {
   }
 
   static pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-    pid_t pid = fork();
-    if (pid == 0) {
-      FILE* f = std::fopen(log.c_str(), "a");
-      if (f) {
-        dup2(fileno(f), 1);
-        dup2(fileno(f), 2);
-      }
-      std::vector<char*> argv;
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    return pid;
+    return test::spawnProcess(args, log);
   }
-
-  // Exit code, or -signal, or -1000 on timeout (the process is then killed).
-  static int waitFor(pid_t pid, double timeout_s) {
-    auto deadline = std::chrono::steady_clock::now() +
-                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid, &status, WNOHANG) == pid)
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, nullptr, 0);
-    return -1000;
-  }
+  static int waitFor(pid_t pid, double timeout_s) { return test::waitForProcess(pid, timeout_s); }
 
   static int runDaemon(const std::vector<std::string>& args, const std::string& log,
                        double timeout_s = 300) {

@@ -2,24 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nanoflann.hpp>
+
+#include "mapping/core/point_kdtree.h"
 
 namespace changemon {
 
 namespace {
-
-struct CloudAdaptor {
-  const std::vector<Eigen::Vector3f>& pts;
-  size_t kdtree_get_point_count() const { return pts.size(); }
-  float kdtree_get_pt(size_t i, size_t dim) const { return pts[i][static_cast<int>(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
-                                        CloudAdaptor, 3, uint32_t>;
 
 constexpr double kEarlierCell = 0.01;  // m: one stored point per cell of earlier sessions
 
@@ -53,8 +41,8 @@ KnnClassification classifyKnnChange(const std::vector<Eigen::Vector3f>& referenc
     c.removed = true;
     return c;
   }
-  CloudAdaptor adaptor{fresh};
-  KdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  PointCloudAdaptor adaptor{&fresh};
+  PointKdTree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
   const size_t k = static_cast<size_t>(std::max(1, k_change));
   std::vector<uint32_t> idx(k);

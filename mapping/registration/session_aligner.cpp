@@ -3,28 +3,15 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <nanoflann.hpp>
 #include <stdexcept>
 
 #include "mapping/core/frame_decoder.h"
+#include "mapping/core/point_kdtree.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
 
 namespace {
-
-struct CloudAdaptor {
-  const std::vector<Eigen::Vector3f>* pts;
-  size_t kdtree_get_point_count() const { return pts->size(); }
-  float kdtree_get_pt(size_t i, size_t dim) const { return (*pts)[i][static_cast<int>(dim)]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
-                                        CloudAdaptor, 3, uint32_t>;
 
 constexpr int kNormalNeighbours = 40;  // a surface is 1-3 voxels thick: look wide enough
 constexpr double kHuberDelta = 0.01;   // m
@@ -40,14 +27,15 @@ struct SessionAligner::Reference {
   std::vector<Eigen::Vector3f> normals;
   std::vector<Eigen::Vector3f> centroids;  // of the neighbourhood: a point of the surface
   std::vector<uint8_t> normal_state;       // 0 not computed, 1 planar, 2 not planar
-  CloudAdaptor adaptor{&points};
-  std::unique_ptr<KdTree> index;
+  PointCloudAdaptor adaptor{&points};
+  std::unique_ptr<PointKdTree> index;
 
   void build() {
     normals.assign(points.size(), Eigen::Vector3f::Zero());
     centroids.assign(points.size(), Eigen::Vector3f::Zero());
     normal_state.assign(points.size(), 0);
-    index = std::make_unique<KdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    index =
+        std::make_unique<PointKdTree>(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     index->buildIndex();
   }
 
