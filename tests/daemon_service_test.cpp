@@ -71,19 +71,10 @@ class DaemonServiceTest : public ::testing::Test {
   }
 
   static std::vector<status_t> statuses(const std::string& output_log) {
-    std::vector<status_t> out;
-    LcmLogReader reader(output_log);
-    while (auto m = reader.next()) {
-      status_t s;
-      if (m->channel == "CHANGEMON_STATUS" && decodeMessage(m->data, &s)) out.push_back(s);
-    }
-    return out;
+    return test::statusesInLog(output_log);
   }
-
   static int64_t rejectCount(const status_t& s, const std::string& reason) {
-    for (int i = 0; i < s.num_reject_reasons; ++i)
-      if (s.reject_reasons[i] == reason) return s.reject_counts[i];
-    return 0;
+    return test::rejectCountOf(s, reason);
   }
 
   static test::TempDir* scene_;
