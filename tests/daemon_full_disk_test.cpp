@@ -67,12 +67,8 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
           /*mount_namespace=*/true))
     return;
   test::TempDir dir;
-  auto sim = test::runCommand(std::string(CHANGEMON_BIN) +
-                              " sim --preset lab --seed 1 --noise clean --frames-per-session 90 "
-                              "--format lcmlog --out " +
-                              test::shellQuote(dir / "scene"));
-  ASSERT_EQ(sim.exit_code, 0) << sim.output;
-  const std::string scan = dir / "scene/scan.lcmlog";
+  const std::string scan = test::simulateLabScene(dir.path());
+  ASSERT_FALSE(scan.empty());
 
   // The undisturbed run gives the events to expect, and the frames where they are decided.
   ASSERT_EQ(test::waitForProcess(

@@ -44,12 +44,8 @@ TEST(DaemonUdpmGroundTruth, ReplayOverUdpmIsDecidedAsOfflineAndScoresAgainstGrou
           "DaemonUdpmGroundTruth.ReplayOverUdpmIsDecidedAsOfflineAndScoresAgainstGroundTruth"))
     return;
   test::TempDir dir;
-  auto sim = test::runCommand(std::string(CHANGEMON_BIN) +
-                              " sim --preset lab --seed 1 --noise clean --frames-per-session 90 "
-                              "--format lcmlog --out " +
-                              test::shellQuote(dir / "scene"));
-  ASSERT_EQ(sim.exit_code, 0) << sim.output;
-  const std::string scan = dir / "scene/scan.lcmlog";
+  const std::string scan = test::simulateLabScene(dir.path());
+  ASSERT_FALSE(scan.empty());
 
   // Offline: the same daemon on the log read through file://.
   ASSERT_EQ(test::waitForProcess(

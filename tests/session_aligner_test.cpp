@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "mapping/integration/labelled_map.h"
@@ -131,6 +132,28 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("alignment"), std::string::npos) << e.what();
   }
+  // Layout: version, count, then per session key (u32 length + bytes), frames (i64), converged
+  // (u8), 3x4 pose doubles; then the reference's key and points (the session still aligns).
+  const size_t key_len = std::string("rig/t1").size();
+  const size_t pose_at = 4 + 4 + 4 + key_len + 8 + 1;
+  const size_t reference_key_at = pose_at + 12 * sizeof(double) + 4;
+  ASSERT_EQ(bytes.substr(reference_key_at, key_len), "rig/t1");
+  const auto rejects = [](std::string broken, const std::string& why) {
+    std::istringstream is(broken, std::ios::binary);
+    try {
+      SessionAligner::readState(is);
+      ADD_FAILURE() << "accepted a section that should fail with: " << why;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  std::string stretched = bytes;
+  const double two = 2.0;
+  std::memcpy(&stretched[pose_at], &two, sizeof two);
+  rejects(stretched, "is not a rigid transform");
+  std::string orphan = bytes;
+  orphan[reference_key_at + key_len - 1] = 'X';
+  rejects(orphan, "unknown session");
 }
 
 }  // namespace

@@ -89,6 +89,20 @@ inline int64_t rejectCountOf(const status_t& s, const std::string& reason) {
   return 0;
 }
 
+// The small clean lab scene the service tests share (seed 1, two passes of 90 frames), written
+// into dir/scene; returns its scan log, or "" after recording a test failure.
+inline std::string simulateLabScene(const std::string& dir) {
+  auto sim = runCommand(std::string(CHANGEMON_BIN) +
+                        " sim --preset lab --seed 1 --noise clean --frames-per-session 90 "
+                        "--format lcmlog --out " +
+                        shellQuote(dir + "/scene"));
+  if (sim.exit_code != 0) {
+    ADD_FAILURE() << "changemon sim failed: " << sim.output;
+    return "";
+  }
+  return dir + "/scene/scan.lcmlog";
+}
+
 inline std::string selfExecutable() {
   char self[4096];
   ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
