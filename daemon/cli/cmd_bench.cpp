@@ -62,11 +62,12 @@ struct BenchOptions {
 
 // Wall-clock micros per stage, summed over a run (from FrameOutcome::timing).
 struct StageSums {
-  int64_t decode = 0, backproject = 0, dedup = 0, associate = 0, tree = 0, registry = 0, views = 0,
-          integrate_other = 0, detect = 0, total = 0;
+  int64_t decode = 0, align = 0, backproject = 0, dedup = 0, associate = 0, tree = 0, registry = 0,
+          views = 0, integrate_other = 0, detect = 0, total = 0;
   void add(const PipelineTiming& t) {
     const IntegrationTiming& i = t.integrate;
     decode += t.decode_us;
+    align += t.align_us;
     backproject += i.backproject_us;
     dedup += i.dedup_us;
     associate += i.associate_us;
@@ -80,13 +81,19 @@ struct StageSums {
   }
   // (name, micros) in pipeline order; "other" is what the stage timers do not cover.
   std::vector<std::pair<const char*, int64_t>> named() const {
-    const int64_t covered = decode + backproject + dedup + associate + tree + registry + views +
-                            integrate_other + detect;
-    return {{"decode", decode}, {"backproject", backproject},
-            {"dedup", dedup},   {"associate", associate},
-            {"tree", tree},     {"registry", registry},
-            {"views", views},   {"integrate_other", integrate_other},
-            {"detect", detect}, {"other", std::max<int64_t>(0, total - covered)}};
+    const int64_t covered = decode + align + backproject + dedup + associate + tree + registry +
+                            views + integrate_other + detect;
+    return {{"decode", decode},
+            {"align", align},
+            {"backproject", backproject},
+            {"dedup", dedup},
+            {"associate", associate},
+            {"tree", tree},
+            {"registry", registry},
+            {"views", views},
+            {"integrate_other", integrate_other},
+            {"detect", detect},
+            {"other", std::max<int64_t>(0, total - covered)}};
   }
 };
 
