@@ -3,8 +3,8 @@
 #    LLVMFuzzerTestOneInput over its seeds, tests/fuzz/regressions/<target>/ and a fixed number
 #    of seeded mutations; the *_asan variants compile the code under test with AddressSanitizer
 #    and UndefinedBehaviorSanitizer (CHANGEMON_FUZZ_SANITIZERS, on by default);
-#  - libFuzzer targets, with -DCHANGEMON_FUZZ=ON and clang only (coverage-guided, run by hand;
-#    each target's source says how).
+#  - libFuzzer targets, with -DCHANGEMON_FUZZ=ON and clang only (coverage-guided; scripts/fuzz.sh
+#    builds and runs them for a bounded time, in CI after ctest).
 option(CHANGEMON_FUZZ_SANITIZERS "Also build and run the fuzz smoke drivers with ASan+UBSan" ON)
 
 set(FRAME_FUZZ_SOURCES
@@ -72,11 +72,15 @@ target_compile_options(frame_decoder_fuzz PRIVATE ${CHANGEMON_FUZZ_FLAGS} -g -Wn
 target_link_options(frame_decoder_fuzz PRIVATE ${CHANGEMON_FUZZ_FLAGS})
 target_link_libraries(frame_decoder_fuzz PRIVATE Eigen3::Eigen changemon_lcmtypes)
 
-add_executable(frame_decoder_fuzz_seeds make_frame_seeds.cpp
+# <target>_fuzz_seeds DIR writes the target's built-in seeds (the smoke driver's) as a corpus.
+add_executable(frame_decoder_fuzz_seeds write_seeds_main.cpp frame_decoder_seeds.cpp
   ${PROJECT_SOURCE_DIR}/daemon/lcm/frame_message.cpp)
 target_include_directories(frame_decoder_fuzz_seeds PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(frame_decoder_fuzz_seeds PRIVATE Eigen3::Eigen changemon_lcmtypes)
 target_compile_options(frame_decoder_fuzz_seeds PRIVATE -Wno-unknown-warning-option)
+add_executable(config_loader_fuzz_seeds write_seeds_main.cpp config_loader_seeds.cpp)
+target_compile_definitions(config_loader_fuzz_seeds PRIVATE
+  CHANGEMON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(config_loader_fuzz config_loader_fuzz.cpp ${CONFIG_FUZZ_SOURCES})
 target_include_directories(config_loader_fuzz PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,13 +1,16 @@
 // libFuzzer target for the configuration loader: arbitrary bytes as a YAML config file, and
-// after the first NUL byte one --set assignment per line. Loading may only ever throw
+// after the first NUL byte one --set assignment per line (at most kMaxSets: a command line has a
+// few; hundreds of unknown keys would each pay for a "did you mean" search over every key and
+// slow libFuzzer down a hundredfold without reaching new code). Loading may only ever throw
 // ConfigError; a crash, a sanitizer report or any other exception is a bug. A configuration
 // that loads must print (printConfig) to YAML that loads back to the same printout. CI runs it
-// through the smoke driver (ctest -R fuzz_config_loader); coverage-guided with libFuzzer:
+// through the smoke driver (ctest -R fuzz_config_loader) and for a minute coverage-guided with
+// libFuzzer (scripts/fuzz.sh); by hand:
 //
-//   CXX=clang++ cmake -S . -B build-fuzz -DCHANGEMON_FUZZ=ON
-//   cmake --build build-fuzz --target config_loader_fuzz
-//   mkdir -p config-corpus && cp config/changemond.yaml config-corpus/
-//   build-fuzz/tests/fuzz/config_loader_fuzz config-corpus -max_total_time=300 -rss_limit_mb=1024
+//   scripts/fuzz.sh --seconds 300 --target config_loader
+//
+// which builds it (CXX=clang++, -DCHANGEMON_FUZZ=ON, in build-fuzz/), writes the seeds with
+// config_loader_fuzz_seeds and adds tests/fuzz/regressions/config_loader/ to the corpus.
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -17,6 +20,10 @@
 
 #include "daemon/config/app_config.h"
 
+namespace {
+constexpr size_t kMaxSets = 16;
+}  // namespace
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace changemon;
   const std::string input(reinterpret_cast<const char*>(data), size);
@@ -24,7 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<std::string> sets;
   if (size_t nul = input.find('\0'); nul != std::string::npos) {
     yaml = input.substr(0, nul);
-    for (size_t start = nul + 1; start <= input.size();) {
+    for (size_t start = nul + 1; start <= input.size() && sets.size() < kMaxSets;) {
       size_t end = std::min(input.find('\n', start), input.size());
       sets.push_back(input.substr(start, end - start));
       start = end + 1;

@@ -2,12 +2,13 @@
 // rgbd_frame_t through frameWireProblem/decodeMessage (decodeFrameMessage), toRawFrame and
 // decodeFrame. A crash, a sanitizer report, an escaping exception or a broken invariant of an
 // accepted frame is a bug. CI runs it through the deterministic smoke driver (ctest -R
-// fuzz_frame_decoder, tests/fuzz/fuzz_driver_main.cpp); coverage-guided with libFuzzer:
+// fuzz_frame_decoder, tests/fuzz/fuzz_driver_main.cpp) and for a minute coverage-guided with
+// libFuzzer (scripts/fuzz.sh); by hand:
 //
-//   CXX=clang++ cmake -S . -B build-fuzz -DCHANGEMON_FUZZ=ON
-//   cmake --build build-fuzz --target frame_decoder_fuzz frame_decoder_fuzz_seeds
-//   build-fuzz/tests/fuzz/frame_decoder_fuzz_seeds fuzz-corpus
-//   build-fuzz/tests/fuzz/frame_decoder_fuzz fuzz-corpus -max_total_time=300 -rss_limit_mb=1024
+//   scripts/fuzz.sh --seconds 300 --target frame_decoder
+//
+// which builds it (CXX=clang++, -DCHANGEMON_FUZZ=ON, in build-fuzz/), writes the seeds with
+// frame_decoder_fuzz_seeds and adds tests/fuzz/regressions/frame_decoder/ to the corpus.
 //
 // Each input is tried twice: as it is (mostly exercising the fingerprint and length checks) and
 // with rgbd_frame_t's fingerprint in front, so mutations reach the fields behind it.
