@@ -1,8 +1,8 @@
 // libFuzzer target for the daemon's frame input path: arbitrary bytes as an encoded
 // rgbd_frame_t through frameWireProblem/decodeMessage (decodeFrameMessage), toRawFrame and
-// decodeFrame. A crash, a sanitizer report, an escaping exception or a broken invariant of an
-// accepted frame is a bug. CI runs it through the deterministic smoke driver (ctest -R
-// fuzz_frame_decoder, tests/fuzz/fuzz_driver_main.cpp) and for a minute coverage-guided with
+// FrameDecoder/decodeFrame. A crash, a sanitizer report, an escaping exception or a broken
+// invariant of an accepted frame is a bug. CI runs it through the deterministic smoke driver (ctest
+// -R fuzz_frame_decoder, tests/fuzz/fuzz_driver_main.cpp) and for a minute coverage-guided with
 // libFuzzer (scripts/fuzz.sh); by hand:
 //
 //   scripts/fuzz.sh --seconds 300 --target frame_decoder
@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,30 @@ void checkDecoded(const changemon::RawFrame& raw, const changemon::DecodeResult&
   require(d.world_T_camera.matrix().allFinite(), "pose must be finite");
 }
 
+// Through FrameDecoder, the daemon's path: decodeFrame's verdict, counted once under a named
+// reason; after an accepted frame the rig's clock accepts the same utime again and rejects an
+// earlier one.
+void checkStream(const changemon::RawFrame& raw) {
+  using namespace changemon;
+  FrameDecoder decoder;
+  const DecodeResult r = decoder.decode(raw);
+  checkDecoded(raw, r);
+  require(decoder.accepted() + decoder.rejected() == 1, "a frame must be counted once");
+  if (!r.ok()) {
+    require(std::strcmp(rejectReasonName(r.reason), "unknown_reason") != 0, "unnamed reason");
+    require(decoder.rejectCount(r.reason) == 1, "rejection counted under another reason");
+    return;
+  }
+  require(decoder.decode(raw).ok(), "an equal utime must be accepted");
+  if (raw.utime == std::numeric_limits<int64_t>::min()) return;
+  RawFrame earlier = raw;
+  --earlier.utime;
+  const DecodeResult back = decoder.decode(earlier);
+  require(!back.ok() && back.reason == RejectReason::kTimeWentBackwards,
+          "an earlier utime of the same rig must be rejected");
+  require(decoder.rigClocks().at(raw.rig_id) == raw.utime, "a rejected frame moved the clock");
+}
+
 void decodeBytes(const std::vector<uint8_t>& bytes) {
   changemon::rgbd_frame_t msg;
   std::string problem;
@@ -65,7 +91,7 @@ void decodeBytes(const std::vector<uint8_t>& bytes) {
     return;
   }
   const changemon::RawFrame raw = changemon::toRawFrame(msg);
-  checkDecoded(raw, changemon::decodeFrame(raw));
+  checkStream(raw);
 }
 
 }  // namespace
