@@ -22,5 +22,12 @@ std::vector<std::string> fuzzSeeds() {
                   "mapping.resolution=0.1\nlcm.input_url=memq://\nlogging.level=warn");
   seeds.push_back(std::string("") + '\0' + "mapping.monitored_categories=[book,cup]\n" +
                   "detection.detector=visibility");
+  // Strings the printer must quote or escape (print/reload is checked), a bool, list edge cases.
+  seeds.push_back(
+      "state:\n  directory: \"a\\\"b\\\\c\\n\\t\\x85\\u2028\\ufeff\\0 \"\n"
+      "logging:\n  file: \"null\"\n  event_lines: no\n");
+  seeds.push_back("mapping:\n  monitored_categories: [\"a, b\", \"\", \"[z]\", \"- x\"]\n");
+  seeds.push_back(std::string("lcm:\n  events_channel: X\n") + '\0' +
+                  "mapping.min_range=6.0\nlogging.file='# not a comment'");
   return seeds;
 }
