@@ -20,8 +20,9 @@ TEST(BenchCli, QuickJsonHasEveryFigureMeasured) {
   for (const char* key :
        {"fps_2cm_full", "p99_ms_2cm_full", "fps_5cm_full", "fps_2cm_sampled", "octomap_ms_2cm",
         "ratio_vs_octomap_2cm", "peak_rss_mb", "growth_ratio_frames", "growth_ratio_instances",
-        "fps_2cm_full_2threads", "median_ms_2cm_full", "median_ms_5cm_full",
-        "median_ms_2cm_sampled", "map_bytes", "rss_mb_5k", "rss_mb_10k", "nproc"}) {
+        "growth_ratio_combined", "fps_2cm_full_2threads", "median_ms_2cm_full",
+        "median_ms_5cm_full", "median_ms_2cm_sampled", "map_bytes", "rss_mb_5k", "rss_mb_10k",
+        "nproc"}) {
     ASSERT_TRUE(j[key].IsDefined()) << key << " missing in " << run.output;
     EXPECT_GT(j[key].as<double>(), 0) << key;
   }
@@ -39,11 +40,34 @@ TEST(BenchCli, QuickJsonHasEveryFigureMeasured) {
   EXPECT_GT(j["octomap_ms_2cm"].as<double>(), j["median_ms_2cm_full"].as<double>());
   EXPECT_NEAR(j["ratio_vs_octomap_2cm"].as<double>(),
               j["octomap_ms_2cm"].as<double>() / j["median_ms_2cm_full"].as<double>(), 1e-6);
-  // The instance runs reach their targets with the synthetic instances.
-  const YAML::Node targets = j["instances_target"], confirmed = j["instances_confirmed"];
+  // The instance runs are timed at exactly the counts issue 7 names (quick mode too): the
+  // room's own confirmed instances stay below 50 and synthetic ones top each map up.
+  const YAML::Node targets = j["instances_target"], confirmed = j["instances_confirmed"],
+                   room = j["instances_room_confirmed"];
   ASSERT_EQ(targets.size(), 3u);
-  for (size_t i = 0; i < targets.size(); ++i)
-    EXPECT_GE(confirmed[i].as<int>(), targets[i].as<int>());
+  ASSERT_EQ(confirmed.size(), 3u);
+  const int expected[] = {50, 200, 1000};
+  for (size_t i = 0; i < targets.size(); ++i) {
+    EXPECT_EQ(targets[i].as<int>(), expected[i]);
+    EXPECT_EQ(confirmed[i].as<int>(), expected[i]) << "instance run " << i;
+    EXPECT_LE(room[i].as<int>(), 50) << "the room alone already holds more than 50";
+  }
+  EXPECT_EQ(j["instances_frames"].as<int>(), 40);  // quick mode's first growth point
+  // The combined run: the old pipeline holds the last growth point's frames and 1000
+  // instances, the young one the first point's frames and 50, timed side by side.
+  ASSERT_TRUE(j["growth_ratio_combined"].IsDefined()) << run.output;
+  EXPECT_GT(j["growth_ratio_combined"].as<double>(), 0);
+  EXPECT_EQ(j["combined_old_frames"].as<int>(), 200);
+  EXPECT_EQ(j["combined_old_confirmed"].as<int>(), 1000);
+  EXPECT_GT(j["combined_old_synthetic_frames"].as<int>(), 0);
+  EXPECT_EQ(j["combined_young_frames"].as<int>(), 40);
+  EXPECT_EQ(j["combined_young_confirmed"].as<int>(), 50);
+  EXPECT_NEAR(j["growth_ratio_combined"].as<double>(),
+              j["combined_old_median_ms"].as<double>() / j["combined_young_median_ms"].as<double>(),
+              1e-6);
+  EXPECT_NEAR(j["growth_ratio_instances"].as<double>(),
+              j["instances_median_ms"][2].as<double>() / j["instances_median_ms"][0].as<double>(),
+              1e-6);
   EXPECT_GE(j["map_tree_bytes"].as<double>(), 1e6);  // a room at 2 cm is megabytes
 }
 
@@ -53,6 +77,7 @@ TEST(BenchCli, TableNamesTargetsAndNoOctomapSkipsTheBaseline) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("2cm_full"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("targets:"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("combined growth"), std::string::npos) << run.output;
   EXPECT_EQ(run.output.find("OctoMap OcTree::insertPointCloud"), std::string::npos) << run.output;
   EXPECT_EQ(run.output.find("2 threads"), std::string::npos) << run.output;
 }

@@ -108,7 +108,8 @@ void restamp(int64_t index, RawFrame* frame) {
   frame->seq = index + 1;
 }
 
-RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera) {
+RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera, int books) {
+  books = std::clamp(books, 0, kInstancesPerBlock);
   const sim::CategoryInfo& book = sim::categoryInfo("book");
   RawFrame raw;
   raw.rig_id = "bench-instances";
@@ -123,7 +124,8 @@ RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera) {
   const int w = camera.width, h = camera.height;
   // A wall facing the camera 1 m away: every pixel at depth 1 m (confidence absent = high).
   appendLittleEndian(std::vector<float>(size_t(w) * size_t(h), 1.0f), &raw.depth);
-  // An 8 x 6 grid of books with a 2-pixel unlabelled gap around each, so no two touch.
+  // An 8 x 6 grid of cells, the first `books` a book with a 2-pixel unlabelled gap around it,
+  // so no two touch.
   constexpr int kCols = 8, kRows = kInstancesPerBlock / kCols, kGap = 2;
   std::vector<int32_t> labels(size_t(w) * size_t(h), 0);
   for (int v = 0; v < h; ++v)
@@ -132,12 +134,13 @@ RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera) {
       const int u0 = col * w / kCols, u1 = (col + 1) * w / kCols;
       const int v0 = row * h / kRows, v1 = (row + 1) * h / kRows;
       if (u < u0 + kGap || u >= u1 - kGap || v < v0 + kGap || v >= v1 - kGap) continue;
-      labels[size_t(v) * size_t(w) + size_t(u)] = 1 + row * kCols + col;
+      const int id = 1 + row * kCols + col;
+      if (id <= books) labels[size_t(v) * size_t(w) + size_t(u)] = id;
     }
   raw.label_width = w;
   raw.label_height = h;
   appendLittleEndian(labels, &raw.labels);
-  for (int id = 1; id <= kInstancesPerBlock; ++id) {
+  for (int id = 1; id <= books; ++id) {
     Segment s;
     s.id = id;
     s.category_id = book.category_id;

@@ -44,11 +44,13 @@ void restamp(int64_t index, RawFrame* frame);
 
 // Frames that add confirmed instances far outside every simulated room: a camera 1 m in front
 // of a flat wall at x = 100 + 3 * block (blocks never see each other or the room) whose image
-// is a grid of kInstancesPerBlock separate "book" segments. The same frame shown
-// kFramesPerBlock times makes every segment a confirmed instance at n_sample 0 (enough frames
-// and sample-equivalent points, see instance_registry.h).
+// is a grid of kInstancesPerBlock cells, the first `books` of them separate "book" segments
+// (the rest unlabelled wall, so a partial block tops a map up to an exact count). The same
+// frame shown kFramesPerBlock times makes every segment a confirmed instance at n_sample 0
+// (enough frames and sample-equivalent points, see instance_registry.h).
 constexpr int kInstancesPerBlock = 48;
 constexpr int kFramesPerBlock = 14;
-RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera);
+RawFrame instanceBlockFrame(int block, const CameraIntrinsics& camera,
+                            int books = kInstancesPerBlock);
 
 }  // namespace changemon::bench

@@ -14,9 +14,21 @@
 //     stage timings); with --threads 2 also 2 cm full with decoding on a second thread;
 //  3. baseline: octomap::OcTree::insertPointCloud (default sensor model, 2 cm) of the same world
 //     points the 2 cm full pipeline used, from the camera position, on a few of those frames;
-//  4. instances: the cached frames once, then synthetic frames (bench_support.h) adding
-//     confirmed instances outside the room until the map holds 50 / 200 / 1000, then the
-//     cached frames again, timed.
+//  4. instances, and frames and instances together, in one lockstep run. The base stream is a
+//     part of the room: the first half of the growth loop's first pass (125 frames), looped (a new
+//     session per loop, re-stamped like phase 1), so that the room's own confirmed instances stay
+//     below the smallest target (the whole room holds more: phase 1's memory line counts them).
+//     Pipelines: three "young" ones that integrate the last 1k frames of the stream and one "old"
+//     one that integrates all 10k. Before the last window (the growth loop's length, 500 frames)
+//     each is topped up to exactly its count of confirmed instances (50, 200, 1000; the old one
+//     1000) with synthetic frames (bench_support.h, on top of the 1k / 10k room frames): books on
+//     walls far outside the room, so almost all of the instances are in the map but never in view;
+//     what this measures is the cost of a map that holds many instances, not of many instances in
+//     view. Then all four integrate the window's frames in lockstep (frame k on each pipeline in
+//     turn, the order rotating), so a change of the machine's load hits all alike. Instance growth
+//     = young@1000 / young@50; combined growth = old (10k frames, 1000 instances) / young (1k
+//     frames, 50 instances). The counts printed are the confirmed instances when the window starts
+//     and ends (re-seen room objects may still be confirmed in the window).
 
 #include <octomap/OcTree.h>
 
@@ -57,6 +69,7 @@ struct BenchOptions {
   // The first point plus multiples of the loop (see runGrowthLockstep).
   std::vector<int64_t> growth_points = {1000, 5000, 10000};
   std::vector<int> instance_targets = {50, 200, 1000};
+  int instance_loop_frames = 125;  // the looped part of the room in phase 4 (a prefix of t0)
   int octomap_frames = 5;
 };
 
@@ -137,11 +150,33 @@ struct GrowthResult {
   }
 };
 
-struct InstanceResult {
-  int target = 0;
-  size_t confirmed = 0;  // actually in the map when timed
-  int blocks = 0;
-  bench::SampleStats cpu;
+// One pipeline of the instance lockstep run (runInstanceLockstep).
+struct InstanceArm {
+  int64_t frames = 0;         // frames of the room integrated when its window ends
+  int target = 0;             // confirmed instances asked for
+  size_t base_confirmed = 0;  // the room's own confirmed instances before the top-up
+  size_t confirmed = 0;       // confirmed when the window starts ...
+  size_t confirmed_end = 0;   // ... and when it ends
+  int64_t synthetic_frames = 0;
+  bench::SampleStats cpu;  // over the window
+  StageSums stages;        // summed stage wall micros over the window
+};
+
+struct InstanceLockstepResult {
+  int loop_frames = 0;             // the looped part of the room
+  int window_frames = 0;           // timed frames per pipeline
+  std::vector<InstanceArm> young;  // one per instance target, at the first growth point
+  InstanceArm old;                 // at the last growth point, with the largest target
+  double instanceRatio() const {
+    return young.empty() || young.front().cpu.median <= 0
+               ? 0
+               : young.back().cpu.median / young.front().cpu.median;
+  }
+  double combinedRatio() const {
+    return young.empty() || young.front().cpu.median <= 0
+               ? 0
+               : old.cpu.median / young.front().cpu.median;
+  }
 };
 
 struct TwoThreadResult {
@@ -329,61 +364,6 @@ GrowthResult runGrowth(const BenchOptions& o) {
   return g;
 }
 
-// A pipeline holding the cached frames' room once and then synthetic confirmed instances
-// (bench_support.h) until `target` are confirmed; `next_index` continues its frame stream.
-struct InstancePipeline {
-  std::unique_ptr<ChangePipeline> pipeline;
-  int64_t next_index = 0;
-  InstanceResult result;
-};
-
-InstancePipeline buildInstancePipeline(const std::vector<RawFrame>& frames, int target) {
-  InstancePipeline ip;
-  ip.result.target = target;
-  ip.pipeline = std::make_unique<ChangePipeline>(mappingFor(0.02, 0), DetectionConfig{});
-  ChangePipeline& pipeline = *ip.pipeline;
-  for (const RawFrame& raw : frames) {
-    RawFrame frame = raw;
-    bench::restamp(ip.next_index++, &frame);
-    timedProcess(pipeline, frame, nullptr);
-  }
-  const CameraIntrinsics camera = frames.front().depth_camera;
-  while (pipeline.map().registry().confirmedCount() < size_t(target)) {
-    if (ip.result.blocks > 10 * target / bench::kInstancesPerBlock + 10)
-      throw std::runtime_error("synthetic instance frames did not confirm instances (" +
-                               std::to_string(pipeline.map().registry().confirmedCount()) +
-                               " confirmed after " + std::to_string(ip.result.blocks) + " blocks)");
-    RawFrame block = bench::instanceBlockFrame(ip.result.blocks++, camera);
-    for (int k = 0; k < bench::kFramesPerBlock; ++k) {
-      bench::restamp(ip.next_index++, &block);
-      timedProcess(pipeline, block, nullptr);
-    }
-  }
-  ip.result.confirmed = pipeline.map().registry().confirmedCount();
-  return ip;
-}
-
-// Times the cached frames again on every instance pipeline in lockstep (frame k on each
-// pipeline in turn), so a change of the machine's load hits every instance count alike.
-std::vector<InstanceResult> runInstances(const std::vector<RawFrame>& frames,
-                                         const std::vector<int>& targets) {
-  std::vector<InstancePipeline> pipelines;
-  for (int target : targets) pipelines.push_back(buildInstancePipeline(frames, target));
-  std::vector<RunResult> timed(pipelines.size());
-  for (const RawFrame& raw : frames)
-    for (size_t i = 0; i < pipelines.size(); ++i) {
-      RawFrame frame = raw;
-      bench::restamp(pipelines[i].next_index++, &frame);
-      timedProcess(*pipelines[i].pipeline, frame, &timed[i]);
-    }
-  std::vector<InstanceResult> out;
-  for (size_t i = 0; i < pipelines.size(); ++i) {
-    pipelines[i].result.cpu = bench::summarize(timed[i].cpu_ms);
-    out.push_back(pipelines[i].result);
-  }
-  return out;
-}
-
 // Growth with frames, robust to the machine's load: one pipeline ("old") is fed the loop of
 // cached frames up to the last growth point; for each later point P a fresh pipeline ("young")
 // starts at frame P - P0 and is fed the same images in lockstep (frame by frame, alternating),
@@ -439,6 +419,100 @@ void runGrowthLockstep(const BenchOptions& o, GrowthResult* g) {
   }
 }
 
+// A pipeline of the instance lockstep run with its own 60 Hz stream clock.
+struct LockstepArm {
+  InstanceArm result;
+  int64_t start = 0;         // index of the shared stream at which it starts
+  int64_t stream_index = 0;  // frames it has integrated (room and synthetic)
+  std::unique_ptr<ChangePipeline> pipeline;
+  std::vector<double> cpu_ms;
+};
+
+// Synthetic frames (bench_support.h) until the arm's map holds exactly its target of confirmed
+// instances: whole blocks of kInstancesPerBlock books, then one block with the remainder.
+void topUpInstances(const CameraIntrinsics& camera, LockstepArm* arm) {
+  ChangePipeline& pipeline = *arm->pipeline;
+  const size_t target = size_t(arm->result.target);
+  arm->result.base_confirmed = pipeline.map().registry().confirmedCount();
+  const int max_blocks = 2 * arm->result.target / bench::kInstancesPerBlock + 10;
+  for (int block = 0; pipeline.map().registry().confirmedCount() < target; ++block) {
+    const size_t have = pipeline.map().registry().confirmedCount();
+    if (block >= max_blocks)
+      throw std::runtime_error("synthetic instance frames did not confirm instances (" +
+                               std::to_string(have) + " of " + std::to_string(target) +
+                               " confirmed after " + std::to_string(block) + " blocks)");
+    RawFrame frame = bench::instanceBlockFrame(
+        block, camera, int(std::min<size_t>(target - have, bench::kInstancesPerBlock)));
+    for (int k = 0; k < bench::kFramesPerBlock; ++k) {
+      bench::restamp(arm->stream_index++, &frame);
+      timedProcess(pipeline, frame, nullptr);
+      ++arm->result.synthetic_frames;
+    }
+  }
+}
+
+// Phase 4 (see the top of this file): young pipelines at the first growth point with each
+// instance target and an old one at the last growth point with the largest, timed in lockstep
+// over the same last window of a looped part of the room.
+InstanceLockstepResult runInstanceLockstep(const BenchOptions& o) {
+  const std::vector<RawFrame> passes =
+      bench::simulateFrames(bench::benchSimOptions(o.scene, o.seed, o.growth_loop_frames / 2));
+  const int64_t L = o.instance_loop_frames, W = o.growth_loop_frames;
+  const int64_t first = o.growth_points.front(), total = o.growth_points.back();
+  if (L < 1 || L > int64_t(passes.size() / 2) || W % L != 0 || (total - first) % L != 0 ||
+      first < W || o.instance_targets.empty())
+    throw std::logic_error(
+        "instance loop must be a part of the first pass dividing the window and the growth span");
+  const std::vector<RawFrame> loop(passes.begin(), passes.begin() + L);
+  InstanceLockstepResult result;
+  result.loop_frames = int(L);
+  result.window_frames = int(W);
+  std::vector<LockstepArm> arms(o.instance_targets.size() + 1);
+  for (size_t i = 0; i < arms.size(); ++i) {
+    const bool old = i + 1 == arms.size();
+    arms[i].start = old ? 0 : total - first;
+    arms[i].result.target =
+        old ? *std::max_element(o.instance_targets.begin(), o.instance_targets.end())
+            : o.instance_targets[i];
+    arms[i].result.frames = total - arms[i].start;
+  }
+  // Frame j of an arm's own stream: image j mod L, a new session per loop.
+  auto frameFor = [&](int64_t j, LockstepArm* arm) {
+    RawFrame frame = loop[size_t(j % L)];
+    bench::restamp(arm->stream_index++, &frame);
+    frame.session_id = "part" + std::to_string(j / L) + "-" + frame.session_id;
+    return frame;
+  };
+  const int64_t window_begin = total - W;
+  const CameraIntrinsics camera = loop.front().depth_camera;
+  for (int64_t i = 0; i < total; ++i) {
+    if (i == window_begin)
+      for (LockstepArm& arm : arms) {
+        topUpInstances(camera, &arm);
+        arm.result.confirmed = arm.pipeline->map().registry().confirmedCount();
+      }
+    for (size_t k = 0; k < arms.size(); ++k) {
+      LockstepArm& arm = arms[(k + size_t(i)) % arms.size()];  // rotate who goes first
+      if (i < arm.start) continue;
+      if (!arm.pipeline)
+        arm.pipeline = std::make_unique<ChangePipeline>(mappingFor(0.02, 0), DetectionConfig{});
+      RunResult run;
+      const FrameOutcome out = timedProcess(*arm.pipeline, frameFor(i - arm.start, &arm), &run);
+      if (i < window_begin) continue;
+      arm.cpu_ms.push_back(run.cpu_ms.back());
+      arm.result.stages.add(out.timing);
+    }
+  }
+  for (LockstepArm& arm : arms) {
+    arm.result.confirmed_end = arm.pipeline->map().registry().confirmedCount();
+    arm.result.cpu = bench::summarize(arm.cpu_ms);
+    arm.pipeline.reset();
+  }
+  for (size_t i = 0; i + 1 < arms.size(); ++i) result.young.push_back(arms[i].result);
+  result.old = arms.back().result;
+  return result;
+}
+
 // Evenly spread frame indices for the baseline.
 std::vector<size_t> spreadIndices(size_t n, int count) {
   std::vector<size_t> out;
@@ -459,7 +533,7 @@ struct Report {
   bool have_octomap = false;
   OctomapResult octomap;
   std::vector<double> pipeline_ms_octomap_frames;  // 2cm full CPU ms of the baseline's frames
-  std::vector<InstanceResult> instances;
+  InstanceLockstepResult instances;
   double process_peak_rss_mb = 0;
   double total_s = 0;
 };
@@ -494,8 +568,8 @@ void writeJson(const Report& r) {
   j.field("peak_rss_mb", r.growth.peak_rss_mb);
   const auto& w = r.growth.window_ms;
   j.field("growth_ratio_frames", r.growth.ratio());
-  j.field("growth_ratio_instances",
-          safeRatio(r.instances.back().cpu.median, r.instances.front().cpu.median));
+  j.field("growth_ratio_instances", r.instances.instanceRatio());
+  j.field("growth_ratio_combined", r.instances.combinedRatio());
   if (r.have_two_threads)
     j.field("fps_2cm_full_2threads", r.two_threads.fps);
   else
@@ -558,15 +632,45 @@ void writeJson(const Report& r) {
       std::vector<double>{r.growth.room.x(), r.growth.room.y(), r.growth.room.z()});
   j.field("process_peak_rss_mb", r.process_peak_rss_mb);
   // Instances.
-  j.key("instances_target").beginArray();
-  for (const auto& i : r.instances) j.value(int64_t(i.target));
+  // Instances, and instances with frames (phase 4): young pipelines per target, then the old.
+  const InstanceLockstepResult& in = r.instances;
+  auto armArray = [&](const char* key, auto value) {
+    j.key(key).beginArray();
+    for (const InstanceArm& a : in.young) j.value(value(a));
+    j.endArray();
+  };
+  armArray("instances_target", [](const InstanceArm& a) { return int64_t(a.target); });
+  armArray("instances_confirmed", [](const InstanceArm& a) { return uint64_t(a.confirmed); });
+  armArray("instances_confirmed_end",
+           [](const InstanceArm& a) { return uint64_t(a.confirmed_end); });
+  armArray("instances_room_confirmed",
+           [](const InstanceArm& a) { return uint64_t(a.base_confirmed); });
+  armArray("instances_median_ms", [](const InstanceArm& a) { return a.cpu.median; });
+  auto stageMeans = [&](const InstanceArm& a) {  // mean wall ms per stage over the window
+    j.beginObject();
+    for (const auto& [stage, us] : a.stages.named())
+      j.field(stage, double(us) / 1e3 / double(std::max(1, in.window_frames)));
+    j.endObject();
+  };
+  j.key("instances_stage_mean_ms").beginArray();
+  for (const InstanceArm& a : in.young) stageMeans(a);
   j.endArray();
-  j.key("instances_confirmed").beginArray();
-  for (const auto& i : r.instances) j.value(uint64_t(i.confirmed));
-  j.endArray();
-  j.key("instances_median_ms").beginArray();
-  for (const auto& i : r.instances) j.value(i.cpu.median);
-  j.endArray();
+  j.key("combined_old_stage_mean_ms");
+  stageMeans(in.old);
+  j.field("instances_frames", in.young.empty() ? 0 : in.young.front().frames);
+  j.field("instances_loop_frames", in.loop_frames);
+  j.field("instances_window_frames", in.window_frames);
+  j.field("combined_old_frames", in.old.frames);
+  j.field("combined_old_synthetic_frames", in.old.synthetic_frames);
+  j.field("combined_old_confirmed", uint64_t(in.old.confirmed));
+  j.field("combined_old_confirmed_end", uint64_t(in.old.confirmed_end));
+  j.field("combined_old_room_confirmed", uint64_t(in.old.base_confirmed));
+  j.field("combined_old_median_ms", in.old.cpu.median);
+  if (!in.young.empty()) {
+    j.field("combined_young_frames", in.young.front().frames);
+    j.field("combined_young_confirmed", uint64_t(in.young.front().confirmed));
+    j.field("combined_young_median_ms", in.young.front().cpu.median);
+  }
   // Setup and machine.
   j.field("frames", r.options.frames);
   j.field("scene", r.options.scene);
@@ -657,18 +761,45 @@ void printTable(const Report& r) {
       100.0 * (safeRatio(g.rss_end_mb, g.rss_mid_mb) - 1.0), g.peak_rss_mb,
       double(g.tree_bytes + g.view_bytes + g.registry_bytes) / 1e6, double(g.tree_bytes) / 1e6,
       double(g.view_bytes) / 1e6, g.keyframes, double(g.registry_bytes) / 1e6, g.confirmed);
-  std::printf("instances (synthetic confirmed instances outside the room, then the frames again):");
-  for (const auto& i : r.instances) std::printf(" %.2f ms @%zu", i.cpu.median, i.confirmed);
-  std::printf(" (ratio %.2f)\n",
-              safeRatio(r.instances.back().cpu.median, r.instances.front().cpu.median));
+  const InstanceLockstepResult& in = r.instances;
+  std::printf(
+      "instances, lockstep over the last %d frames of a %d-frame part of the room looped (its own "
+      "confirmed instances topped up with synthetic ones outside the room before the window):\n",
+      in.window_frames, in.loop_frames);
+  auto printArm = [](const InstanceArm& a) {
+    std::printf(
+        "  %6lld frames, %4zu confirmed (%zu at the window's end; %zu from the room, the rest "
+        "from %lld synthetic frames): median %.2f ms, p99 %.2f ms\n",
+        static_cast<long long>(a.frames), a.confirmed, a.confirmed_end, a.base_confirmed,
+        static_cast<long long>(a.synthetic_frames), a.cpu.median, a.cpu.p99);
+  };
+  auto printStages = [&](const InstanceArm& a) {
+    std::printf("    mean wall ms:");
+    for (const auto& [stage, us] : a.stages.named())
+      std::printf(" %s %.2f", stage, double(us) / 1e3 / double(std::max(1, in.window_frames)));
+    std::printf("\n");
+  };
+  for (const InstanceArm& a : in.young) {
+    printArm(a);
+    printStages(a);
+  }
+  printArm(in.old);
+  printStages(in.old);
+  if (!in.young.empty())
+    std::printf(
+        "  instance growth %.2f (%zu vs %zu confirmed at %lld frames); combined growth %.2f "
+        "(%lld frames and %zu confirmed vs %lld frames and %zu confirmed)\n",
+        in.instanceRatio(), in.young.back().confirmed, in.young.front().confirmed,
+        static_cast<long long>(in.young.front().frames), in.combinedRatio(),
+        static_cast<long long>(in.old.frames), in.old.confirmed,
+        static_cast<long long>(in.young.front().frames), in.young.front().confirmed);
   std::printf(
       "targets: 2cm full >= 60 fps %s, p99 <= %.1f ms %s, >= 50x octomap %s, <= 250 MB %s, "
-      "growth <= 1.2 %s\n",
+      "growth <= 1.2: frames %s, instances %s, combined %s\n",
       verdict(full2.fps() >= 60), kTargetFrameMs, verdict(s2.p99 <= kTargetFrameMs),
       r.have_octomap ? verdict(safeRatio(octomapMedian(r), s2.median) >= 50) : "n/a",
-      verdict(g.peak_rss_mb <= 250),
-      verdict(g.ratio() <= 1.2 &&
-              safeRatio(r.instances.back().cpu.median, r.instances.front().cpu.median) <= 1.2));
+      verdict(g.peak_rss_mb <= 250), verdict(g.ratio() <= 1.2), verdict(in.instanceRatio() <= 1.2),
+      verdict(in.combinedRatio() <= 1.2));
   std::printf("process peak rss %.1f MB (with the frame cache); bench took %.0f s\n",
               r.process_peak_rss_mb, r.total_s);
 }
@@ -699,6 +830,7 @@ int runBench(int argc, char** argv) {
     o.frames = 20;
     o.growth_loop_frames = 20;
     o.growth_points = {40, 100, 200};
+    o.instance_loop_frames = 10;
     o.octomap_frames = 2;
   }
   if (!frames_text.empty()) {
@@ -768,8 +900,9 @@ int runBench(int argc, char** argv) {
         r.pipeline_ms_octomap_frames.push_back(r.runs.front().cpu_ms.at(k));
       r.have_octomap = true;
     }
-    if (!json) std::fprintf(stderr, "%s: instances...\n", kProgram);
-    r.instances = runInstances(frames, o.instance_targets);
+    if (!json)
+      std::fprintf(stderr, "%s: instances, and instances with frames, lockstep...\n", kProgram);
+    r.instances = runInstanceLockstep(o);
     r.process_peak_rss_mb = bench::peakResidentMb();
     r.total_s = double(bench::wallMicros() - start) / 1e6;
     if (json)
