@@ -13,7 +13,12 @@ foreach(test_source ${TEST_SOURCES})
     CHANGEMON_BIN="$<TARGET_FILE:changemon>" CHANGEMOND_BIN="$<TARGET_FILE:changemond>"
     CHANGEMON_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${test_name} changemon changemond)
-  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(test_properties TIMEOUT 600)
+  if(test_name STREQUAL "daemon_overload_test")
+    # A minute of overload plus set-up, ~85 s: labelled long (ctest -LE long skips it).
+    set(test_properties TIMEOUT 150 LABELS long)
+  endif()
+  gtest_discover_tests(${test_name} DISCOVERY_TIMEOUT 60 PROPERTIES ${test_properties})
 endforeach()
 
 # Kernel micro-benchmarks (tests/bench), when Google Benchmark is installed.

@@ -114,9 +114,10 @@ inline std::string selfExecutable() {
 // For a test that needs udpm: outside the namespace, re-runs this binary's `test_name` inside a
 // private network namespace (CHANGEMON_IN_NETNS=1) and checks that it passed; returns true when
 // the caller is that outer run and should return. With `mount_namespace` the namespace also has
-// its own mounts, so the test may mount a tmpfs (a small disk it can fill) without root.
+// its own mounts, so the test may mount a tmpfs (a small disk it can fill) without root. With
+// `echo_output` the inner run's output is printed also when it passes (a test's measurements).
 inline bool rerunInPrivateNetworkNamespace(const std::string& test_name,
-                                           bool mount_namespace = false) {
+                                           bool mount_namespace = false, bool echo_output = false) {
   if (std::getenv("CHANGEMON_IN_NETNS")) return false;
   std::string command =
       inPrivateNetworkNamespace("CHANGEMON_IN_NETNS=1 " + shellQuote(selfExecutable()) +
@@ -125,6 +126,7 @@ inline bool rerunInPrivateNetworkNamespace(const std::string& test_name,
   if (mount_namespace && command.rfind(plain, 0) == 0)
     command.replace(0, plain.size(), "unshare -rnm ");
   auto r = runCommand(command);
+  if (echo_output) std::fputs(r.output.c_str(), stdout);
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
   return true;
