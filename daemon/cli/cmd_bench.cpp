@@ -455,15 +455,15 @@ void topUpInstances(const CameraIntrinsics& camera, LockstepArm* arm) {
 // instance target and an old one at the last growth point with the largest, timed in lockstep
 // over the same last window of a looped part of the room.
 InstanceLockstepResult runInstanceLockstep(const BenchOptions& o) {
-  const std::vector<RawFrame> passes =
+  std::vector<RawFrame> loop =
       bench::simulateFrames(bench::benchSimOptions(o.scene, o.seed, o.growth_loop_frames / 2));
   const int64_t L = o.instance_loop_frames, W = o.growth_loop_frames;
   const int64_t first = o.growth_points.front(), total = o.growth_points.back();
-  if (L < 1 || L > int64_t(passes.size() / 2) || W % L != 0 || (total - first) % L != 0 ||
+  if (L < 1 || L > int64_t(loop.size() / 2) || W % L != 0 || (total - first) % L != 0 ||
       first < W || o.instance_targets.empty())
     throw std::logic_error(
         "instance loop must be a part of the first pass dividing the window and the growth span");
-  const std::vector<RawFrame> loop(passes.begin(), passes.begin() + L);
+  loop.resize(size_t(L));  // frees the frames of the rest (the four maps are big enough)
   InstanceLockstepResult result;
   result.loop_frames = int(L);
   result.window_frames = int(W);
@@ -800,8 +800,10 @@ void printTable(const Report& r) {
       r.have_octomap ? verdict(safeRatio(octomapMedian(r), s2.median) >= 50) : "n/a",
       verdict(g.peak_rss_mb <= 250), verdict(g.ratio() <= 1.2), verdict(in.instanceRatio() <= 1.2),
       verdict(in.combinedRatio() <= 1.2));
-  std::printf("process peak rss %.1f MB (with the frame cache); bench took %.0f s\n",
-              r.process_peak_rss_mb, r.total_s);
+  std::printf(
+      "process peak rss %.1f MB (with the frame caches and phase 4's four maps); bench took %.0f "
+      "s\n",
+      r.process_peak_rss_mb, r.total_s);
 }
 
 int runBench(int argc, char** argv) {
@@ -876,29 +878,31 @@ int runBench(int argc, char** argv) {
     if (!json) std::fprintf(stderr, "%s: growth, lockstep old/young pipelines...\n", kProgram);
     runGrowthLockstep(o, &r.growth);
 
-    if (!json)
-      std::fprintf(stderr, "%s: throughput (%d frames x 4 configurations)...\n", kProgram,
-                   o.frames);
-    const std::vector<RawFrame> frames =
-        bench::simulateFrames(bench::benchSimOptions(o.scene, o.seed, std::max(1, o.frames / 2)));
-    std::vector<std::pair<octomap::Pointcloud, octomap::point3d>> clouds;
-    const std::vector<size_t> cloud_frames =
-        o.octomap ? spreadIndices(frames.size(), o.octomap_frames) : std::vector<size_t>{};
-    r.runs.push_back(runConfig("2cm_full", frames, mappingFor(0.02, 0), cloud_frames, &clouds));
-    r.runs.push_back(runConfig("5cm_full", frames, mappingFor(0.05, 0), {}, nullptr));
-    r.runs.push_back(runConfig("2cm_sampled", frames, mappingFor(0.02, 5000), {}, nullptr));
-    r.runs.push_back(runConfig("5cm_sampled", frames, mappingFor(0.05, 5000), {}, nullptr));
-    if (o.threads == 2) {
-      r.two_threads = runTwoThreads(frames, mappingFor(0.02, 0));
-      r.have_two_threads = true;
-    }
-    if (o.octomap) {
+    {  // the frame cache and the baseline's clouds are freed before phase 4
       if (!json)
-        std::fprintf(stderr, "%s: OctoMap baseline (%zu frames)...\n", kProgram, clouds.size());
-      r.octomap = runOctomap(clouds, 0.02);
-      for (size_t k : cloud_frames)
-        r.pipeline_ms_octomap_frames.push_back(r.runs.front().cpu_ms.at(k));
-      r.have_octomap = true;
+        std::fprintf(stderr, "%s: throughput (%d frames x 4 configurations)...\n", kProgram,
+                     o.frames);
+      const std::vector<RawFrame> frames =
+          bench::simulateFrames(bench::benchSimOptions(o.scene, o.seed, std::max(1, o.frames / 2)));
+      std::vector<std::pair<octomap::Pointcloud, octomap::point3d>> clouds;
+      const std::vector<size_t> cloud_frames =
+          o.octomap ? spreadIndices(frames.size(), o.octomap_frames) : std::vector<size_t>{};
+      r.runs.push_back(runConfig("2cm_full", frames, mappingFor(0.02, 0), cloud_frames, &clouds));
+      r.runs.push_back(runConfig("5cm_full", frames, mappingFor(0.05, 0), {}, nullptr));
+      r.runs.push_back(runConfig("2cm_sampled", frames, mappingFor(0.02, 5000), {}, nullptr));
+      r.runs.push_back(runConfig("5cm_sampled", frames, mappingFor(0.05, 5000), {}, nullptr));
+      if (o.threads == 2) {
+        r.two_threads = runTwoThreads(frames, mappingFor(0.02, 0));
+        r.have_two_threads = true;
+      }
+      if (o.octomap) {
+        if (!json)
+          std::fprintf(stderr, "%s: OctoMap baseline (%zu frames)...\n", kProgram, clouds.size());
+        r.octomap = runOctomap(clouds, 0.02);
+        for (size_t k : cloud_frames)
+          r.pipeline_ms_octomap_frames.push_back(r.runs.front().cpu_ms.at(k));
+        r.have_octomap = true;
+      }
     }
     if (!json)
       std::fprintf(stderr, "%s: instances, and instances with frames, lockstep...\n", kProgram);
