@@ -8,7 +8,8 @@
 // (one rig, one session, utime and seq continuing, so every frame is valid and in order: a rig
 // walking the changed room again and again); `changemon replay` cannot loop one session past the
 // end of its log without time going backwards. A calibration of a few seconds measures the rate
-// the daemon integrates at when saturated; the minute is published at four times that rate.
+// the daemon integrates at when saturated; the minute is published at four times that rate,
+// re-measured every 5 s while it runs.
 //
 // Checked: the daemon was overloaded (received >= 3x integrated over the minute), drops are
 // counted and every frame is accounted for (received = integrated + dropped + rejected), RSS
@@ -56,6 +57,7 @@ constexpr double kSaturateSettleS = 1;
 constexpr double kSaturateMeasureS = 2.5;
 constexpr double kOverloadFactor = 4;
 constexpr double kOverloadS = 60;
+constexpr double kRetuneS = 5;
 // Received over integrated during the minute: 4 nominally; the integrate rate of a shared
 // machine wanders with its load, so the bound is loose.
 constexpr double kMinOverloadRatio = 3;
@@ -311,15 +313,32 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   const double publish_fps = kOverloadFactor * integrate_fps;
   publisher.setRate(publish_fps);
 
-  // The minute: RSS every 100 ms, the status at its start and end.
+  // The minute: RSS every 100 ms, the status at its start and end. The rate follows the daemon:
+  // every few seconds it is set to four times what was integrated in the last window (saturated,
+  // so that is what the daemon can do now), so that it stays 4x when the machine's other load
+  // comes or goes (ctest -j runs other tests beside this one).
   const auto start = Clock::now();
   const int64_t published_at_start = publisher.published();
   std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the paced rate has set in
   const status_t at_start = *watcher.last();
   int64_t rss_early = 0, rss_late = 0;
   std::vector<int64_t> rss_by_10s(static_cast<size_t>(kOverloadS / 10) + 1, 0);
+  status_t window_start = at_start;
+  double min_fps = publish_fps, max_fps = publish_fps;
   while (secondsBetween(start, Clock::now()) < kOverloadS) {
     const double t = secondsBetween(start, Clock::now());
+    const status_t now = newest();
+    if ((now.utime - window_start.utime) * 1e-6 >= kRetuneS) {
+      const double fps = kOverloadFactor *
+                         (now.frames_integrated - window_start.frames_integrated) /
+                         ((now.utime - window_start.utime) * 1e-6);
+      if (fps > 1) {
+        publisher.setRate(fps);
+        min_fps = std::min(min_fps, fps);
+        max_fps = std::max(max_fps, fps);
+      }
+      window_start = now;
+    }
     const int64_t rss = residentBytes(daemon);
     (t < kRssEarlyS ? rss_early : rss_late) = std::max(t < kRssEarlyS ? rss_early : rss_late, rss);
     int64_t& bucket = rss_by_10s[std::min(rss_by_10s.size() - 1, static_cast<size_t>(t / 10))];
@@ -357,13 +376,14 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   const status_t& last = st.back();  // after the drain at shutdown
   std::printf(
       "calibration: %.1f frames/s integrated when saturated; published %.1f frames/s for %.0f s "
-      "(%lld frames, target %.1f)\n"
+      "(%lld frames; rate set to %.1f, then between %.1f and %.1f)\n"
       "minute: received %lld (%.1f/s), integrated %lld (%.1f/s), dropped %lld; ratio %.2f\n"
       "total: received %lld, integrated %lld, dropped %lld, rejected %lld; %zu statuses\n",
       integrate_fps, published_in_minute / kOverloadS, kOverloadS,
-      static_cast<long long>(published_in_minute), publish_fps, static_cast<long long>(received),
-      received / minute_s, static_cast<long long>(integrated), integrated / minute_s,
-      static_cast<long long>(dropped), integrated ? double(received) / integrated : 0.0,
+      static_cast<long long>(published_in_minute), publish_fps, min_fps, max_fps,
+      static_cast<long long>(received), received / minute_s, static_cast<long long>(integrated),
+      integrated / minute_s, static_cast<long long>(dropped),
+      integrated ? double(received) / integrated : 0.0,
       static_cast<long long>(last.frames_received), static_cast<long long>(last.frames_integrated),
       static_cast<long long>(last.frames_dropped), static_cast<long long>(last.frames_rejected),
       statuses.size());
@@ -372,7 +392,7 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   EXPECT_GT(dropped, 0);
   // Frames lost on the loopback before LCM saw them are not the daemon's to count; they must be
   // few, or "received" would not mean "offered".
-  EXPECT_GE(received, 0.9 * (published_in_minute - 2 * publish_fps));
+  EXPECT_GE(received, 0.9 * (published_in_minute - 2 * max_fps));
   EXPECT_EQ(last.queue_depth, 0);
   EXPECT_EQ(last.frames_rejected, 0);
   EXPECT_EQ(last.frames_received,
