@@ -32,6 +32,10 @@ mapping:
   tentative_max_idle_frames: 900
   # thing classes that become monitored instances (list)
   monitored_categories: [book, bottle, cup, chair, keyboard, laptop, cell phone]
+  # a thing pixel with a clearly nearer pixel of the same segment within this many pixels is mask
+  # bleed onto the background behind an object: its depth is kept and its label dropped (0: off;
+  # mapping/core/occlusion_edge.h) (px, 0 .. 16)
+  label_edge_guard_px: 2
   # segments with fewer distinct voxels than this are not associated with an instance
   # (voxels, 1 .. 1000000)
   association_min_voxels: 3
@@ -118,9 +122,10 @@ detection:
   # footprint voxels checked per instance and frame (a fixed subsample beyond that)
   # (voxels, 8 .. 100000)
   max_footprint_voxels: 256
-  # share of a new instance's footprint that earlier views saw empty before it is reported added
-  # (0 .. 1)
-  added_min_empty_fraction: 0.3
+  # share of a new instance's footprint that earlier views saw empty (seen through, or a stuff
+  # surface such as the desk where it now lies) before it is reported added; half, so that the
+  # voxels where an object touches its support do not make it new (0 .. 1)
+  added_min_empty_fraction: 0.5
   # depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2 (0 .. 100)
   depth_noise_sigmas: 2.5
   # pose error between passes added to every depth tolerance (m, 0 .. 1)

@@ -26,7 +26,7 @@ struct DetectionConfig {
   double logodds_max = 4.0;           // clamp: how "sure absent" a removed instance can get
   int min_frame_voxels = 4;           // observed voxels a frame needs to count as evidence
   int max_footprint_voxels = 256;     // footprint subsample per instance (bounds the work)
-  double added_min_empty_fraction = 0.3;  // share of a new instance's footprint seen empty before
+  double added_min_empty_fraction = 0.5;  // share of a new instance's footprint seen empty before
   // --- visibility detector: sensor and registration tolerances ---
   double depth_noise_sigmas = 2.5;        // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
   double registration_tolerance = 0.015;  // m
@@ -81,8 +81,9 @@ struct DetectionConfig {
             "footprint voxels checked per instance and frame (a fixed subsample beyond that)",
             "voxels", 8, 100000);
     v.field("added_min_empty_fraction", added_min_empty_fraction,
-            "share of a new instance's footprint that earlier views saw empty before it is "
-            "reported added",
+            "share of a new instance's footprint that earlier views saw empty (seen through, or a "
+            "stuff surface such as the desk where it now lies) before it is reported added; half, "
+            "so that the voxels where an object touches its support do not make it new",
             "", 0.0, 1.0);
     v.field("depth_noise_sigmas", depth_noise_sigmas,
             "depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2", "", 0.0,

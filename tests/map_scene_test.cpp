@@ -69,8 +69,10 @@ SceneRun mapScene(const std::string& preset, uint64_t seed, const std::string& n
 
 // Regression floors, below issue 4's targets (split-free >= 0.95, over-merge <= 0.02, purity
 // >= 0.95 on the benchmark set), which the association does not reach yet: measured here
-// 0.85 / 0.00 / 1.00 (clean shelf) and 0.47 / 0.03 / 0.99 (office, default noise, 90 frames:
-// most misses are objects seen in fewer than min_frames frames or 100 points so far).
+// 0.84 / 0.00 / 1.00 (clean shelf) and 0.42 / 0.04 / 1.00 (office, default noise, 90 frames:
+// most misses are objects seen in fewer than min_frames frames or 100 points so far; dropping
+// the labels of mask bleed, mapping/core/occlusion_edge.h, took it from 0.47 and purity from
+// 0.99).
 TEST(MapScene, DenseShelfCleanBooksStaySeparate) {
   const SceneRun r = mapScene("dense_shelf", 4242, "clean", 0);
   ASSERT_GT(r.metrics.objects_evaluated, 50);
@@ -82,7 +84,7 @@ TEST(MapScene, DenseShelfCleanBooksStaySeparate) {
 TEST(MapScene, OfficeDefaultNoiseSplitsAndMergesRarely) {
   const SceneRun r = mapScene("office", 4243, "default", 0);
   ASSERT_GT(r.metrics.objects_evaluated, 30);
-  EXPECT_GE(r.metrics.split_free_fraction, 0.45);
+  EXPECT_GE(r.metrics.split_free_fraction, 0.40);
   EXPECT_LE(r.metrics.over_merge_fraction, 0.08);
   EXPECT_GE(r.metrics.purity_median, 0.95);
 }

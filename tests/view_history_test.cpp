@@ -125,6 +125,69 @@ TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {
   EXPECT_GT(h.bytes(), 10u * 2u * 16u * 12u * 2u);
 }
 
+TEST(ViewHistory, CellsKeepTheStuffClassTheirPixelsAgreeOn) {
+  // Left half of the image a "table" (stuff) at 2 m, right half a "cup" (a thing) at 2 m.
+  const Eigen::Vector3d eye(0, 0, 1);
+  const std::vector<Box> boxes = {
+      {Eigen::Vector3d(2.0, 0.0, -5), Eigen::Vector3d(2.1, 5, 5), "table", false},
+      {Eigen::Vector3d(2.0, -5, -5), Eigen::Vector3d(2.1, 0.0, 5), "cup", true}};
+  ViewHistory h;
+  h.addKeyframe(renderBoxes(boxes, lookAt(eye, eye + Eigen::Vector3d(1, 0, 0)), 1, 1000, "t0"));
+  ViewQuery as_cup, as_table;
+  as_cup.category = "cup";
+  as_table.category = "table";
+  const Eigen::Vector3d on_table(2.0, 0.4, 1.0), on_cup(2.0, -0.4, 1.0);
+  const auto t = h.query(on_table, as_cup);
+  EXPECT_EQ(t.occupied, 1);
+  EXPECT_EQ(t.other_class, 1);  // the table was there, not a cup
+  EXPECT_EQ(t.own_class, 0);
+  EXPECT_EQ(h.query(on_table, as_table).own_class, 1);
+  // A thing's surface is occupied, class unknown: no proof either way.
+  const auto c = h.query(on_cup, as_table);
+  EXPECT_EQ(c.occupied, 1);
+  EXPECT_EQ(c.own_class + c.other_class, 0);
+  ViewQuery as_phone;  // a category the keyframes never saw: the table is another class
+  as_phone.category = "cell phone";
+  EXPECT_EQ(h.query(on_table, as_phone).other_class, 1);
+  // Without a category, occupied cells are not split by class.
+  const auto plain = h.query(on_table);
+  EXPECT_EQ(plain.occupied, 1);
+  EXPECT_EQ(plain.other_class + plain.own_class, 0);
+  // The class codes survive a round trip.
+  std::stringstream ss;
+  h.writeTo(ss);
+  ViewHistory back = ViewHistory::readFrom(ss);
+  EXPECT_EQ(back.query(on_table, as_cup).other_class, 1);
+  EXPECT_EQ(back.query(on_table, as_table).own_class, 1);
+}
+
+TEST(ViewHistory, UnlabelledFramesAndMixedCellsHaveNoClass) {
+  DecodedFrame f = wallFrame(1, 1000);
+  // Alternate pixels between two stuff classes: every 4x4 cell mixes them.
+  ASSERT_FALSE(f.segments.at(0).is_thing);
+  f.segments.push_back(f.segments.at(0));
+  f.segments.back().category = "door";
+  for (size_t i = 0; i < f.segment_index.size(); i += 2) f.segment_index[i] = 1;
+  ViewHistory mixed;
+  mixed.addKeyframe(f);
+  ViewQuery q;
+  q.category = "wall";
+  const Eigen::Vector3d on_wall(2.0, 0.0, 1.2);
+  const auto m = mixed.query(on_wall, q);
+  EXPECT_EQ(m.occupied, 1);
+  EXPECT_EQ(m.own_class + m.other_class, 0);
+  ViewHistory whole;  // the same wall, every pixel labelled wall
+  whole.addKeyframe(wallFrame(1, 1000));
+  EXPECT_EQ(whole.query(on_wall, q).own_class, 1);
+  DecodedFrame unlabelled = wallFrame(2, 2000);
+  unlabelled.segment_index.clear();
+  ViewHistory depth_only;
+  depth_only.addKeyframe(unlabelled);
+  const auto d = depth_only.query(on_wall, q);
+  EXPECT_EQ(d.occupied, 1);
+  EXPECT_EQ(d.own_class + d.other_class, 0);
+}
+
 TEST(ViewHistory, RoundTripAndCorruptionIsReported) {
   ViewHistory h;
   h.addKeyframe(wallFrame(1, 1000, "t0"));

@@ -274,6 +274,38 @@ TEST(VisibilityDetector, AddedFromTheMappingsViewHistory) {
   EXPECT_TRUE(run(d2, t1b, 3, {kCup}).empty());
 }
 
+TEST(VisibilityDetector, AddedOnASurfaceTheKeyframesSawAsAnotherClass) {
+  // A flat object (a phone on a desk) lies within the depth tolerance of the surface under it,
+  // so depth alone says its place was occupied before. The keyframes' cell classes tell that
+  // the surface there was the desk: empty of the phone, so it is ADDED.
+  const Object phone{4, "cell phone", -0.30, -0.26, 38, 46};
+  const auto desk_where_the_phone_lies = [&](const std::string& category) {
+    return [=](SyntheticFrame& s) {
+      if (category == "table") s.segment(category, /*is_thing=*/false);
+      s.paint(phone.u0 - 8, phone.u1 + 8, kV0 - 8, kV1 + 8, 1.5f, category);  // wider than it
+    };
+  };
+  const auto added_after = [&](const std::string& prior_class) {
+    ViewHistory history;
+    Session t0("t0", 1000000);
+    for (int i = 0; i < 3; ++i)
+      history.addKeyframe(t0.frame({}, desk_where_the_phone_lies(prior_class)));
+    ViewHistoryPriorViews views(history);
+    VisibilityDetector d(DetectionConfig{}, &views);
+    d.upsertInstance(instanceOf(phone, 9000000));
+    Session t1("t1", 9000000);
+    return run(d, t1, 3, {phone});
+  };
+  const auto on_desk = added_after("table");
+  ASSERT_EQ(on_desk.size(), 1u);
+  EXPECT_EQ(on_desk[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(on_desk[0].instance_id, 4);
+  EXPECT_EQ(on_desk[0].first_evidence_utime, 1000000);
+  EXPECT_TRUE(added_after("cell phone").empty());  // the phone was already there
+  EXPECT_TRUE(added_after("book").empty());        // a thing there (or a wrong class): no evidence
+  EXPECT_TRUE(added_after("").empty());            // a surface of unknown class: no evidence
+}
+
 TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {
   VisibilityDetector d{DetectionConfig{}};
   d.upsertInstance(instanceOf(kBookA));

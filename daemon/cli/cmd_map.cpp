@@ -76,6 +76,13 @@ void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative
         "  object %d %-10s %6.0f pts: %s, confirmed [%s], tentative [%s] points/frames [%s]\n",
         o.gt_id, o.category.c_str(), o.observed_points, o.covering.empty() ? "missed" : "split",
         ids(o.covering).c_str(), ids(t).c_str(), points(t).c_str());
+    if (o.holders.empty()) continue;
+    std::string held;
+    for (const auto& h : o.holders)
+      held += (held.empty() ? "" : ", ") + std::to_string(h.id) + " (" +
+              std::to_string(h.voxels_in) + " of " + std::to_string(h.voxels) + ")";
+    std::printf("      confirmed instances with too few of its voxels to cover it: %s\n",
+                held.c_str());
   }
   for (const auto& mi : m.over_merged) {
     std::string gts;

@@ -5,19 +5,25 @@
 namespace changemon {
 
 PriorViewAnswer ViewHistoryPriorViews::ask(const std::vector<Eigen::Vector3f>& voxels,
-                                           const std::string& /*category*/, double /*voxel_size*/,
+                                           const std::string& category, double /*voxel_size*/,
                                            int64_t before_utime) const {
   PriorViewAnswer a;
   a.votes.assign(voxels.size(), PriorVoxelVotes{});
   ViewQuery q;
   q.max_utime = before_utime - 1;
+  q.category = category;
   size_t best = voxels.size();
   for (size_t i = 0; i < voxels.size(); ++i) {
     ViewCounts c = history_.query(voxels[i].cast<double>(), q);
     a.votes[i].empty = c.empty;
-    a.votes[i].occupied = c.occupied;
+    a.votes[i].own_class = c.own_class;
+    a.votes[i].other_class = c.other_class;
+    a.votes[i].occupied = c.occupied - c.own_class - c.other_class;
     a.views_with_evidence = std::max(a.views_with_evidence, c.empty + c.occupied);
-    if (c.empty > 0 && (best == voxels.size() || c.empty > a.votes[best].empty)) best = i;
+    const int32_t seen_empty = c.empty + c.other_class;  // through it, or another object there
+    if (seen_empty > 0 &&
+        (best == voxels.size() || seen_empty > a.votes[best].empty + a.votes[best].other_class))
+      best = i;
   }
   if (best == voxels.size()) return a;
   // The earliest keyframe that saw the most-seen-through voxel empty: binary search over the
@@ -32,7 +38,8 @@ PriorViewAnswer ViewHistoryPriorViews::ask(const std::vector<Eigen::Vector3f>& v
     size_t mid = (lo + hi) / 2;
     ViewQuery prefix = q;
     prefix.max_utime = times[mid];
-    if (history_.query(p, prefix).empty > 0)
+    const ViewCounts c = history_.query(p, prefix);
+    if (c.empty + c.other_class > 0)
       hi = mid;
     else
       lo = mid + 1;

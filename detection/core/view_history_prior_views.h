@@ -1,6 +1,7 @@
 #pragma once
-// The mapping's ViewHistory as PriorViews. Its keyframes keep depth only, so a surface at a
-// voxel counts as `occupied` (class unknown): space seen through is the only "empty" evidence.
+// The mapping's ViewHistory as PriorViews. A keyframe cell that saw through a voxel votes
+// `empty`; one with a surface at the voxel votes `own_class` or `other_class` when the cell's
+// pixels agreed on a class (a desk top where a phone now lies: other class), else `occupied`.
 
 #include "detection/core/prior_views.h"
 #include "mapping/core/view_history.h"

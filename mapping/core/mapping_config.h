@@ -24,7 +24,8 @@ struct MappingConfig {
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
   // --- instance association (mapping/integration/labelled_map.h) ---
-  int association_min_voxels = 3;             // smaller segments are not associated (no instance)
+  int label_edge_guard_px = 2;     // thing labels bleeding this far over an occluding edge: dropped
+  int association_min_voxels = 3;  // smaller segments are not associated (no instance)
   double association_min_overlap = 0.3;       // share of a segment on an instance to join it
   double association_fragment_overlap = 0.6;  // ... to join one another segment claimed
   double association_bridge_overlap = 0.3;    // ... to unite a second instance with its own
@@ -72,6 +73,11 @@ struct MappingConfig {
             "frames", 1, 100000000);
     v.field("monitored_categories", monitored_categories,
             "thing classes that become monitored instances");
+    v.field("label_edge_guard_px", label_edge_guard_px,
+            "a thing pixel with a clearly nearer pixel of the same segment within this many "
+            "pixels is mask bleed onto the background behind an object: its depth is kept and "
+            "its label dropped (0: off; mapping/core/occlusion_edge.h)",
+            "px", 0, 16);
     v.field("association_min_voxels", association_min_voxels,
             "segments with fewer distinct voxels than this are not associated with an instance",
             "voxels", 1, 1000000);

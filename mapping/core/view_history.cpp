@@ -23,6 +23,29 @@ uint16_t ViewHistory::sessionIndex(const std::string& name) {
   return static_cast<uint16_t>(sessions_.size() - 1);
 }
 
+namespace {
+constexpr size_t kMaxClasses = 254;
+const std::string kNoClass;
+}  // namespace
+
+uint8_t ViewHistory::classCode(const std::string& category) {
+  const int found = findClassCode(category);
+  if (found > 0) return uint8_t(found);
+  if (classes_.size() >= kMaxClasses) return 0;
+  classes_.push_back(category);
+  return uint8_t(classes_.size());
+}
+
+int ViewHistory::findClassCode(const std::string& category) const {
+  for (size_t i = 0; i < classes_.size(); ++i)
+    if (classes_[i] == category) return int(i + 1);
+  return -1;
+}
+
+const std::string& ViewHistory::className(uint8_t code) const {
+  return code == 0 || code > classes_.size() ? kNoClass : classes_[code - 1];
+}
+
 bool ViewHistory::observe(const DecodedFrame& frame) {
   ++frames_since_last_;
   bool take = !have_last_ || frame.session_id != last_session_ ||
@@ -61,6 +84,17 @@ void ViewHistory::addKeyframe(const DecodedFrame& frame) {
   std::vector<float> lo(cells, std::numeric_limits<float>::max()), hi(cells, 0.f);
   std::vector<uint16_t> valid(cells, 0), total(cells, 0);
   const bool has_conf = frame.confidence.size() == frame.depth_m.size();
+  // Class codes of the frame's stuff segments, and per cell the first labelled code with its
+  // count (a cell is a few pixels: one running candidate plus the count of pixels that differ:
+  // a thing, unlabelled pixels or another stuff class).
+  const bool has_labels = frame.segment_index.size() == frame.depth_m.size();
+  std::vector<uint8_t> segment_code(frame.segments.size(), 0);
+  if (has_labels)
+    for (size_t s = 0; s < frame.segments.size(); ++s)
+      if (!frame.segments[s].is_thing && !frame.segments[s].category.empty())
+        segment_code[s] = classCode(frame.segments[s].category);
+  std::vector<uint8_t> code(cells, 0);
+  std::vector<uint16_t> agree(cells, 0), differ(cells, 0);
   const float rmin = float(params_.min_range), rmax = float(std::min(params_.max_range, 65.0));
   for (int v = 0; v < h; ++v) {
     const size_t row = size_t(v / c) * size_t(kf.width);
@@ -74,12 +108,23 @@ void ViewHistory::addKeyframe(const DecodedFrame& frame) {
       ++valid[cell];
       lo[cell] = std::min(lo[cell], d);
       hi[cell] = std::max(hi[cell], d);
+      if (!has_labels) continue;
+      const int16_t s = frame.segment_index[i];
+      const uint8_t pc = s >= 0 && size_t(s) < segment_code.size() ? segment_code[size_t(s)] : 0;
+      if (pc != 0 && code[cell] == 0 && agree[cell] == 0) code[cell] = pc;
+      if (pc != 0 && pc == code[cell])
+        ++agree[cell];
+      else
+        ++differ[cell];  // another class, or unlabelled
     }
   }
+  kf.class_code.assign(cells, 0);
   for (size_t k = 0; k < cells; ++k) {
     if (valid[k] == 0 || valid[k] < params_.min_valid_share * total[k]) continue;
     kf.min_mm[k] = static_cast<uint16_t>(std::max(1.f, std::floor(lo[k] * 1000.f)));
     kf.max_mm[k] = static_cast<uint16_t>(std::min(65535.f, std::ceil(hi[k] * 1000.f)));
+    if (agree[k] > 0 && agree[k] >= params_.min_class_share * (agree[k] + differ[k]))
+      kf.class_code[k] = code[k];
   }
   if (keyframes_.size() >= params_.capacity) evictOne();
   keyframes_.push_back(std::move(kf));
@@ -143,6 +188,8 @@ ViewCounts ViewHistory::query(const Eigen::Vector3d& world_point, const ViewQuer
     if (!q.exclude_session.empty() && sessions_[i] == q.exclude_session) exclude = int(i);
   }
   if (!q.only_session.empty() && only < 0) return counts;
+  // The category's code; a category never seen has none, so every known class is another one.
+  const int own = q.category.empty() ? -1 : std::max(0, findClassCode(q.category));
   for (const Keyframe& k : keyframes_) {
     if (k.utime < q.min_utime || k.utime > q.max_utime) continue;
     if (only >= 0 && k.session != only) continue;
@@ -172,9 +219,16 @@ ViewCounts ViewHistory::query(const Eigen::Vector3d& world_point, const ViewQuer
       ++counts.empty;
     else if (hi < d - margin)
       ++counts.occluded;
-    else if (lo <= d + margin && hi >= d - margin && hi - lo <= 2.f * margin)
+    else if (lo <= d + margin && hi >= d - margin && hi - lo <= 2.f * margin) {
       ++counts.occupied;
-    else
+      const uint8_t cc = idx < k.class_code.size() ? k.class_code[idx] : 0;
+      if (own >= 0 && cc != 0) {
+        if (cc == own)
+          ++counts.own_class;
+        else
+          ++counts.other_class;
+      }
+    } else
       ++counts.unobserved;  // the cell mixes a nearer and a farther surface around the point
   }
   return counts;
@@ -182,7 +236,8 @@ ViewCounts ViewHistory::query(const Eigen::Vector3d& world_point, const ViewQuer
 
 size_t ViewHistory::bytes() const {
   size_t n = sizeof(*this) + keyframes_.capacity() * sizeof(Keyframe);
-  for (const auto& k : keyframes_) n += (k.min_mm.capacity() + k.max_mm.capacity()) * 2;
+  for (const auto& k : keyframes_)
+    n += (k.min_mm.capacity() + k.max_mm.capacity()) * 2 + k.class_code.capacity();
   return n;
 }
 
@@ -191,9 +246,12 @@ constexpr char kTag[4] = {'C', 'M', 'V', 'H'};
 }
 
 void ViewHistory::writeTo(std::ostream& os) const {
-  binio::putHeader(os, kTag, 1);
+  // Version 2 adds the class table and each keyframe's class codes.
+  binio::putHeader(os, kTag, 2);
   binio::put<uint32_t>(os, static_cast<uint32_t>(sessions_.size()));
   for (const auto& s : sessions_) binio::putString(os, s);
+  binio::put<uint32_t>(os, static_cast<uint32_t>(classes_.size()));
+  for (const auto& c : classes_) binio::putString(os, c);
   binio::put<uint64_t>(os, keyframes_.size());
   for (const auto& k : keyframes_) {
     binio::put(os, k.utime);
@@ -212,6 +270,7 @@ void ViewHistory::writeTo(std::ostream& os) const {
     binio::put(os, k.cell);
     binio::putVector(os, k.min_mm);
     binio::putVector(os, k.max_mm);
+    binio::putVector(os, k.class_code);
   }
   binio::put<uint8_t>(os, have_last_ ? 1 : 0);
   const Eigen::Matrix4d m = last_pose_.matrix();
@@ -222,12 +281,18 @@ void ViewHistory::writeTo(std::ostream& os) const {
 }
 
 ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
-  binio::getHeader(is, kTag, 1, "view history");
+  const uint32_t version = binio::getHeader(is, kTag, 2, "view history");
   ViewHistory h(params);
   const uint32_t n_sessions = binio::get<uint32_t>(is, "view history session count");
   if (n_sessions > 0xFFFF) throw std::runtime_error("view history: bad session count");
   for (uint32_t i = 0; i < n_sessions; ++i)
     h.sessions_.push_back(binio::getString(is, "view history session", 4096));
+  if (version >= 2) {
+    const uint32_t n_classes = binio::get<uint32_t>(is, "view history class count");
+    if (n_classes > kMaxClasses) throw std::runtime_error("view history: bad class count");
+    for (uint32_t i = 0; i < n_classes; ++i)
+      h.classes_.push_back(binio::getString(is, "view history class", 4096));
+  }
   const uint64_t n = binio::get<uint64_t>(is, "keyframe count");
   if (n > (1u << 24)) throw std::runtime_error("view history: implausible keyframe count");
   h.keyframes_.resize(n);
@@ -256,6 +321,16 @@ ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
     const size_t cells = size_t(k.width) * size_t(k.height);
     if (k.min_mm.size() != cells || k.max_mm.size() != cells)
       throw std::runtime_error("view history: keyframe depth size mismatch");
+    if (version >= 2) {
+      k.class_code = binio::getVector<uint8_t>(is, "keyframe classes", 1u << 24);
+      if (k.class_code.size() != cells)
+        throw std::runtime_error("view history: keyframe class size mismatch");
+      for (uint8_t c : k.class_code)
+        if (c > h.classes_.size())
+          throw std::runtime_error("view history: keyframe names an unknown class");
+    } else {
+      k.class_code.assign(cells, 0);  // version 1 kept depth only
+    }
   }
   h.have_last_ = binio::get<uint8_t>(is, "view history state") != 0;
   Eigen::Matrix4d m;

@@ -8,6 +8,16 @@
 // front (the cell's maximum depth before it), and unobserved otherwise (outside the image,
 // invalid or low-confidence depth, out of range, mixed cell).
 //
+// Each cell also keeps the stuff class (table, shelf, floor ...) its pixels were labelled with
+// when all of them agree (0 when the frame had no labels, or the cell holds a thing, unlabelled
+// pixels or two classes). A query naming a category then splits "seen occupied" into the
+// object's own class and another class: a desk top seen where a phone now lies is occupied in
+// depth alone, but it was the desk, so that space was empty of the phone (what ADDED needs for
+// flat objects, whose volume is within the depth tolerance of the surface they lie on). Only
+// stuff counts: a thing there before (or the segmenter's wrong class for this very object) is
+// no proof of empty space, and a small object the segmenter missed leaves unlabelled pixels,
+// so its cell has no class.
+//
 // Keyframes are taken when the camera moved or turned enough since the last one, or every N
 // frames, or when the session changes. When full, a keyframe is evicted from the most crowded
 // place-and-direction bucket, from the session with most keyframes there, where it leaves the
@@ -36,13 +46,16 @@ struct ViewHistoryParams {
   int min_confidence = kConfidenceHigh;
   double min_range = 0.1, max_range = 5.0;  // m
   double bucket_size = 0.5;                 // m, place buckets for eviction
+  double min_class_share = 1.0;  // share of a cell's valid pixels that must carry its class
 };
 
 struct ViewCounts {
-  int empty = 0;       // keyframes that saw through the point
-  int occupied = 0;    // keyframes that measured a surface at the point
-  int occluded = 0;    // keyframes where something was clearly in front of it
-  int unobserved = 0;  // keyframes that did not observe it (outside, invalid, mixed)
+  int empty = 0;        // keyframes that saw through the point
+  int occupied = 0;     // keyframes that measured a surface at the point (any class)
+  int own_class = 0;    // ... of which the cell's class was the query's category
+  int other_class = 0;  // ... of which the cell's class was another one
+  int occluded = 0;     // keyframes where something was clearly in front of it
+  int unobserved = 0;   // keyframes that did not observe it (outside, invalid, mixed)
 };
 
 struct ViewQuery {
@@ -50,6 +63,7 @@ struct ViewQuery {
   int64_t max_utime = std::numeric_limits<int64_t>::max();
   std::string only_session;     // non-empty: only keyframes of this session
   std::string exclude_session;  // non-empty: no keyframes of this session
+  std::string category;         // non-empty: count own_class / other_class of occupied cells
   // "Clearly" behind / in front: margin(d) = margin + margin_per_m2 * d^2 (depth noise grows
   // with the square of distance).
   double margin = 0.04;
@@ -67,6 +81,7 @@ struct Keyframe {
   int32_t width = 0, height = 0;                       // cells
   int32_t cell = 4;                                    // pixels per cell edge
   std::vector<uint16_t> min_mm, max_mm;                // per cell, 0 = not observed
+  std::vector<uint8_t> class_code;  // per cell: 0 unknown or mixed, else 1 + class table index
 };
 
 class ViewHistory {
@@ -85,6 +100,8 @@ class ViewHistory {
   size_t bytes() const;
   const std::vector<Keyframe>& keyframes() const { return keyframes_; }
   const std::string& sessionName(uint16_t index) const { return sessions_.at(index); }
+  // Category name of a cell's class code ("" for 0, unknown).
+  const std::string& className(uint8_t code) const;
   const ViewHistoryParams& params() const { return params_; }
   int64_t evictions() const { return evictions_; }
 
@@ -93,11 +110,14 @@ class ViewHistory {
 
  private:
   uint16_t sessionIndex(const std::string& name);
+  uint8_t classCode(const std::string& category);        // 0 once the table is full
+  int findClassCode(const std::string& category) const;  // -1 if never seen
   void evictOne();
 
   ViewHistoryParams params_;
   std::vector<Keyframe> keyframes_;
   std::vector<std::string> sessions_;
+  std::vector<std::string> classes_;  // class code k > 0 is classes_[k - 1]; at most 254
   // Last keyframe's pose and the frames since, for the keyframe decision.
   bool have_last_ = false;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();

@@ -1,5 +1,7 @@
 #include "mapping/integration/labelled_map.h"
 
+#include "mapping/core/occlusion_edge.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -160,6 +162,8 @@ void LabelledMap::backProject(const DecodedFrame& frame) {
   const Eigen::Vector3f t = frame.world_T_camera.translation().cast<float>();
   const double inv_res = 1.0 / config_.resolution;
   const bool has_labels = frame.segment_index.size() == size_t(w) * size_t(h);
+  OcclusionEdgeParams guard;
+  guard.radius_px = config_.label_edge_guard_px;
   points_.clear();
   codes_.clear();
   points_.reserve(pixels_.size());
@@ -174,7 +178,10 @@ void LabelledMap::backProject(const DecodedFrame& frame) {
                  ky = std::floor(p.y() * inv_res) + 32768.0,
                  kz = std::floor(p.z() * inv_res) + 32768.0;
     if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
-    const int16_t s = has_labels ? frame.segment_index[i] : int16_t(-1);
+    int16_t s = has_labels ? frame.segment_index[i] : int16_t(-1);
+    if (s >= 0 && guard.radius_px > 0 && frame.segments[size_t(s)].is_thing &&
+        bleedsOverOcclusionEdge(frame.depth_m, frame.segment_index, w, h, u, v, guard))
+      s = -1;
     const octomap::OcTreeKey key(static_cast<uint16_t>(kx), static_cast<uint16_t>(ky),
                                  static_cast<uint16_t>(kz));
     codes_.push_back((mortonCode(key) << 16) | uint64_t(uint16_t(s + 1)));

@@ -68,6 +68,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   const double g = params.voxel;
   std::vector<int> covering(objects.size(), 0);
   std::vector<std::vector<int64_t>> covering_ids(objects.size());
+  std::vector<std::vector<InstanceMetrics::ObjectCoverage::Holder>> holders(objects.size());
   std::vector<double> purities;
   for (const auto& inst : confirmed) {
     // Candidates of each voxel: the same-category objects whose box its cube intersects (a
@@ -134,6 +135,8 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
         ++covering[o];
         covering_ids[o].push_back(inst.id);
         ++covers;
+      } else {
+        holders[o].push_back({inst.id, count, int(inst.voxel_centers.size())});
       }
       if (count > dominant_count) {
         dominant_count = count;
@@ -163,8 +166,8 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   for (size_t o = 0; o < objects.size(); ++o) {
     if (objects[o].observed_points < params.min_observed_points) continue;
     ++m.objects_evaluated;
-    m.evaluated.push_back(
-        {objects[o].gt_id, objects[o].category, objects[o].observed_points, covering_ids[o]});
+    m.evaluated.push_back({objects[o].gt_id, objects[o].category, objects[o].observed_points,
+                           covering_ids[o], holders[o]});
     if (covering[o] == 1) ++split_free;
     if (covering[o] == 0) ++m.objects_missed;
     if (covering[o] >= 2) ++m.objects_split;

@@ -66,6 +66,13 @@ struct InstanceMetrics {
     std::string category;
     double observed_points = 0;
     std::vector<int64_t> covering;  // confirmed instance ids covering it
+    // Instances holding some of its voxels, too few to cover it: where a missed object went.
+    struct Holder {
+      int64_t id = 0;
+      int voxels_in = 0;  // the instance's voxels assigned to this object
+      int voxels = 0;     // all its voxels
+    };
+    std::vector<Holder> holders;
   };
   struct MergedInstance {
     int64_t id = 0;
