@@ -12,6 +12,9 @@ constexpr const char* kRigClocksSection = "rig_clocks";
 // The detection loop's state (DetectionLoop::writeStateTo, tagged and versioned). Snapshots
 // written before it existed load with an empty detector state.
 constexpr const char* kDetectionSection = "detection";
+// The k-NN classifier's per-session state (KnnChangeClassifier::writeStateTo), written when it
+// runs (`detector: knn`). Without it the classifier restarts empty at the next frame.
+constexpr const char* kKnnSection = "knn";
 
 int64_t microsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() -
@@ -74,6 +77,15 @@ ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConf
       throw std::runtime_error(std::string("state section ") + kDetectionSection + ": " + e.what());
     }
   }
+  if (auto it = saved.sections.find(kKnnSection);
+      it != saved.sections.end() && loop_->knn() != nullptr) {
+    std::istringstream is(it->second);
+    try {
+      loop_->readKnnStateFrom(is);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("state section ") + kKnnSection + ": " + e.what());
+    }
+  }
 }
 
 std::vector<ChangeEvent>& ChangePipeline::chosen(DetectionLoop::Events& events) {
@@ -122,6 +134,11 @@ StateSnapshot ChangePipeline::snapshot(StateMeta meta) const {
   std::ostringstream detection;
   loop_->writeStateTo(detection);
   snap.sections[kDetectionSection] = detection.str();
+  if (loop_->knn()) {
+    std::ostringstream knn;
+    loop_->writeKnnStateTo(knn);
+    snap.sections[kKnnSection] = knn.str();
+  }
   return snap;
 }
 

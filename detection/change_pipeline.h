@@ -50,8 +50,8 @@ class ChangePipeline {
   ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection);
   // Restores map, registry, view history, per-rig clocks and the detectors' evidence state from
   // a snapshot written by snapshot() (one without the "detection" section, from before it was
-  // added, restores with empty evidence); throws std::runtime_error naming the missing or broken
-  // section.
+  // added, restores with empty evidence; one without the "knn" section restores the k-NN
+  // classifier empty); throws std::runtime_error naming the missing or broken section.
   ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection,
                  const StateSnapshot& saved);
 

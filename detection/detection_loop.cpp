@@ -142,4 +142,16 @@ void DetectionLoop::readStateFrom(std::istream& is) {
   synced_voxels_ = std::move(synced);
 }
 
+void DetectionLoop::writeKnnStateTo(std::ostream& os) const {
+  if (!knn_) throw std::logic_error("DetectionLoop::writeKnnStateTo: the k-NN classifier is off");
+  knn_->writeStateTo(os);
+}
+
+void DetectionLoop::readKnnStateFrom(std::istream& is) {
+  if (!knn_) throw std::logic_error("DetectionLoop::readKnnStateFrom: the k-NN classifier is off");
+  knn_->readStateFrom(is);
+  // The session the classifier is in had its samples refreshed when it started.
+  knn_session_ = knn_->session();
+}
+
 }  // namespace changemon

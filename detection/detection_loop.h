@@ -50,10 +50,16 @@ class DetectionLoop {
   // The loop's own bookkeeping (which instances were synced at what size) and the visibility
   // detector's decision state, for snapshots taken between frames: a loop restored on the
   // restored map decides the following frames as the uninterrupted one would. The k-NN
-  // classifier's per-session samples are not included (it restarts from the current instances).
+  // classifier's state is separate (below; ChangePipeline keeps it in its own section); without
+  // it the classifier restarts from the current instances.
   // readStateFrom throws std::runtime_error naming what is wrong.
   void writeStateTo(std::ostream& os) const;
   void readStateFrom(std::istream& is);
+  // The k-NN classifier's per-session state (KnnChangeClassifier::writeStateTo); only when the
+  // loop runs it. After readKnnStateFrom the loop continues the restored session instead of
+  // refreshing every instance's sample at the next frame.
+  void writeKnnStateTo(std::ostream& os) const;
+  void readKnnStateFrom(std::istream& is);
 
  private:
   void sync(uint32_t id);

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "detection/core/monitored_instance_io.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -18,37 +19,6 @@ constexpr double kAddedMaxOccupiedShare = 0.2;
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 constexpr uint32_t kDetectorVersion = 1;
 
-void writeInstance(std::ostream& os, const MonitoredInstance& m) {
-  binio::put(os, m.id);
-  binio::putString(os, m.category);
-  for (int a = 0; a < 3; ++a) binio::put(os, m.bbox.min()[a]);
-  for (int a = 0; a < 3; ++a) binio::put(os, m.bbox.max()[a]);
-  binio::put<uint64_t>(os, m.voxels.size());
-  for (const auto& v : m.voxels)
-    for (int a = 0; a < 3; ++a) binio::put(os, v[a]);
-  binio::put(os, m.voxel_size);
-  binio::put(os, m.first_seen_utime);
-  binio::put(os, m.last_seen_utime);
-  binio::putString(os, m.first_session);
-}
-
-MonitoredInstance readInstance(std::istream& is) {
-  MonitoredInstance m;
-  m.id = binio::get<int64_t>(is, "tracked instance id");
-  m.category = binio::getString(is, "tracked instance category", 4096);
-  for (int a = 0; a < 3; ++a) m.bbox.min()[a] = binio::get<double>(is, "tracked instance box");
-  for (int a = 0; a < 3; ++a) m.bbox.max()[a] = binio::get<double>(is, "tracked instance box");
-  const uint64_t n = binio::get<uint64_t>(is, "tracked instance voxel count");
-  if (n > (1u << 24)) throw std::runtime_error("tracked instance: implausible voxel count");
-  m.voxels.resize(n);
-  for (auto& v : m.voxels)
-    for (int a = 0; a < 3; ++a) v[a] = binio::get<float>(is, "tracked instance voxel");
-  m.voxel_size = binio::get<double>(is, "tracked instance voxel size");
-  m.first_seen_utime = binio::get<int64_t>(is, "tracked instance first seen");
-  m.last_seen_utime = binio::get<int64_t>(is, "tracked instance last seen");
-  m.first_session = binio::getString(is, "tracked instance first session", 4096);
-  return m;
-}
 }  // namespace
 
 std::vector<Eigen::Vector3f> footprintSubsample(const std::vector<Eigen::Vector3f>& voxels,
@@ -233,7 +203,7 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
   binio::put(os, session_start_utime_);
   binio::put<uint64_t>(os, tracked_.size());
   for (const auto& [id, t] : tracked_) {
-    writeInstance(os, t.info);
+    writeMonitoredInstance(os, t.info);
     binio::put<uint64_t>(os, t.source_voxels);
     t.evidence.writeTo(os);
     binio::put(os, static_cast<int8_t>(t.decided));
@@ -254,7 +224,7 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
   std::map<int64_t, Tracked> tracked;
   for (uint64_t i = 0; i < n; ++i) {
     Tracked t;
-    t.info = readInstance(is);
+    t.info = readMonitoredInstance(is, "tracked instance");
     t.source_voxels = binio::get<uint64_t>(is, "tracked instance source voxels");
     t.evidence = InstanceEvidenceState::readFrom(is);
     if (t.evidence.footprintSize() != t.info.voxels.size())

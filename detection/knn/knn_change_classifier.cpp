@@ -11,14 +11,6 @@ namespace {
 
 constexpr double kEarlierCell = 0.01;  // m: one stored point per cell of earlier sessions
 
-uint64_t cellKey(const Eigen::Vector3f& p) {
-  auto q = [](float v) {
-    return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / kEarlierCell)) + (1 << 20)) &
-           0x1FFFFF;
-  };
-  return q(p.x()) | (q(p.y()) << 21) | (q(p.z()) << 42);
-}
-
 Eigen::AlignedBox3d boxOf(const MonitoredInstance& m) { return m.bbox; }
 
 bool inside(const Eigen::AlignedBox3d& box, const Eigen::Vector3f& p) {
@@ -58,6 +50,14 @@ KnnClassification classifyKnnChange(const std::vector<Eigen::Vector3f>& referenc
 }
 
 KnnChangeClassifier::KnnChangeClassifier(const DetectionConfig& config) : config_(config) {}
+
+uint64_t KnnChangeClassifier::cellKey(const Eigen::Vector3f& p) {
+  auto q = [](float v) {
+    return static_cast<uint64_t>(static_cast<int64_t>(std::floor(v / kEarlierCell)) + (1 << 20)) &
+           0x1FFFFF;
+  };
+  return q(p.x()) | (q(p.y()) << 21) | (q(p.z()) << 42);
+}
 
 int32_t KnnChangeClassifier::classId(const std::string& category) {
   if (category.empty()) return -1;

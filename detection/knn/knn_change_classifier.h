@@ -19,7 +19,9 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <istream>
 #include <map>
+#include <ostream>
 #include <random>
 #include <string>
 #include <unordered_map>
@@ -72,6 +74,17 @@ class KnnChangeClassifier {
     KnnClassification last;
   };
   std::vector<Decision> decisions() const;  // by id
+  const std::string& session() const { return session_; }
+
+  // The whole per-session state (every instance's frozen reference, the session's fresh points
+  // with their classes and reservoir counters and RNG, the decisions, the earlier sessions'
+  // 1 cm points, the class ids, the session counters), for the daemon's snapshots: a classifier
+  // restored with readStateFrom decides the rest of the session exactly as the one that wrote
+  // it. Binary, tagged and versioned; hash maps are written in key order, so the same state
+  // gives the same bytes. readStateFrom replaces the state (the config stays the constructor's)
+  // and throws std::runtime_error naming what is wrong; the classifier is then unchanged.
+  void writeStateTo(std::ostream& os) const;
+  void readStateFrom(std::istream& is);
 
  private:
   struct Instance {
@@ -92,6 +105,9 @@ class KnnChangeClassifier {
     KnnClassification last;
   };
 
+  // The 1 cm cell of a point in earlier_points_ / session_points_ (the state stores the points
+  // only and recomputes their keys).
+  static uint64_t cellKey(const Eigen::Vector3f& p);
   int32_t classId(const std::string& category);
   void startSession(const DecodedFrame& frame);
   std::vector<ChangeEvent> evaluate(bool session_end);
@@ -101,8 +117,11 @@ class KnnChangeClassifier {
   std::map<int64_t, Instance> instances_;
   std::unordered_map<std::string, int32_t> class_ids_;
   // Points of earlier sessions, one per 1 cm cell (for ADDED by swapped roles).
-  std::unordered_map<uint64_t, std::pair<Eigen::Vector3f, int32_t>> earlier_points_;
-  std::unordered_map<uint64_t, std::pair<Eigen::Vector3f, int32_t>> session_points_;
+  using CellMap = std::unordered_map<uint64_t, std::pair<Eigen::Vector3f, int32_t>>;
+  static void putCells(std::ostream& os, const CellMap& cells);
+  static CellMap getCells(std::istream& is, const std::string& what, size_t classes);
+  CellMap earlier_points_;
+  CellMap session_points_;
   std::string session_;
   int64_t session_start_utime_ = 0;
   int64_t frames_in_session_ = 0;

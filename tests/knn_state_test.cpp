@@ -1,0 +1,382 @@
+// The k-NN classifier's state in the daemon's snapshots (issue #6, `detector: knn`): a
+// classifier (and a ChangePipeline) restored mid-session decides the rest of the scan exactly as
+// the uninterrupted one, and differently from one restarted empty; the same state gives the
+// same bytes; a truncated or corrupt state is rejected naming what is broken.
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "daemon/lcm/frame_message.h"
+#include "daemon/lcm/lcm_log.h"
+#include "detection/change_pipeline.h"
+#include "detection/io/event_json.h"
+#include "detection/knn/knn_change_classifier.h"
+#include "mapping/io/state_store.h"
+#include "tests/support/test_util.h"
+
+namespace changemon {
+namespace {
+
+// --- the classifier on hand-made sessions (segments 0 = cup, 1 = table) ---
+
+DecodedFrame frameOf(const std::string& session, int64_t utime) {
+  DecodedFrame f;
+  f.session_id = session;
+  f.rig_id = "rig";
+  f.utime = utime;
+  f.seq = utime / 1000;
+  Segment cup, table;
+  cup.id = 1, cup.category = "cup", cup.is_thing = true;
+  table.id = 2, table.category = "table";
+  f.segments = {cup, table};
+  return f;
+}
+
+MonitoredInstance cupAt(int64_t id, float x) {
+  MonitoredInstance m;
+  m.id = id;
+  m.category = "cup";
+  m.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(x, 0, 0), Eigen::Vector3d(x + 0.1, 0.1, 0.1));
+  m.voxels = {{x + 0.05f, 0.05f, 0.05f}};
+  m.first_session = "t0";
+  return m;
+}
+
+std::vector<Eigen::Vector3f> gridIn(float x, int n, float z = 0.05f) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      pts.emplace_back(x + 0.01f + 0.08f * i / n, 0.01f + 0.08f * j / n, z);
+  return pts;
+}
+
+// Alternating classes from `first_segment` on (a mixed view: which points the reservoir keeps
+// changes the match count).
+std::vector<FramePoint> labelled(const std::vector<Eigen::Vector3f>& pts, int16_t first_segment,
+                                 bool alternate = false) {
+  std::vector<FramePoint> out;
+  for (size_t i = 0; i < pts.size(); ++i)
+    out.push_back(FramePoint{
+        pts[i], static_cast<int16_t>(alternate ? (first_segment + i) % 2 : first_segment)});
+  return out;
+}
+
+struct Step {
+  DecodedFrame frame;
+  std::vector<FramePoint> points;
+};
+
+// t0 maps cups 1..3 (cup 1's box also sees table points) and table where cup 4 appears in t1.
+// t1, four frames: cup 1 seen mixed twice (before and after the cut, more points than the
+// reservoir keeps), cup 2's box shows table, cup 3 is never looked at.
+std::vector<Step> t1Steps() {
+  std::vector<Step> steps;
+  steps.push_back({frameOf("t1", 5000), labelled(gridIn(0, 5), 0, true)});
+  steps.push_back({frameOf("t1", 6000), labelled(gridIn(1, 5), 1)});
+  steps.push_back({frameOf("t1", 7000), labelled(gridIn(0, 6, 0.07f), 1, true)});
+  auto last = labelled(gridIn(1, 4, 0.03f), 1);
+  auto cup4 = labelled(gridIn(3, 5), 0);
+  last.insert(last.end(), cup4.begin(), cup4.end());
+  steps.push_back({frameOf("t1", 8000), last});
+  return steps;
+}
+
+DetectionConfig smallReservoir() {
+  DetectionConfig c;
+  c.detector = "knn";
+  c.knn_max_fresh_points = 12;  // < the 25 + 36 points cup 1's box gets in t1
+  c.k_change = 4;
+  c.r_change = 0.6;
+  return c;
+}
+
+void upsertCups(KnnChangeClassifier& knn) {
+  for (int64_t id = 1; id <= 3; ++id) knn.upsertInstance(cupAt(id, id - 1.0f), gridIn(id - 1, 6));
+}
+
+void feedT0(KnnChangeClassifier& knn) {
+  upsertCups(knn);
+  std::vector<FramePoint> pts = labelled(gridIn(0, 6), 0, true);
+  for (const auto& more : {labelled(gridIn(1, 6), 0), labelled(gridIn(3, 6), 1)})
+    pts.insert(pts.end(), more.begin(), more.end());
+  ASSERT_TRUE(knn.processFrame(frameOf("t0", 1000), pts).empty());
+}
+
+// Events as JSON lines and the decisions, from t1's steps [begin, end) and the session's end.
+std::vector<std::string> feedT1(KnnChangeClassifier& knn, size_t begin, size_t end, bool finish) {
+  std::vector<std::string> out;
+  const std::vector<Step> steps = t1Steps();
+  for (size_t i = begin; i < end; ++i)
+    for (const ChangeEvent& e : knn.processFrame(steps[i].frame, steps[i].points))
+      out.push_back(eventToJsonLine(e));
+  if (!finish) return out;
+  knn.upsertInstance(cupAt(4, 3.0f), gridIn(3, 5));
+  for (const ChangeEvent& e : knn.endSession()) out.push_back(eventToJsonLine(e));
+  for (const auto& d : knn.decisions()) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "decision " << d.id << ' ' << d.evaluated << d.removed << d.added << ' '
+       << d.last.fresh_points << ' ' << d.last.matches << ' ' << d.last.ratio;
+    out.push_back(os.str());
+  }
+  return out;
+}
+
+std::string stateOf(const KnnChangeClassifier& knn) {
+  std::ostringstream os;
+  knn.writeStateTo(os);
+  return os.str();
+}
+
+TEST(KnnClassifierState, RestoredMidSessionDecidesLikeTheUninterruptedRun) {
+  const DetectionConfig config = smallReservoir();
+  KnnChangeClassifier whole(config);
+  feedT0(whole);
+  const std::vector<std::string> reference = feedT1(whole, 0, 4, true);
+  ASSERT_GE(reference.size(), 6u);
+
+  for (size_t cut : {size_t{0}, size_t{1}, size_t{2}, size_t{3}}) {
+    std::string saved;
+    {
+      KnnChangeClassifier first(config);
+      feedT0(first);
+      feedT1(first, 0, cut, false);
+      saved = stateOf(first);
+    }
+    KnnChangeClassifier restored(config);
+    std::istringstream is(saved);
+    restored.readStateFrom(is);
+    EXPECT_TRUE(stateOf(restored) == saved) << "cut " << cut;  // nothing lost, same bytes
+    EXPECT_EQ(feedT1(restored, cut, 4, true), reference) << "restored after t1 frame " << cut;
+
+    // A restart with an empty classifier (today's behaviour: the loop re-upserts the instances)
+    // decides otherwise, so the equality above is the restored state's doing.
+    KnnChangeClassifier empty(config);
+    upsertCups(empty);
+    EXPECT_NE(feedT1(empty, cut, 4, true), reference) << "cut " << cut;
+  }
+}
+
+TEST(KnnClassifierState, ReservoirGeneratorIsPartOfTheState) {
+  // Cut between cup 1's two mixed views: the second one goes through the reservoir (12 kept of
+  // 25 + 36), so the kept points, and the match count, follow the restored generator.
+  const DetectionConfig config = smallReservoir();
+  KnnChangeClassifier first(config);
+  feedT0(first);
+  feedT1(first, 0, 2, false);
+  const std::string saved = stateOf(first);
+  KnnChangeClassifier restored(config);
+  std::istringstream is(saved);
+  restored.readStateFrom(is);
+  KnnChangeClassifier whole(config);
+  feedT0(whole);
+  const auto reference = feedT1(whole, 0, 4, true);
+  const auto got = feedT1(restored, 2, 4, true);
+  EXPECT_EQ(got, reference);
+  // The same state with cup 1's generator advanced differently gives other bytes: the
+  // generator is in the state (two classifiers diverging only in RNG draws differ).
+  KnnChangeClassifier other(config);
+  feedT0(other);
+  feedT1(other, 0, 1, false);
+  feedT1(other, 2, 3, false);  // a second mixed view of cup 1 at once: more reservoir draws
+  EXPECT_TRUE(stateOf(other) != saved);
+}
+
+TEST(KnnClassifierState, SameStateGivesTheSameBytes) {
+  const DetectionConfig config = smallReservoir();
+  KnnChangeClassifier a(config), b(config);
+  feedT0(a);
+  feedT1(a, 0, 3, false);
+  feedT0(b);
+  feedT1(b, 0, 3, false);
+  const std::string bytes = stateOf(a);
+  EXPECT_TRUE(stateOf(a) == bytes);  // writing does not change the state
+  EXPECT_TRUE(stateOf(b) == bytes);
+  // Restored maps are filled in key order, not in the original insertion order: still the same
+  // bytes, twice.
+  KnnChangeClassifier c(config);
+  std::istringstream is(bytes);
+  c.readStateFrom(is);
+  EXPECT_TRUE(stateOf(c) == bytes);
+  EXPECT_TRUE(stateOf(c) == stateOf(c));
+  EXPECT_GT(bytes.size(), 1000u);  // the cell maps and fresh points are in it
+}
+
+TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
+  const DetectionConfig config = smallReservoir();
+  KnnChangeClassifier a(config);
+  feedT0(a);
+  feedT1(a, 0, 3, false);
+  const std::string good = stateOf(a);
+
+  KnnChangeClassifier target(config);
+  feedT0(target);
+  const std::string before = stateOf(target);
+  std::set<std::string> fields;
+  for (size_t keep = 0; keep < good.size(); ++keep) {
+    std::istringstream is(good.substr(0, keep));
+    try {
+      target.readStateFrom(is);
+      ADD_FAILURE() << "a state cut to " << keep << " of " << good.size() << " bytes was accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("knn"), std::string::npos) << what;
+      fields.insert(what);
+    }
+  }
+  EXPECT_TRUE(stateOf(target) == before) << "a failed read changed the classifier";
+  // The messages name the field they stopped in (not one generic message for all).
+  EXPECT_TRUE(fields.count("truncated data reading knn session"));
+  EXPECT_TRUE(fields.count("truncated data reading knn instance 1 fresh points"));
+  EXPECT_TRUE(fields.count("truncated data reading knn session points cell"));
+  EXPECT_GT(fields.size(), 20u);
+
+  std::string bad_magic = good;
+  bad_magic[0] = 'X';
+  std::istringstream m(bad_magic);
+  try {
+    target.readStateFrom(m);
+    ADD_FAILURE() << "bad magic accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "not a knn classifier state (bad magic)");
+  }
+  // A huge instance count is refused before anything is allocated.
+  const size_t session_len = a.session().size();
+  // header 8 | session u32 + chars | start 8 | frames 8 | flag 1 | utime 8 | rig u32 + 3 |
+  // session u32 + chars | seq 8 | class count 8 | 2 class names (u32 + 3, u32 + 5)
+  const size_t count_at =
+      8 + 4 + session_len + 8 + 8 + 1 + 8 + 4 + 3 + 4 + session_len + 8 + 8 + (4 + 3) + (4 + 5);
+  std::string huge = good;
+  const uint64_t n = 1ull << 40;
+  huge.replace(count_at, 8, reinterpret_cast<const char*>(&n), 8);
+  std::istringstream h(huge);
+  try {
+    target.readStateFrom(h);
+    ADD_FAILURE() << "huge instance count accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("knn instance count: implausible"), std::string::npos)
+        << e.what();
+  }
+}
+
+// --- through ChangePipeline snapshots, on the simulated lab scene ---
+
+class KnnPipelineSnapshotTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    test::TempDir scene;
+    auto r = test::runCommand(
+        std::string(CHANGEMON_BIN) + " sim --preset lab --seed 1 --noise clean " +
+        "--frames-per-session 90 --format lcmlog --out " + test::shellQuote(scene.path()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    frames_ = new std::vector<RawFrame>;
+    LcmLogReader reader(scene / "scan.lcmlog");
+    while (auto m = reader.next()) {
+      rgbd_frame_t msg;
+      if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
+        frames_->push_back(toRawFrame(msg));
+    }
+  }
+  static void TearDownTestSuite() {
+    delete frames_;
+    frames_ = nullptr;
+  }
+
+  static void run(ChangePipeline& p, size_t begin, size_t end, std::vector<std::string>* out) {
+    for (size_t i = begin; i < end; ++i)
+      for (const ChangeEvent& e : p.process((*frames_)[i]).events)
+        out->push_back(eventToJsonLine(e));
+  }
+  static void finish(ChangePipeline& p, std::vector<std::string>* out) {
+    for (const ChangeEvent& e : p.finish()) out->push_back(eventToJsonLine(e));
+  }
+  static StateSnapshot roundTrip(const StateSnapshot& s) {
+    return StateStore::decode(StateStore::encode(s));
+  }
+
+  void SetUp() override {
+    mapping_.n_discard = 200;
+    detection_.detector = "knn";
+  }
+
+  std::vector<std::string> uninterrupted() const {
+    std::vector<std::string> out;
+    ChangePipeline p(mapping_, detection_);
+    run(p, 0, frames_->size(), &out);
+    finish(p, &out);
+    return out;
+  }
+  StateSnapshot snapshotAfter(size_t cut, std::vector<std::string>* events) const {
+    ChangePipeline p(mapping_, detection_);
+    run(p, 0, cut, events);
+    return roundTrip(p.snapshot(StateMeta{}));
+  }
+
+  static std::vector<RawFrame>* frames_;
+  MappingConfig mapping_;
+  DetectionConfig detection_;
+};
+std::vector<RawFrame>* KnnPipelineSnapshotTest::frames_ = nullptr;
+
+TEST_F(KnnPipelineSnapshotTest, RestoredMidSessionDecidesLikeTheUninterruptedRun) {
+  ASSERT_EQ(frames_->size(), 180u);
+  const std::vector<std::string> reference = uninterrupted();
+  ASSERT_GE(reference.size(), 3u) << "the scene must give knn events for this test to mean much";
+  int differing_without = 0;
+  // In the first pass, at the session change, and in the second pass.
+  for (size_t cut : {size_t{45}, size_t{90}, size_t{120}, size_t{150}}) {
+    std::vector<std::string> got;
+    StateSnapshot saved = snapshotAfter(cut, &got);
+    ASSERT_TRUE(saved.sections.count("knn")) << "cut " << cut;
+    std::cout << "knn section after frame " << cut << ": " << saved.sections.at("knn").size()
+              << " bytes (detection section " << saved.sections.at("detection").size() << ")\n";
+    std::vector<std::string> without = got;
+    {
+      ChangePipeline restored(mapping_, detection_, saved);
+      EXPECT_TRUE(restored.snapshot(StateMeta{}).sections.at("knn") == saved.sections.at("knn"))
+          << "cut " << cut;
+      run(restored, cut, frames_->size(), &got);
+      finish(restored, &got);
+      EXPECT_EQ(got, reference) << "restored at frame " << cut;
+    }
+    // The same snapshot without the section (an older one) still loads, and restarts the
+    // classifier empty: that must decide otherwise, or the equality above proves nothing.
+    saved.sections.erase("knn");
+    ChangePipeline old(mapping_, detection_, saved);
+    run(old, cut, frames_->size(), &without);
+    finish(old, &without);
+    if (without != reference) ++differing_without;
+  }
+  EXPECT_GE(differing_without, 3);
+}
+
+TEST_F(KnnPipelineSnapshotTest, VisibilitySnapshotsCarryNoKnnSection) {
+  detection_.detector = "visibility";
+  std::vector<std::string> ignored;
+  EXPECT_EQ(snapshotAfter(100, &ignored).sections.count("knn"), 0u);
+}
+
+TEST_F(KnnPipelineSnapshotTest, BrokenKnnSectionIsRejectedByName) {
+  std::vector<std::string> ignored;
+  StateSnapshot saved = snapshotAfter(100, &ignored);
+  const std::string good = saved.sections.at("knn");
+  for (size_t keep : {size_t{0}, size_t{3}, size_t{50}, good.size() / 2, good.size() - 1}) {
+    saved.sections["knn"] = good.substr(0, keep);
+    try {
+      ChangePipeline restored(mapping_, detection_, saved);
+      ADD_FAILURE() << "a knn section cut to " << keep << " bytes was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("state section knn: ", 0), 0u) << e.what();
+    }
+  }
+  saved.sections["knn"] = "XXXX" + good.substr(4);
+  EXPECT_THROW(ChangePipeline(mapping_, detection_, saved), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace changemon
