@@ -17,7 +17,11 @@ constexpr int kMaxAddedChecks = 4;
 constexpr double kAddedMaxOccupiedShare = 0.2;
 
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
-constexpr uint32_t kDetectorVersion = 1;
+// Version 2 adds each instance's count of RETURNED events (the removal hysteresis).
+constexpr uint32_t kDetectorVersion = 2;
+// A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
+// frames of absent evidence (k capped here).
+constexpr int kMaxReturnsDoubling = 4;
 
 }  // namespace
 
@@ -154,12 +158,19 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     FrameVerdict verdict = t.evidence.update(e, per_voxel_, frame.utime, state_params_);
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
     if (t.decided == MonitoredState::kPresent) {
-      if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_)) {
+      // Hysteresis: an instance seen back after a REMOVED (put back, or a false alarm that
+      // evidence from another viewpoint corrected, as for an instance spanning two books) needs
+      // twice the absent evidence for its next REMOVED, so it cannot flip on every revisit.
+      const int32_t needed = state_params_.min_evidence_frames
+                             << std::min(t.returns, int32_t(kMaxReturnsDoubling));
+      if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_) &&
+          t.evidence.absentEpisode().frames >= needed) {
         t.decided = MonitoredState::kRemoved;
         events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
       }
     } else if (t.evidence.returnDecided(state_params_)) {
       t.decided = MonitoredState::kPresent;
+      ++t.returns;
       events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
     }
   }
@@ -208,6 +219,7 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
     t.evidence.writeTo(os);
     binio::put(os, static_cast<int8_t>(t.decided));
     binio::put(os, t.supported_frames);
+    binio::put(os, t.returns);
     binio::put<uint8_t>(os, t.added_pending);
     binio::put<uint8_t>(os, t.added_recheck);
     binio::put(os, t.added_checks);
@@ -216,7 +228,8 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
 }
 
 void VisibilityDetector::readStateFrom(std::istream& is) {
-  binio::getHeader(is, kDetectorTag, kDetectorVersion, "visibility detector state");
+  const uint32_t version =
+      binio::getHeader(is, kDetectorTag, kDetectorVersion, "visibility detector state");
   std::string session = binio::getString(is, "detector session", 4096);
   const int64_t session_start = binio::get<int64_t>(is, "detector session start");
   const uint64_t n = binio::get<uint64_t>(is, "tracked instance count");
@@ -238,6 +251,12 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
                                ": unknown decision " + std::to_string(decided));
     t.decided = static_cast<MonitoredState>(decided);
     t.supported_frames = binio::get<int32_t>(is, "tracked instance supported frames");
+    if (version >= 2) {
+      t.returns = binio::get<int32_t>(is, "tracked instance returns");
+      if (t.returns < 0)
+        throw std::runtime_error("tracked instance " + std::to_string(t.info.id) +
+                                 ": negative RETURNED count");
+    }
     t.added_pending = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
     t.added_recheck = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
     t.added_checks = binio::get<int32_t>(is, "tracked instance added checks");

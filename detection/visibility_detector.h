@@ -4,7 +4,10 @@
 // (instance_evidence_state.h) and decides, as soon as the evidence is confident:
 //  - REMOVED: P(absent) >= removed_confidence, coverage >= min_coverage, >= min_evidence_frames;
 //    only for an instance this detector has seen supported at least once, so an instance that
-//    was mapped from a few frames and never looked at again is never removed;
+//    was mapped from a few frames and never looked at again is never removed; after k RETURNED
+//    events of the instance, the absent evidence must span 2^k times min_evidence_frames (up to
+//    16 times), so an instance that one viewpoint sees through and the next supports (one that
+//    spans two books) cannot flip on every revisit;
 //  - RETURNED: a removed instance supported again;
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
 //    first_seen) saw empty: seen through or another class there, hardly ever its own class.
@@ -89,6 +92,7 @@ class VisibilityDetector {
     InstanceEvidenceState evidence;
     MonitoredState decided = MonitoredState::kPresent;  // kPresent or kRemoved
     int32_t supported_frames = 0;  // frames this detector saw it supported, ever
+    int32_t returns = 0;           // RETURNED events so far (each doubles the next REMOVED's need)
     bool added_pending = true;     // still a candidate for ADDED
     bool added_recheck = false;    // footprint changed since the last ADDED check
     int32_t added_checks = 0;

@@ -25,21 +25,10 @@ constexpr int kFrames = 180;
 
 std::vector<std::string> daemonArgs(const std::string& input, const std::string& output,
                                     const std::string& state) {
-  return {CHANGEMOND_BIN,
-          "--set",
-          "lcm.input_url=" + input,
-          "--set",
-          "lcm.output_url=" + output,
-          "--set",
-          "state.directory=" + state,
-          "--set",
-          "mapping.n_discard=200",
-          "--set",
-          "service.queue_capacity=" + std::to_string(kFrames),
-          "--set",
-          "service.status_period_s=0.2",
-          "--set",
-          "state.snapshot_period_s=0.5"};
+  return test::daemonCommand(
+      input, output, state,
+      {"mapping.n_discard=200", "service.queue_capacity=" + std::to_string(kFrames),
+       "service.status_period_s=0.2", "state.snapshot_period_s=0.5"});
 }
 
 struct StatusWatch {

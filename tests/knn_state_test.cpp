@@ -17,7 +17,7 @@
 #include "detection/io/event_json.h"
 #include "detection/knn/knn_change_classifier.h"
 #include "mapping/io/state_store.h"
-#include "tests/support/test_util.h"
+#include "tests/support/lab_scene_pipeline.h"
 
 namespace changemon {
 namespace {
@@ -266,39 +266,8 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
 
 // --- through ChangePipeline snapshots, on the simulated lab scene ---
 
-class KnnPipelineSnapshotTest : public ::testing::Test {
+class KnnPipelineSnapshotTest : public test::LabScenePipelineTest {
  protected:
-  static void SetUpTestSuite() {
-    test::TempDir scene;
-    auto r = test::runCommand(
-        std::string(CHANGEMON_BIN) + " sim --preset lab --seed 1 --noise clean " +
-        "--frames-per-session 90 --format lcmlog --out " + test::shellQuote(scene.path()));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    frames_ = new std::vector<RawFrame>;
-    LcmLogReader reader(scene / "scan.lcmlog");
-    while (auto m = reader.next()) {
-      rgbd_frame_t msg;
-      if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
-        frames_->push_back(toRawFrame(msg));
-    }
-  }
-  static void TearDownTestSuite() {
-    delete frames_;
-    frames_ = nullptr;
-  }
-
-  static void run(ChangePipeline& p, size_t begin, size_t end, std::vector<std::string>* out) {
-    for (size_t i = begin; i < end; ++i)
-      for (const ChangeEvent& e : p.process((*frames_)[i]).events)
-        out->push_back(eventToJsonLine(e));
-  }
-  static void finish(ChangePipeline& p, std::vector<std::string>* out) {
-    for (const ChangeEvent& e : p.finish()) out->push_back(eventToJsonLine(e));
-  }
-  static StateSnapshot roundTrip(const StateSnapshot& s) {
-    return StateStore::decode(StateStore::encode(s));
-  }
-
   void SetUp() override {
     mapping_.n_discard = 200;
     detection_.detector = "knn";
@@ -317,11 +286,9 @@ class KnnPipelineSnapshotTest : public ::testing::Test {
     return roundTrip(p.snapshot(StateMeta{}));
   }
 
-  static std::vector<RawFrame>* frames_;
   MappingConfig mapping_;
   DetectionConfig detection_;
 };
-std::vector<RawFrame>* KnnPipelineSnapshotTest::frames_ = nullptr;
 
 TEST_F(KnnPipelineSnapshotTest, RestoredMidSessionDecidesLikeTheUninterruptedRun) {
   ASSERT_EQ(frames_->size(), 180u);

@@ -13,57 +13,22 @@
 #include "detection/change_pipeline.h"
 #include "detection/io/event_json.h"
 #include "mapping/io/state_store.h"
-#include "tests/support/test_util.h"
+#include "tests/support/lab_scene_pipeline.h"
 
 namespace changemon {
 namespace {
 
-class PipelineSnapshotTest : public ::testing::Test {
+class PipelineSnapshotTest : public test::LabScenePipelineTest {
  protected:
-  static void SetUpTestSuite() {
-    test::TempDir scene;
-    auto r = test::runCommand(
-        std::string(CHANGEMON_BIN) + " sim --preset lab --seed 1 --noise clean " +
-        "--frames-per-session 90 --format lcmlog --out " + test::shellQuote(scene.path()));
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    frames_ = new std::vector<RawFrame>;
-    LcmLogReader reader(scene / "scan.lcmlog");
-    while (auto m = reader.next()) {
-      rgbd_frame_t msg;
-      if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
-        frames_->push_back(toRawFrame(msg));
-    }
-  }
-  static void TearDownTestSuite() {
-    delete frames_;
-    frames_ = nullptr;
-  }
-
-  // Events as JSON lines (event_seq is the daemon's, 0 here), from frames [begin, end).
-  static void run(ChangePipeline& p, size_t begin, size_t end, std::vector<std::string>* out) {
-    for (size_t i = begin; i < end; ++i)
-      for (const ChangeEvent& e : p.process((*frames_)[i]).events)
-        out->push_back(eventToJsonLine(e));
-  }
-  static void finish(ChangePipeline& p, std::vector<std::string>* out) {
-    for (const ChangeEvent& e : p.finish()) out->push_back(eventToJsonLine(e));
-  }
-  // Through the file encoding, as the daemon stores it.
-  static StateSnapshot roundTrip(const StateSnapshot& s) {
-    return StateStore::decode(StateStore::encode(s));
-  }
-
   void SetUp() override {
     mapping_.n_discard = 200;  // confirms more instances: about a dozen removals decided here
   }
 
   void expectRestoredDecidesAlike(const std::vector<size_t>& cuts);
 
-  static std::vector<RawFrame>* frames_;
   MappingConfig mapping_;
   DetectionConfig detection_;
 };
-std::vector<RawFrame>* PipelineSnapshotTest::frames_ = nullptr;
 
 // Restores from a snapshot taken after frame `cut` and checks that the rest of the scan is decided
 // as in the uninterrupted run.

@@ -132,6 +132,31 @@ TEST(VisibilityDetector, RemovedObjectPutBackGivesReturned) {
   EXPECT_EQ(d.status(1)->state, MonitoredState::kPresent);
 }
 
+TEST(VisibilityDetector, AnInstanceThatKeepsComingBackStopsFlipping) {
+  // Seen through for 6 frames, supported for 6, again and again (what one viewpoint and the next
+  // say of an instance spanning two books): each RETURNED doubles the absent evidence the next
+  // REMOVED needs, so it flips at most twice, and a long absence is still reported.
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  Session t0("t0", 1000000);
+  run(d, t0, 20, {kBookA});
+  int removed = 0, returned = 0;
+  for (int cycle = 0; cycle < 10; ++cycle) {
+    for (const ChangeEvent& e : run(d, t0, 6, {}))
+      removed += e.kind == ChangeKind::kRemoved ? 1 : 0;
+    for (const ChangeEvent& e : run(d, t0, 6, {kBookA}))
+      returned += e.kind == ChangeKind::kReturned ? 1 : 0;
+  }
+  EXPECT_GE(removed, 1);
+  EXPECT_LE(removed, 2);
+  EXPECT_EQ(returned, removed);
+  EXPECT_EQ(d.status(1)->state, MonitoredState::kPresent);
+  const auto gone = run(d, t0, 40, {});
+  ASSERT_EQ(gone.size(), 1u);
+  EXPECT_EQ(gone[0].kind, ChangeKind::kRemoved);
+  EXPECT_GE(gone[0].evidence_frames, 3 << removed);
+}
+
 TEST(VisibilityDetector, NeverReobservedObjectIsNeverRemoved) {
   VisibilityDetector d{DetectionConfig{}};
   MonitoredInstance far_away = instanceOf(kBookA);

@@ -89,6 +89,26 @@ inline int64_t rejectCountOf(const status_t& s, const std::string& reason) {
   return 0;
 }
 
+// changemond's command line: input and output LCM URLs, state directory, then each
+// "key=value" of `settings` as a --set.
+inline std::vector<std::string> daemonCommand(const std::string& input_url,
+                                              const std::string& output_url,
+                                              const std::string& state_dir,
+                                              const std::vector<std::string>& settings = {}) {
+  std::vector<std::string> args = {CHANGEMOND_BIN,
+                                   "--set",
+                                   "lcm.input_url=" + input_url,
+                                   "--set",
+                                   "lcm.output_url=" + output_url,
+                                   "--set",
+                                   "state.directory=" + state_dir};
+  for (const std::string& s : settings) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  return args;
+}
+
 // The small clean lab scene the service tests share (seed 1, two passes of 90 frames), written
 // into dir/scene; returns its scan log, or "" after recording a test failure.
 inline std::string simulateLabScene(const std::string& dir) {
