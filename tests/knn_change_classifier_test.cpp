@@ -1,5 +1,6 @@
 // The paper's classifier (§3.4) on worked examples computed by hand.
 #include "detection/knn/knn_change_classifier.h"
+#include "tests/support/knn_scene.h"
 
 #include <gtest/gtest.h>
 
@@ -56,27 +57,8 @@ TEST(KnnChangeClassifier, FewerThanNChangeFreshPointsIsRemovedAtOnce) {
 }
 
 // Sessions: frames carry points with segments 0 = cup, 1 = table.
-DecodedFrame frameOf(const std::string& session, int64_t utime) {
-  DecodedFrame f;
-  f.session_id = session;
-  f.rig_id = "rig";
-  f.utime = utime;
-  Segment cup, table;
-  cup.id = 1, cup.category = "cup", cup.is_thing = true;
-  table.id = 2, table.category = "table";
-  f.segments = {cup, table};
-  return f;
-}
-
-MonitoredInstance cupAt(int64_t id, float x) {
-  MonitoredInstance m;
-  m.id = id;
-  m.category = "cup";
-  m.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(x, 0, 0), Eigen::Vector3d(x + 0.1, 0.1, 0.1));
-  m.voxels = {{x + 0.05f, 0.05f, 0.05f}};
-  m.first_session = "t0";
-  return m;
-}
+using test::cupAt;
+using test::frameOf;
 
 std::vector<Eigen::Vector3f> gridIn(float x, int n) {  // n x n points on a plane in the box
   std::vector<Eigen::Vector3f> pts;
