@@ -4,6 +4,7 @@
 
 #include <sstream>
 
+#include "mapping/io/binary_stream.h"
 #include "tests/support/box_frames.h"
 
 namespace changemon {
@@ -186,6 +187,20 @@ TEST(ViewHistory, UnlabelledFramesAndMixedCellsHaveNoClass) {
   const auto d = depth_only.query(on_wall, q);
   EXPECT_EQ(d.occupied, 1);
   EXPECT_EQ(d.own_class + d.other_class, 0);
+}
+
+TEST(ViewHistory, AClassTableBeyondItsLimitIsRejectedByName) {
+  std::stringstream ss;
+  const char tag[4] = {'C', 'M', 'V', 'H'};
+  binio::putHeader(ss, tag, 2);
+  binio::put<uint32_t>(ss, 0);    // sessions
+  binio::put<uint32_t>(ss, 255);  // classes: one more than the codes can name
+  try {
+    ViewHistory::readFrom(ss);
+    FAIL() << "accepted 255 classes";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("class count"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ViewHistory, RoundTripAndCorruptionIsReported) {
