@@ -138,6 +138,10 @@ detection:
   evidence_max_range: 5.0
   # pixel radius searched for the instance's class (segmenter masks bleed 1-2 px) (px, 0 .. 8)
   mask_bleed_px: 1
+  # another class's surface at a voxel contradicts the instance only where the depth tolerance is at
+  # most this (3.8 m away with the defaults): farther, the wall or shelf a few centimetres behind an
+  # object is within the tolerance too (m, 0 .. 1)
+  other_class_max_tolerance: 0.12
 
 # LCM transport: where frames come from and results go
 lcm:

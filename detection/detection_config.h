@@ -28,12 +28,13 @@ struct DetectionConfig {
   int max_footprint_voxels = 256;     // footprint subsample per instance (bounds the work)
   double added_min_empty_fraction = 0.5;  // share of a new instance's footprint seen empty before
   // --- visibility detector: sensor and registration tolerances ---
-  double depth_noise_sigmas = 2.5;        // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
-  double registration_tolerance = 0.015;  // m
-  int evidence_min_confidence = 1;        // lowest ARKit confidence used as evidence
-  double evidence_min_range = 0.1;        // m
-  double evidence_max_range = 5.0;        // m
-  int mask_bleed_px = 1;                  // pixel radius searched for the instance's class
+  double depth_noise_sigmas = 2.5;          // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
+  double registration_tolerance = 0.015;    // m
+  int evidence_min_confidence = 1;          // lowest ARKit confidence used as evidence
+  double evidence_min_range = 0.1;          // m
+  double evidence_max_range = 5.0;          // m
+  int mask_bleed_px = 1;                    // pixel radius searched for the instance's class
+  double other_class_max_tolerance = 0.12;  // m: beyond, another class at a voxel is no evidence
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -99,6 +100,11 @@ struct DetectionConfig {
     v.field("mask_bleed_px", mask_bleed_px,
             "pixel radius searched for the instance's class (segmenter masks bleed 1-2 px)", "px",
             0, 8);
+    v.field("other_class_max_tolerance", other_class_max_tolerance,
+            "another class's surface at a voxel contradicts the instance only where the depth "
+            "tolerance is at most this (3.8 m away with the defaults): farther, the wall or shelf "
+            "a few centimetres behind an object is within the tolerance too",
+            "m", 0.0, 1.0);
   }
 };
 

@@ -83,7 +83,7 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   if (visibility_) {
     const InstanceRegistry* registry = &map_->registry();
     out.visibility = visibility_->processFrame(
-        frame, &map_->lastSegmentInstances(),
+        frame, &map_->lastSegmentOwners(),
         [registry](uint32_t a, uint32_t b) { return registry->cannotLink(a, b); });
   }
   if (knn_) {

@@ -15,8 +15,8 @@
 // counted and every frame is accounted for (received = integrated + dropped + rejected), RSS
 // stays bounded by the queue (not by the input), status keeps coming, SIGTERM exits 0; the events
 // on the bus equal the journal (none lost or duplicated), no decision on the mapped objects
-// contradicts ground truth (a dropped frame is "not seen", never "seen empty"; one instance may
-// flip REMOVED/RETURNED a few times, see below), every ADDED is true, and the
+// contradicts ground truth (a dropped frame is "not seen", never "seen empty"), no instance
+// flips REMOVED/RETURNED, every ADDED is true, and the
 // removals an uninterrupted run of the same scan at a normal rate finds are found.
 
 #include <gtest/gtest.h>
@@ -460,29 +460,11 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
     (e.instance_id < first_new_instance ? on_mapped : on_new).push_back(e);
   const eval::SceneScore ref = eval::scoreScene(gt, reference, "lab-1");
   // The minute integrates about a hundred thinned laps of pass 2, far more revisits than the
-  // one-lap reference, and an instance spanning two books side by side can then flip: REMOVED
-  // from one viewpoint, RETURNED from the next. That is issue 5's detector weakness, not an
-  // effect of the drops (30 laps through file://, nothing dropped, flipped too); the detector's
-  // hysteresis (each RETURNED doubles the evidence the next REMOVED needs) bounds it. So one
-  // instance with false REMOVED events is set aside if it flipped at most kMaxFlips times;
-  // every other decision is scored strictly.
-  constexpr int kMaxFlips = 5;
-  std::set<int64_t> flipped;
-  for (const auto& noted : eval::scoreScene(gt, on_mapped, "lab-1").false_alarms)
-    if (noted.event.kind == ChangeKind::kRemoved) flipped.insert(noted.event.instance_id);
-  EXPECT_LE(flipped.size(), 1u);
-  std::vector<ChangeEvent> steady;
-  for (const auto& e : on_mapped)
-    if (!flipped.count(e.instance_id)) steady.push_back(e);
-  for (int64_t id : flipped) {
-    int removals = 0;
-    for (const auto& e : on_mapped)
-      if (e.instance_id == id && e.kind == ChangeKind::kRemoved) ++removals;
-    EXPECT_LE(removals, kMaxFlips) << "instance " << id << " keeps flipping";
-    std::printf("  flipped (set aside): instance %lld, %d REMOVED, %zu events\n",
-                static_cast<long long>(id), removals, on_mapped.size() - steady.size());
-  }
-  const eval::SceneScore over = eval::scoreScene(gt, steady, "lab-1");
+  // one-lap reference. Every decision on the mapped instances is scored strictly: an instance
+  // of a removed book that a neighbour's small, unassociated segment seemed to support once
+  // flipped REMOVED/RETURNED here (with every frame integrated too); segments now carry the
+  // instance their pixels fall in (mapping/integration/segment_owners.h), so it does not.
+  const eval::SceneScore over = eval::scoreScene(gt, on_mapped, "lab-1");
   const eval::SceneScore all = eval::scoreScene(gt, recorded, "lab-1");
   std::printf(
       "uninterrupted: %d REMOVED (%d true) of %d removals, %d ADDED (%d true)\n"

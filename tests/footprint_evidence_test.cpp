@@ -111,7 +111,8 @@ TEST(FootprintEvidence, ANeighbourOfTheSameClassKnownToDifferIsNoSupport) {
   FootprintEvidence e = evaluateFootprint(known, "cup", cupVoxels(), kVoxel, nullptr, 7);
   EXPECT_EQ(e.support, 0);
   EXPECT_EQ(e.contradicted(), 0);  // no evidence either way: associations can be wrong
-  EXPECT_EQ(e.unlabelled_surface, 25);
+  EXPECT_EQ(e.other_object, 25);
+  EXPECT_EQ(e.observed(), 0) << "another object's surface is no coverage of ours";
   // Our own instance's segment, or a same-class instance not known to differ (a fragment of the
   // same object), still supports it.
   EXPECT_EQ(evaluateFootprint(known, "cup", cupVoxels(), kVoxel, nullptr, 9).support, 25);

@@ -41,7 +41,9 @@ void EvidenceEpisode::add(const std::vector<VoxelEvidence>& per_voxel, const Foo
                           int64_t utime) {
   for (size_t i = 0; i < per_voxel.size() && i / 64 < observed_bits.size(); ++i) {
     VoxelEvidence v = per_voxel[i];
-    if (v == VoxelEvidence::kUnobserved || v == VoxelEvidence::kOccluded) continue;
+    if (v == VoxelEvidence::kUnobserved || v == VoxelEvidence::kOccluded ||
+        v == VoxelEvidence::kOtherObject)
+      continue;
     uint64_t bit = uint64_t{1} << (i % 64);
     if (!(observed_bits[i / 64] & bit)) {
       observed_bits[i / 64] |= bit;

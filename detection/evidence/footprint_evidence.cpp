@@ -15,6 +15,7 @@ FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfi
   p.min_range = config.evidence_min_range;
   p.max_range = config.evidence_max_range;
   p.max_neighbourhood_px = config.mask_bleed_px;
+  p.other_class_max_tolerance = config.other_class_max_tolerance;
   return p;
 }
 
@@ -75,15 +76,16 @@ struct Neighbourhood {
   bool centre_valid = false;
 };
 
-VoxelEvidence classify(const Neighbourhood& n) {
+VoxelEvidence classify(const Neighbourhood& n, bool other_class_is_evidence) {
   if (n.at_class > 0) return VoxelEvidence::kSupport;
   if (n.valid == 0 || (!n.centre_valid && 2 * n.valid < 3)) return VoxelEvidence::kUnobserved;
-  if (n.at_other_instance > 0) return VoxelEvidence::kUnlabelledSurface;
+  if (n.at_other_instance > 0) return VoxelEvidence::kOtherObject;
   int at = n.at_other + n.at_unlabelled;
   if (at > 0) {
     // The surface is at the voxel but not labelled as the instance. With the instance's class
     // right next to it this is most likely mask bleed: no evidence either way.
-    if (n.class_near || n.at_unlabelled > n.at_other) return VoxelEvidence::kUnlabelledSurface;
+    if (n.class_near || n.at_unlabelled > n.at_other || !other_class_is_evidence)
+      return VoxelEvidence::kUnlabelledSurface;
     return VoxelEvidence::kOtherClass;
   }
   if (n.front == 0) return VoxelEvidence::kSeenThrough;  // every valid pixel is behind it
@@ -149,7 +151,7 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
             }
           }
         }
-        e = classify(n);
+        e = classify(n, tol <= params.other_class_max_tolerance);
       }
     }
     switch (e) {
@@ -170,6 +172,9 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
         break;
       case VoxelEvidence::kUnlabelledSurface:
         ++out.unlabelled_surface;
+        break;
+      case VoxelEvidence::kOtherObject:
+        ++out.other_object;
         break;
     }
     if (per_voxel) (*per_voxel)[i] = e;

@@ -21,12 +21,21 @@
 namespace changemon {
 
 enum class VoxelEvidence : uint8_t {
-  kUnobserved = 0,     // outside the image, behind the camera, out of range, bad depth
-  kOccluded,           // something is clearly in front of the voxel
-  kSupport,            // surface at the voxel, labelled with the instance's class
-  kSeenThrough,        // the measured surface is clearly behind the voxel: the voxel is empty
-  kOtherClass,         // surface at the voxel, but labelled with another class
-  kUnlabelledSurface,  // surface at the voxel, no label (a segmenter miss): no evidence
+  kUnobserved = 0,  // outside the image, behind the camera, out of range, bad depth
+  kOccluded,        // something is clearly in front of the voxel
+  kSupport,         // surface at the voxel, labelled with the instance's class
+  kSeenThrough,     // the measured surface is clearly behind the voxel: the voxel is empty
+  kOtherClass,      // surface at the voxel, but labelled with another class
+  // Surface at the voxel without a usable label: none (a segmenter miss), or another class too
+  // far away for the depth to tell the object from what is behind it. No evidence.
+  kUnlabelledSurface,
+  // Surface at the voxel, of the instance's class, but of an object known to be another one (its
+  // segment's instance is cannot-linked with ours): the neighbour's side where a removed book
+  // stood, or a sliver of an instance wedged between two books that have instances of their
+  // own. No evidence, and it does not count for coverage either: the voxel shows the
+  // neighbour, so it says nothing about whether our object is there, and a sliver whose only
+  // evidence is the gap beside it must not reach min_coverage on its neighbours' surfaces.
+  kOtherObject,
 };
 
 // Geometry and sensor tolerances of the kernel (from DetectionConfig, see fromConfig()).
@@ -39,6 +48,11 @@ struct FootprintEvidenceParams {
   double min_range = 0.1;                 // m
   double max_range = 5.0;                 // m
   int max_neighbourhood_px = 1;           // pixel radius searched around each projection
+  // Another class's surface within the depth tolerance contradicts the instance only where the
+  // tolerance is at most this (3.8 m away with the defaults): at 4-5 m it spans 13-17 cm, the
+  // shelf's back or the wall behind a book lies within it, and a book is one pixel wide, so
+  // "another class at the voxel" would be mask noise.
+  double other_class_max_tolerance = 0.12;  // m
 
   static FootprintEvidenceParams fromConfig(const DetectionConfig& config);
 };
@@ -48,13 +62,14 @@ struct FootprintEvidence {
   int32_t seen_through = 0;
   int32_t other_class = 0;
   int32_t unlabelled_surface = 0;
+  int32_t other_object = 0;
   int32_t occluded = 0;
   int32_t unobserved = 0;
 
   // Voxels whose state the frame revealed (present or absent), i.e. that count for coverage.
   int32_t observed() const { return support + seen_through + other_class + unlabelled_surface; }
   int32_t contradicted() const { return seen_through + other_class; }
-  int32_t total() const { return observed() + occluded + unobserved; }
+  int32_t total() const { return observed() + other_object + occluded + unobserved; }
 };
 
 // Per-frame data shared by every instance checked against one frame: the inverse pose and,
@@ -106,8 +121,8 @@ double surfaceTolerance(const FootprintEvidenceParams& params, double depth, dou
 // `instance_id` (when not 0, with an EvidenceFrame that knows the segments' instances): a pixel
 // of the instance's class whose segment the map associated with another instance known to be a
 // different object is no support: it is the neighbour (a book next to a removed one shows its
-// side where the removed one stood). It counts as a surface without evidence, not as a
-// contradiction, because the association itself can be wrong between touching objects.
+// side where the removed one stood). It is kOtherObject, not a contradiction, because the
+// association itself can be wrong between touching objects.
 FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::string& category,
                                     const std::vector<Eigen::Vector3f>& voxels, double voxel_size,
                                     std::vector<VoxelEvidence>* per_voxel = nullptr,

@@ -104,12 +104,21 @@ SessionAlignerParams LabelledMap::alignerParams(const MappingConfig& c) {
   return p;
 }
 
+SegmentOwnerParams LabelledMap::segmentOwnerParams(const MappingConfig& c) {
+  SegmentOwnerParams p;
+  p.resolution = c.resolution;
+  p.min_range = c.min_range;
+  p.max_range = c.max_range;
+  return p;
+}
+
 LabelledMap::LabelledMap(const MappingConfig& config)
     : config_(config),
       tree_(std::make_unique<LabelledOcTree>(config.resolution)),
       registry_(config.resolution, registryParams(config)),
       views_(viewHistoryParams(config)),
-      aligner_(alignerParams(config)) {
+      aligner_(alignerParams(config)),
+      owner_params_(segmentOwnerParams(config)) {
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }
 
@@ -119,7 +128,8 @@ LabelledMap::LabelledMap(const MappingConfig& config, std::unique_ptr<LabelledOc
       tree_(std::move(tree)),
       registry_(std::move(registry)),
       views_(std::move(views)),
-      aligner_(alignerParams(config)) {
+      aligner_(alignerParams(config)),
+      owner_params_(segmentOwnerParams(config)) {
   registry_.setParams(registryParams(config));
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }
@@ -409,6 +419,16 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   sortAndGroup(frame);
   const auto t2 = Clock::now();
   associate(frame, &result);
+  // Owners of the segments too small to associate, looked up in the map before this frame
+  // relabels anything (their voxels are this frame's unlabelled ones).
+  segment_owner_ = segment_instance_;
+  segment_wanted_.assign(frame.segments.size(), 0);
+  for (size_t s = 0; s < frame.segments.size(); ++s)
+    segment_wanted_[s] =
+        frame.segments[s].is_thing &&
+        std::find(config_.monitored_categories.begin(), config_.monitored_categories.end(),
+                  frame.segments[s].category) != config_.monitored_categories.end();
+  assignSegmentOwners(frame, registry_, segment_wanted_, owner_params_, &segment_owner_);
   const auto t3 = Clock::now();
 
   for (size_t v = 0; v < voxels_.size(); ++v) {

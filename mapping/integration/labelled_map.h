@@ -31,6 +31,7 @@
 #include "mapping/core/mapping_config.h"
 #include "mapping/core/view_history.h"
 #include "mapping/instances/instance_registry.h"
+#include "mapping/integration/segment_owners.h"
 #include "mapping/octree/labelled_octree.h"
 #include "mapping/registration/session_aligner.h"
 
@@ -91,11 +92,16 @@ class LabelledMap {
   // associated with (0 = none). For evaluation and the detection loop.
   const std::vector<FramePoint>& lastPoints() const { return points_; }
   const std::vector<uint32_t>& lastSegmentInstances() const { return segment_instance_; }
+  // Per segment, the instance it shows: its association, or for a monitored thing segment too
+  // small to associate, the instance most of its pixels fall in (segment_owners.h). For the
+  // detector's evidence; the map itself uses only the association.
+  const std::vector<uint32_t>& lastSegmentOwners() const { return segment_owner_; }
 
   // The view-history parameters a MappingConfig implies.
   static ViewHistoryParams viewHistoryParams(const MappingConfig& config);
   static RegistryParams registryParams(const MappingConfig& config);
   static SessionAlignerParams alignerParams(const MappingConfig& config);
+  static SegmentOwnerParams segmentOwnerParams(const MappingConfig& config);
 
  private:
   void selectPixels(const DecodedFrame& frame);
@@ -108,6 +114,7 @@ class LabelledMap {
   InstanceRegistry registry_;
   ViewHistory views_;
   SessionAligner aligner_;
+  SegmentOwnerParams owner_params_;
   int64_t frames_ = 0;
 
   // Per-frame scratch, kept to avoid allocations.
@@ -124,6 +131,8 @@ class LabelledMap {
   std::vector<uint16_t> segment_class_;
   std::vector<uint8_t> segment_monitored_;
   std::vector<uint32_t> segment_instance_;
+  std::vector<uint32_t> segment_owner_;
+  std::vector<uint8_t> segment_wanted_;  // monitored thing segments (owner lookup)
   std::vector<LabelChange> changes_;
 };
 
