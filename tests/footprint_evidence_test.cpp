@@ -78,6 +78,26 @@ TEST(FootprintEvidence, AnotherClassAtTheVoxelIsContradiction) {
   EXPECT_EQ(e.contradicted(), 25);
 }
 
+TEST(FootprintEvidence, AnotherClassFarAwayIsNoContradiction) {
+  // The same table top, but so far that the depth tolerance exceeds other_class_max_tolerance:
+  // a shelf's back plank a few centimetres behind an object would be "at the voxel" there too.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 1.505f, "table");
+  FootprintEvidenceParams far;
+  far.other_class_max_tolerance = surfaceTolerance(far, 1.5, kVoxel) - 1e-3;
+  FootprintEvidence e = evaluate(s.frame(), nullptr, far);
+  EXPECT_EQ(e.other_class, 0);
+  EXPECT_EQ(e.contradicted(), 0);
+  EXPECT_EQ(e.unlabelled_surface, 25) << "still observed: coverage, not evidence";
+  // Seen through stays evidence at any range: nothing at the voxel is nothing at the voxel.
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 2.5f, "table");
+  EXPECT_EQ(evaluate(s.frame(), nullptr, far).seen_through, 25);
+  // Just within the limit it is a contradiction again.
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 1.505f, "table");
+  far.other_class_max_tolerance = surfaceTolerance(far, 1.5, kVoxel) + 1e-3;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, far).other_class, 25);
+}
+
 TEST(FootprintEvidence, UnlabelledSurfaceIsObservedButNoContradiction) {
   // A segmenter miss: the cup's surface is there but got no label.
   SyntheticFrame s = wallFrame();
