@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "tests/support/synthetic_frame.h"
 
 namespace changemon {
@@ -219,6 +221,47 @@ TEST(FootprintEvidence, FrustumTestRejectsBoxesOutOfView) {
   // A box around the camera straddles the image plane: possibly in view.
   EXPECT_TRUE(ef.boxMayBeInView(
       Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, 1, 1))));
+}
+
+TEST(FootprintEvidence, SphereTestNeverRejectsWhatIsInView) {
+  // Random boxes around a camera at a random pose: whenever a point of a box projects into the
+  // image within range, neither frustum test may have rejected it; far-off boxes are rejected.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> pos(-6, 6), size(0.01, 0.8), angle(-3.1, 3.1), t(0, 1);
+  Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
+  world_T_camera.translation() = Eigen::Vector3d(0.5, -0.3, 1.2);
+  world_T_camera.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  SyntheticFrame s(kW, kH, kFx, world_T_camera, 3.0f);
+  const FootprintEvidenceParams params;
+  EvidenceFrame ef(s.frame(), params);
+  const Eigen::Isometry3d camera_T_world = world_T_camera.inverse();
+  int visible = 0, rejected = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d lo(pos(rng), pos(rng), pos(rng));
+    const Eigen::AlignedBox3d box(lo, lo + Eigen::Vector3d(size(rng), size(rng), size(rng)));
+    bool seen = false;
+    for (int k = 0; k < 200 && !seen; ++k) {
+      const Eigen::Vector3d q =
+          camera_T_world *
+          (box.min() +
+           (box.max() - box.min()).cwiseProduct(Eigen::Vector3d(t(rng), t(rng), t(rng))));
+      const double u = kFx * q.x() / q.z() + (kW - 1) / 2.0,
+                   v = kFx * q.y() / q.z() + (kH - 1) / 2.0;
+      seen = q.z() >= params.min_range && q.z() <= params.max_range && u >= -0.5 && u <= kW - 0.5 &&
+             v >= -0.5 && v <= kH - 0.5;
+    }
+    const bool sphere = ef.sphereMayBeInView(box.center(), 0.5 * box.diagonal().norm());
+    if (seen) {
+      ++visible;
+      EXPECT_TRUE(sphere) << "box " << box.min().transpose() << " .. " << box.max().transpose();
+      EXPECT_TRUE(ef.boxMayBeInView(box));
+    }
+    rejected += sphere ? 0 : 1;
+  }
+  EXPECT_GT(visible, 50);
+  EXPECT_GT(rejected, 1500) << "the sphere test should reject most boxes around the camera";
 }
 
 TEST(FootprintEvidence, ToleranceGrowsWithDepth) {

@@ -26,7 +26,17 @@ EvidenceFrame::EvidenceFrame(const DecodedFrame& frame, const FootprintEvidenceP
       params_(params),
       camera_T_world_(frame.world_T_camera.inverse()),
       segment_instances_(segment_instances),
-      distinct_(std::move(distinct)) {}
+      distinct_(std::move(distinct)) {
+  // Pixel centres span u in [-0.5, width - 0.5]: x / z between these slopes, likewise y.
+  const CameraIntrinsics& k = frame.camera;
+  if (k.fx > 0 && k.fy > 0) {
+    const double x_lo = (-0.5 - k.cx) / k.fx, x_hi = (k.width - 0.5 - k.cx) / k.fx;
+    const double y_lo = (-0.5 - k.cy) / k.fy, y_hi = (k.height - 0.5 - k.cy) / k.fy;
+    side_normals_ = {
+        Eigen::Vector3d(1, 0, -x_lo).normalized(), Eigen::Vector3d(-1, 0, x_hi).normalized(),
+        Eigen::Vector3d(0, 1, -y_lo).normalized(), Eigen::Vector3d(0, -1, y_hi).normalized()};
+  }
+}
 
 const std::vector<uint8_t>& EvidenceFrame::categoryMask(const std::string& category) const {
   for (const auto& [name, mask] : masks_)
@@ -38,8 +48,20 @@ const std::vector<uint8_t>& EvidenceFrame::categoryMask(const std::string& categ
   return masks_.back().second;
 }
 
+bool EvidenceFrame::sphereMayBeInView(const Eigen::Vector3d& world_centre, double radius) const {
+  const Eigen::Vector3d p = camera_T_world_ * world_centre;
+  if (p.z() + radius < params_.min_range || p.z() - radius > params_.max_range) return false;
+  // The four side planes of the image's frustum through the camera centre, inward normals.
+  for (const Eigen::Vector3d& n : side_normals_)
+    if (n.dot(p) < -radius) return false;
+  return true;
+}
+
 bool EvidenceFrame::boxMayBeInView(const Eigen::AlignedBox3d& world_box) const {
   if (world_box.isEmpty()) return false;
+  // One transform rejects most boxes out of view (the cost per frame then grows with the
+  // instances in view, not with all instances); the corners decide for the rest.
+  if (!sphereMayBeInView(world_box.center(), 0.5 * world_box.diagonal().norm())) return false;
   const CameraIntrinsics& k = frame_.camera;
   double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
   int in_front = 0, too_far = 0;

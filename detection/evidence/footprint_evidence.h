@@ -103,6 +103,8 @@ class EvidenceFrame {
   // Conservative frustum test: false only when no part of the box can be in the image within
   // the range limits (used to skip instances before any per-voxel work).
   bool boxMayBeInView(const Eigen::AlignedBox3d& world_box) const;
+  // Cheaper and looser: false only when no part of the sphere can be in view.
+  bool sphereMayBeInView(const Eigen::Vector3d& world_centre, double radius) const;
 
  private:
   const DecodedFrame& frame_;
@@ -110,6 +112,7 @@ class EvidenceFrame {
   Eigen::Isometry3d camera_T_world_;
   const std::vector<uint32_t>* segment_instances_;
   std::function<bool(uint32_t, uint32_t)> distinct_;
+  std::vector<Eigen::Vector3d> side_normals_;  // inward normals of the frustum's side planes
   mutable std::vector<std::pair<std::string, std::vector<uint8_t>>> masks_;
 };
 
