@@ -17,11 +17,21 @@ constexpr int kMaxAddedChecks = 4;
 constexpr double kAddedMaxOccupiedShare = 0.2;
 
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
-// Version 2 adds each instance's count of RETURNED events (the removal hysteresis).
-constexpr uint32_t kDetectorVersion = 2;
+// Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
+// the count of positions (surface points or voxels) each footprint subsample was drawn from.
+constexpr uint32_t kDetectorVersion = 3;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
+// Fewer surface points than this (a young instance's reservoir): voxel centres are checked.
+constexpr size_t kMinSurfacePoints = 16;
+
+// The instance's own surface points where it has enough of them (sub-voxel: thin objects in
+// rows), else its voxel centres.
+const std::vector<Eigen::Vector3f>& evidencePositions(const MonitoredInstance& instance) {
+  return instance.surface_points.size() >= kMinSurfacePoints ? instance.surface_points
+                                                             : instance.voxels;
+}
 
 }  // namespace
 
@@ -46,8 +56,10 @@ VisibilityDetector::VisibilityDetector(const DetectionConfig& config, const Prio
 
 void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& instance) {
   t.info = instance;
-  t.info.voxels =
-      footprintSubsample(instance.voxels, static_cast<size_t>(config_.max_footprint_voxels));
+  const std::vector<Eigen::Vector3f>& positions = evidencePositions(instance);
+  t.info.voxels = footprintSubsample(positions, static_cast<size_t>(config_.max_footprint_voxels));
+  t.source_positions = positions.size();
+  t.info.surface_points.clear();  // only the subsample is kept (and persisted)
   t.source_voxels = instance.voxels.size();
   t.evidence.resetFootprint(t.info.voxels.size());
   t.added_recheck = t.added_pending;
@@ -65,7 +77,8 @@ void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
   Tracked& t = it->second;
   // Grown by at least a tenth (more of it observed, or a merge) while seen present: use the
   // larger footprint. Shrinking is ignored: that is the map carving a leaving object away.
-  const bool grown = instance.voxels.size() * 10 >= t.source_voxels * 11;
+  const bool grown = instance.voxels.size() * 10 >= t.source_voxels * 11 &&
+                     evidencePositions(instance).size() * 10 >= t.source_positions * 11;
   if (grown && t.decided == MonitoredState::kPresent && t.evidence.absentEpisode().frames == 0) {
     int64_t last_seen = t.evidence.lastSeenUtime();
     adoptFootprint(t, instance);
@@ -216,6 +229,7 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
   for (const auto& [id, t] : tracked_) {
     writeMonitoredInstance(os, t.info);
     binio::put<uint64_t>(os, t.source_voxels);
+    binio::put<uint64_t>(os, t.source_positions);
     t.evidence.writeTo(os);
     binio::put(os, static_cast<int8_t>(t.decided));
     binio::put(os, t.supported_frames);
@@ -239,6 +253,9 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
     Tracked t;
     t.info = readMonitoredInstance(is, "tracked instance");
     t.source_voxels = binio::get<uint64_t>(is, "tracked instance source voxels");
+    t.source_positions = version >= 3
+                             ? binio::get<uint64_t>(is, "tracked instance source positions")
+                             : t.source_voxels;
     t.evidence = InstanceEvidenceState::readFrom(is);
     if (t.evidence.footprintSize() != t.info.voxels.size())
       throw std::runtime_error("tracked instance " + std::to_string(t.info.id) + ": evidence for " +

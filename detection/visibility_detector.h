@@ -11,8 +11,10 @@
 //  - RETURNED: a removed instance supported again;
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
 //    first_seen) saw empty: seen through or another class there, hardly ever its own class.
-// Cost per frame: a frustum test per tracked instance, then bounded per-voxel work
-// (max_footprint_voxels) for the instances in view only.
+// The positions checked per instance ("footprint" below): its surface points inside voxels it
+// owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
+// max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then
+// bounded per-position work for the instances in view only.
 
 #include <cstdint>
 #include <functional>
@@ -87,8 +89,12 @@ class VisibilityDetector {
 
  private:
   struct Tracked {
-    MonitoredInstance info;    // footprint = the subsample in use
-    size_t source_voxels = 0;  // voxel count the subsample was drawn from
+    MonitoredInstance info;    // voxels = the subsample of evidence positions in use
+    size_t source_voxels = 0;  // the instance's voxel count when that subsample was drawn
+    // The positions it was drawn from (surface points, or voxels): a new subsample is drawn
+    // when both have grown by a tenth, so the evidence gathered so far is not reset for a
+    // footprint that changed little where it is checked.
+    size_t source_positions = 0;
     InstanceEvidenceState evidence;
     MonitoredState decided = MonitoredState::kPresent;  // kPresent or kRemoved
     int32_t supported_frames = 0;  // frames this detector saw it supported, ever

@@ -360,3 +360,70 @@ TEST(VisibilityDetector, FootprintSubsampleIsBoundedAndOrderIndependent) {
 
 }  // namespace
 }  // namespace changemon
+
+namespace changemon {
+namespace {
+
+// A book 2.5 cm thick beside another, 0.75 m from the camera (2.7 px per cm): its 2 cm voxels
+// are centred at x = 0.01 (on it) and x = 0.03 (on the neighbour, 0.025 .. 0.05). Removed, its
+// first voxel column is seen through and its second still shows the neighbour's book: half
+// and half, no decision. Its own surface points (x 0.003 .. 0.018) are all seen through.
+TEST(VisibilityDetector, AThinBookIsCheckedAtItsOwnSurfacePointsNotAtVoxelsItShares) {
+  constexpr float kZ = 0.75f;
+  constexpr int kThinU0 = 80, kThinU1 = 86, kNeighbourU0 = 87, kNeighbourU1 = 92;
+  constexpr int kRow0 = 46, kRow1 = 73;  // y -0.04 .. 0.04 at 0.75 m
+  auto frame = [&](bool thin_present, int64_t utime, const std::string& session) {
+    SyntheticFrame s(kW, kH, kFx, Eigen::Isometry3d::Identity(), 3.0f);
+    if (thin_present) s.paint(kThinU0, kThinU1, kRow0, kRow1, kZ, "book");
+    // The neighbour is another segment of the same class (the segmenter's other instance).
+    s.paint(kNeighbourU0, kNeighbourU1, kRow0, kRow1, kZ, "book");
+    DecodedFrame f = s.frame();
+    f.session_id = session;
+    f.utime = utime;
+    return f;
+  };
+  auto thinBook = [&](bool with_points) {
+    MonitoredInstance m;
+    m.id = 5;
+    m.category = "book";
+    m.voxels = voxelBlock({0.01, -0.04, kZ}, {0.03, 0.04, kZ}, kVoxel);
+    m.bbox = Eigen::AlignedBox3d(Eigen::Vector3d(0.0, -0.05, kZ - 0.01),
+                                 Eigen::Vector3d(0.04, 0.05, kZ + 0.01));
+    m.voxel_size = kVoxel;
+    m.first_seen_utime = m.last_seen_utime = 1000000;
+    m.first_session = "t0";
+    if (with_points) m.surface_points = voxelBlock({0.003, -0.04, kZ}, {0.018, 0.04, kZ}, 0.005);
+    return m;
+  };
+  for (bool with_points : {false, true}) {
+    SCOPED_TRACE(with_points ? "surface points" : "voxel centres");
+    VisibilityDetector d{DetectionConfig{}};
+    const MonitoredInstance book = thinBook(with_points);
+    if (with_points) {
+      ASSERT_GE(book.surface_points.size(), 16u);  // enough to be used
+    }
+    d.upsertInstance(book);
+    std::vector<ChangeEvent> events;
+    for (int i = 0; i < 20; ++i) {
+      auto ev = d.processFrame(frame(true, 1000000 + i * kFramePeriod, "t0"));
+      events.insert(events.end(), ev.begin(), ev.end());
+    }
+    EXPECT_TRUE(events.empty());
+    EXPECT_EQ(d.status(5)->state, MonitoredState::kPresent);
+    for (int i = 0; i < 20; ++i) {
+      auto ev = d.processFrame(frame(false, 9000000 + i * kFramePeriod, "t1"));
+      events.insert(events.end(), ev.begin(), ev.end());
+    }
+    if (!with_points) {
+      EXPECT_TRUE(events.empty()) << "half its voxels show the neighbour: no decision";
+      continue;
+    }
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+    EXPECT_FLOAT_EQ(events[0].contradicted_fraction, 1.0f);
+    EXPECT_EQ(events[0].voxel_count, 10) << "the event counts the instance's voxels, not points";
+  }
+}
+
+}  // namespace
+}  // namespace changemon

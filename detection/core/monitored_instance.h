@@ -16,7 +16,12 @@ struct MonitoredInstance {
   std::string category;
   Eigen::AlignedBox3d bbox;             // world, metres
   std::vector<Eigen::Vector3f> voxels;  // world centres of its footprint voxels
-  double voxel_size = 0.02;             // m
+  // Sampled points of its surface (its reservoir) that lie in voxels it owns: where the object
+  // really is inside those voxels. A book 2.5 cm thick shares most 2 cm voxels with the books
+  // beside it; its own points sit on its spine, so the visibility detector checks these rather
+  // than voxel centres when there are enough (empty: the glue had none).
+  std::vector<Eigen::Vector3f> surface_points;
+  double voxel_size = 0.02;  // m
   int64_t first_seen_utime = 0;
   int64_t last_seen_utime = 0;
   std::string first_session;
