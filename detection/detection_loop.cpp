@@ -1,7 +1,6 @@
 #include "detection/detection_loop.h"
 
 #include <algorithm>
-#include <cmath>
 #include <sstream>
 #include <stdexcept>
 
@@ -22,14 +21,9 @@ MonitoredInstance monitoredInstanceOf(const InstanceRegistry& registry, uint32_t
   m.voxel_size = registry.resolution();
   m.voxels.reserve(r->footprint.size());
   for (const auto& key : r->footprint) m.voxels.push_back(registry.voxelCenter(key).cast<float>());
-  const double inv_res = 1.0 / registry.resolution();
   for (const Eigen::Vector3f& q : r->sample.points()) {
-    // OctoMap's coordToKey, as the map computed the points' voxels.
-    const double kx = std::floor(q.x() * inv_res) + 32768.0,
-                 ky = std::floor(q.y() * inv_res) + 32768.0,
-                 kz = std::floor(q.z() * inv_res) + 32768.0;
-    if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
-    if (registry.instanceAt(octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz))) == r->id)
+    octomap::OcTreeKey key;
+    if (registry.keyOf(q.cast<double>(), &key) && registry.instanceAt(key) == r->id)
       m.surface_points.push_back(q);
   }
   Eigen::Vector3d lo, hi;

@@ -42,7 +42,6 @@ class SegmentOwnersTest : public ::testing::Test {
   }
   std::vector<uint32_t> owners(std::vector<uint32_t> start, std::vector<uint8_t> wanted) {
     SegmentOwnerParams p;
-    p.resolution = kRes;
     assignSegmentOwners(frame_.frame(), registry_, wanted, p, &start);
     return start;
   }

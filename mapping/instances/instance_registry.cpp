@@ -1,6 +1,7 @@
 #include "mapping/instances/instance_registry.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "mapping/io/binary_stream.h"
@@ -173,6 +174,16 @@ PointReservoir* InstanceRegistry::sampleOf(uint32_t id) {
 
 void InstanceRegistry::setState(uint32_t id, InstanceState state) {
   if (InstanceRecord* r = mutableRecord(id)) r->state = state;
+}
+
+bool InstanceRegistry::keyOf(const Eigen::Vector3d& p, octomap::OcTreeKey* key) const {
+  // OctoMap's coordToKey: floor(x / resolution) + 32768, within the 16-bit key range.
+  const double kx = std::floor(p.x() / resolution_) + 32768.0,
+               ky = std::floor(p.y() / resolution_) + 32768.0,
+               kz = std::floor(p.z() / resolution_) + 32768.0;
+  if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) return false;
+  *key = octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz));
+  return true;
 }
 
 Eigen::Vector3d InstanceRegistry::voxelCenter(const octomap::OcTreeKey& key) const {

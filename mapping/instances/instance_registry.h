@@ -125,6 +125,8 @@ class InstanceRegistry {
   // Footprint box (outer voxel faces); false when the footprint is empty.
   bool bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const;
   Eigen::Vector3d voxelCenter(const octomap::OcTreeKey& key) const;
+  // The voxel holding a world point (false outside the key range), as the map computes it.
+  bool keyOf(const Eigen::Vector3d& p, octomap::OcTreeKey* key) const;
   InstanceInfo info(uint32_t id) const;
   std::vector<InstanceInfo> infos(bool confirmed_only) const;  // ascending id
   size_t confirmedCount() const;

@@ -106,7 +106,6 @@ SessionAlignerParams LabelledMap::alignerParams(const MappingConfig& c) {
 
 SegmentOwnerParams LabelledMap::segmentOwnerParams(const MappingConfig& c) {
   SegmentOwnerParams p;
-  p.resolution = c.resolution;
   p.min_range = c.min_range;
   p.max_range = c.max_range;
   return p;

@@ -26,7 +26,6 @@ void assignSegmentOwners(const DecodedFrame& frame, const InstanceRegistry& regi
     if (s >= 0 && size_t(s) < n_seg && wanted[size_t(s)] && (*owners)[size_t(s)] == 0)
       pixels[size_t(s)].push_back(uint32_t(i));
   }
-  const double inv_res = 1.0 / params.resolution;
   std::vector<std::pair<uint32_t, int>> hits;  // (root, pixels), few entries
   for (size_t s = 0; s < n_seg; ++s) {
     const auto& px = pixels[s];
@@ -43,12 +42,9 @@ void assignSegmentOwners(const DecodedFrame& frame, const InstanceRegistry& regi
       const Eigen::Vector3d p =
           frame.world_T_camera *
           pixelToCamera(frame.camera, double(i % uint32_t(w)), double(i / uint32_t(w)), double(d));
-      const double kx = std::floor(p.x() * inv_res) + 32768.0,
-                   ky = std::floor(p.y() * inv_res) + 32768.0,
-                   kz = std::floor(p.z() * inv_res) + 32768.0;
-      if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
-      const uint32_t owner =
-          registry.instanceAt(octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz)));
+      octomap::OcTreeKey key;
+      if (!registry.keyOf(p, &key)) continue;
+      const uint32_t owner = registry.instanceAt(key);
       if (owner == 0) continue;
       const InstanceRecord* rec = registry.instance(owner);
       if (!rec || rec->class_id != cls) continue;

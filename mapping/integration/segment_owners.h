@@ -19,7 +19,6 @@
 namespace changemon {
 
 struct SegmentOwnerParams {
-  double resolution = 0.02;  // m, the map's
   double min_range = 0.1, max_range = 5.0;
   int max_pixels = 256;    // pixels looked up per segment (evenly strided)
   int min_hits = 2;        // pixels in the owner's voxels
