@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <random>
@@ -77,6 +79,29 @@ class DaemonServiceTest : public ::testing::Test {
     return test::rejectCountOf(s, reason);
   }
 
+  // How the kill -9 test draws its kill moments.
+  struct KillSchedule {
+    int kills = 20;
+    int min_delay_ms = 150;          // a kill this long after the start, at the least ...
+    int max_delay_ms = 1500;         // ... and at the most
+    double snapshot_period_s = 0.3;  // of the killed runs
+    // > 0: three kills in four wait until the run has saved a snapshot of its own, then at most
+    // this long; so every such kill finds the scan further on, and the kills spread over all of
+    // it even when a snapshot takes longer than integrating a frame.
+    int after_own_snapshot_max_ms = 0;
+    // The snapshot period of the runs killed without waiting (when after_own_snapshot_max_ms >
+    // 0): long, so that the restart replays, and decides again, everything that run decided
+    // (an instance removed and returned in that stretch included).
+    double ungated_snapshot_period_s = 0.3;
+    // The reference must decide at this many distinct frames at least.
+    size_t min_decision_frames = 1;
+  };
+  static void killNineRun(const std::vector<std::string>& settings, const char* test_name,
+                          const KillSchedule& schedule);
+  static void printKillSpread(const char* test_name, const std::string& bus_log,
+                              const std::vector<ChangeEvent>& expected,
+                              const std::vector<size_t>& journaled_at_kill);
+
   static test::TempDir* scene_;
 };
 test::TempDir* DaemonServiceTest::scene_ = nullptr;
@@ -94,6 +119,27 @@ void collectPublished(const std::string& output_log, std::set<int64_t>* seqs) {
     }
   } catch (const std::exception&) {
   }
+}
+
+// The newest snapshot generation in a state directory (state-N.chm appears only once complete),
+// -1 when there is none.
+int64_t newestGeneration(const std::string& dir) {
+  int64_t newest = -1;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("state-", 0) == 0 && name.size() > 10 &&
+        name.compare(name.size() - 4, 4, ".chm") == 0)
+      newest = std::max<int64_t>(newest, std::atoll(name.c_str() + 6));
+  }
+  return newest;
+}
+
+// Whether a child has exited, without reaping it.
+bool hasExited(pid_t pid) {
+  siginfo_t info{};
+  return waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOHANG | WNOWAIT) == 0 &&
+         info.si_pid == pid;
 }
 
 // Identity of a decision: which instance changed how, decided at which frame.
@@ -237,10 +283,60 @@ TEST_F(DaemonServiceTest, SigtermDrainsAndSavesAndTheNextStartContinues) {
     EXPECT_EQ(eventToJsonLine(journal[i]), eventToJsonLine(expected[i])) << "event " << i;
 }
 
+// A restart that reads again frames in which an instance was removed and then returned decides
+// both again: neither may be announced a second time (the journal's last kind of the instance,
+// RETURNED, does not make the replayed REMOVED a duplicate). The k-NN detector deciding every 20
+// frames removes some instances at its first decision of the second pass and returns them at
+// the next; the run is killed once the return is journalled and before any snapshot, so the
+// restart replays the whole scan.
+TEST_F(DaemonServiceTest, RestartReplayingARemovalAndItsReturnAnnouncesNeitherAgain) {
+  const std::vector<std::string> knn = {"--set", "detection.detector=knn",
+                                        "--set", "detection.knn_every_frames=20",
+                                        "--set", "state.snapshot_period_s=3600"};
+  test::TempDir reference, run;
+  ASSERT_EQ(runDaemon(daemonArgs(scanLog(), reference / "out.lcmlog", reference / "state", 0, knn),
+                      reference / "log"),
+            0);
+  auto expected = readEventsJsonl(reference / "state/events.jsonl");
+  size_t returned_at = 0;  // journal lines up to the first return of a removed instance
+  std::set<int64_t> removed;
+  for (size_t i = 0; i < expected.size() && returned_at == 0; ++i) {
+    if (expected[i].kind == ChangeKind::kRemoved) removed.insert(expected[i].instance_id);
+    if (expected[i].kind == ChangeKind::kReturned && removed.count(expected[i].instance_id))
+      returned_at = i + 1;
+  }
+  ASSERT_GT(returned_at, 0u) << "the reference returns no removed instance";
+  ASSERT_LT(returned_at, expected.size());
+
+  pid_t pid = spawn(daemonArgs(scanLog(), run / "out1.lcmlog", run / "state", 0, knn), run / "log");
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  auto journalled = [&] {
+    const std::string text = test::readTextFile(run / "state/events.jsonl");
+    return static_cast<size_t>(std::count(text.begin(), text.end(), '\n'));
+  };
+  while (journalled() < returned_at && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  ASSERT_EQ(waitFor(pid, 10), -SIGKILL) << "the run ended before it could be killed";
+  const size_t before_restart = journalled();
+  ASSERT_GE(before_restart, returned_at);
+  ASSERT_LT(before_restart, expected.size()) << "killed too late to replay anything undecided";
+  ASSERT_LT(newestGeneration(run / "state"), 0) << "a snapshot was saved: nothing is replayed";
+
+  ASSERT_EQ(
+      runDaemon(daemonArgs(scanLog(), run / "out2.lcmlog", run / "state", 0, knn), run / "log"), 0);
+  auto journal = readEventsJsonl(run / "state/events.jsonl");
+  ASSERT_EQ(journal.size(), expected.size()) << "killed after " << before_restart << " events";
+  for (size_t i = 0; i < journal.size(); ++i)
+    EXPECT_EQ(eventToJsonLine(journal[i]), eventToJsonLine(expected[i])) << "event " << i;
+}
+
 // The kill -9 test publishes over udpm, recorded by lcm-logger, so "reached the bus" means what
 // it says (a file:// output loses its buffered tail at a kill). udpm is only allowed inside a
-// private network namespace: the outer test re-runs this binary inside one.
-TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
+// private network namespace: the outer test re-runs this binary (only `test_name`) inside one.
+// `settings` are extra --set pairs for every run, the reference included.
+void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, const char* test_name,
+                                    const KillSchedule& schedule) {
   if (!std::getenv("CHANGEMON_IN_NETNS")) {
     char self[4096];
     ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
@@ -248,40 +344,77 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
     self[n] = 0;
     auto r = test::runCommand(test::inPrivateNetworkNamespace(
         "CHANGEMON_IN_NETNS=1 " + test::shellQuote(self) +
-        " --gtest_filter=DaemonServiceTest.KillNineAtRandomMomentsLosesNoEventAndRepeatsNone"));
+        " --gtest_also_run_disabled_tests --gtest_filter=DaemonServiceTest." + test_name));
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
+    // The inner run's account of where the kills landed, for the outer log.
+    for (size_t at = r.output.find("kill -9 ["); at != std::string::npos;
+         at = r.output.find("kill -9 [", at + 1))
+      std::printf("%s\n", r.output.substr(at, r.output.find('\n', at) - at).c_str());
     return;
   }
+  auto withSettings = [&](std::vector<std::string> extra) {
+    for (const auto& kv : settings) extra.insert(extra.end(), {"--set", kv});
+    return extra;
+  };
   const std::string bus = "udpm://239.255.76.69:7669?ttl=0";
   test::TempDir reference, run;
   ASSERT_EQ(runDaemon(daemonArgs(scanLog(), reference / "out.lcmlog", reference / "state", 0,
-                                 {"--set", "state.snapshot_period_s=0.5"}),
+                                 withSettings({"--set", "state.snapshot_period_s=0.5"})),
                       reference / "log"),
             0);
   auto expected = readEventsJsonl(reference / "state/events.jsonl");
   ASSERT_FALSE(expected.empty());
+  std::set<int64_t> decision_utimes;
+  for (const auto& e : expected) decision_utimes.insert(e.utime);
+  ASSERT_GE(decision_utimes.size(), schedule.min_decision_frames)
+      << "the reference decides at too few moments for the kills to fall between decisions";
 
-  pid_t logger = spawn({"/usr/bin/lcm-logger", "--lcm-url=" + bus, "-c", "CHANGEMON_EVENTS", "-f",
-                        run / "bus.lcmlog"},
+  // The status messages go on the bus log too: their last_frame_utime says how far each killed
+  // run got, so the test can show that the kills are spread over the scan.
+  pid_t logger = spawn({"/usr/bin/lcm-logger", "--lcm-url=" + bus, "-c",
+                        "CHANGEMON_EVENTS|CHANGEMON_STATUS", "-f", run / "bus.lcmlog"},
                        run / "logger.log");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   auto args = [&](double snapshot_s) {
-    auto a = daemonArgs(scanLog(), run / "unused.lcmlog", run / "state", 0,
-                        {"--set", "state.snapshot_period_s=" + std::to_string(snapshot_s)});
+    auto a = daemonArgs(
+        scanLog(), run / "unused.lcmlog", run / "state", 0,
+        withSettings({"--set", "state.snapshot_period_s=" + std::to_string(snapshot_s)}));
     for (auto& x : a)
       if (x.rfind("lcm.output_url=", 0) == 0) x = "lcm.output_url=" + bus;
     return a;
   };
   std::mt19937_64 rng(20261213);
-  std::uniform_int_distribution<int> delay_ms(150, 1500);
+  std::uniform_int_distribution<int> delay_ms(schedule.min_delay_ms, schedule.max_delay_ms);
+  std::uniform_int_distribution<int> after_snapshot_ms(0, schedule.after_own_snapshot_max_ms);
+  std::bernoulli_distribution gated(0.75);
   int kills = 0;
-  for (int attempt = 0; attempt < 60 && kills < 20; ++attempt) {
-    pid_t pid = spawn(args(0.3), run / "log");
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-    if (kill(pid, SIGKILL) == 0 && waitFor(pid, 10) == -SIGKILL) ++kills;
+  std::vector<size_t> journaled_at_kill;
+  for (int attempt = 0; attempt < 3 * schedule.kills && kills < schedule.kills; ++attempt) {
+    const int64_t generation = newestGeneration(run / "state");
+    // (No draw without gating: the visibility test's kill moments stay what they were.)
+    const bool wait_for_snapshot = schedule.after_own_snapshot_max_ms > 0 && gated(rng);
+    pid_t pid = spawn(
+        args(wait_for_snapshot ? schedule.snapshot_period_s : schedule.ungated_snapshot_period_s),
+        run / "log");
+    if (wait_for_snapshot) {
+      // The run made progress of its own (a snapshot newer than the one it loaded) or the scan
+      // is done (it exited, or it has nothing to save): then a moment in what comes next.
+      auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+      while (newestGeneration(run / "state") <= generation && !hasExited(pid) &&
+             std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      std::this_thread::sleep_for(std::chrono::milliseconds(after_snapshot_ms(rng)));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+    }
+    if (kill(pid, SIGKILL) == 0 && waitFor(pid, 10) == -SIGKILL) {
+      ++kills;
+      const std::string lines = test::readTextFile(run / "state/events.jsonl");
+      journaled_at_kill.push_back(std::count(lines.begin(), lines.end(), '\n'));
+    }
   }
-  EXPECT_EQ(kills, 20);
+  EXPECT_EQ(kills, schedule.kills);
   ASSERT_EQ(runDaemon(args(60), run / "log"), 0)
       << test::runCommand("tail -30 " + run / "log").output;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -295,16 +428,117 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
     got.push_back(changeKey(journal[i]));
   }
   for (const auto& e : expected) want.push_back(changeKey(e));
-  EXPECT_EQ(got, want) << "the interrupted run decided differently";
+  if (got != want) {
+    // Where the two first part, with the interrupted run's log around the restarts, since the
+    // whole lists are too long for a failure message.
+    size_t i = 0;
+    while (i < got.size() && i < want.size() && got[i] == want[i]) ++i;
+    std::string around;
+    for (size_t j = i; j < i + 8; ++j)
+      around += "\n  #" + std::to_string(j + 1) + " got " + (j < got.size() ? got[j] : "-") +
+                ", want " + (j < want.size() ? want[j] : "-");
+    ADD_FAILURE() << "the interrupted run decided differently: " << got.size() << " events, "
+                  << want.size() << " in the reference; first difference at event " << i + 1
+                  << around << "\n"
+                  << test::runCommand("cut -c1-200 " + run / "state/events.jsonl").output
+                  << test::runCommand("grep -E 'journal|state: loaded|starting' " + run / "log" +
+                                      " | tail -60")
+                         .output;
+  }
   // ... and with the same evidence behind each decision (the snapshots carry the detectors'
   // state, so a restart does not start gathering evidence afresh).
   if (journal.size() == expected.size()) {
     for (size_t i = 0; i < journal.size(); ++i)
       EXPECT_EQ(eventToJsonLine(journal[i]), eventToJsonLine(expected[i])) << "event " << i;
   }
+  // For a post-mortem: CHANGEMON_KEEP_KILL_RUN=DIR keeps the interrupted run's files there.
+  if (const char* keep = std::getenv("CHANGEMON_KEEP_KILL_RUN"))
+    test::runCommand("rm -rf " + std::string(keep) + " && cp -r " + run.path() + " " + keep);
   std::set<int64_t> published_seqs;
   collectPublished(run / "bus.lcmlog", &published_seqs);
   for (const auto& e : journal) EXPECT_TRUE(published_seqs.count(e.event_seq)) << e.event_seq;
+
+  printKillSpread(test_name, run / "bus.lcmlog", expected, journaled_at_kill);
+}
+
+// Where the kills landed: per killed run that got to publish a status, the scan frame it had
+// reached (its last status's last_frame_utime; runs are told apart by uptime_s starting again),
+// against the session change and the frames the reference decided at.
+void DaemonServiceTest::printKillSpread(const char* test_name, const std::string& bus_log,
+                                        const std::vector<ChangeEvent>& expected,
+                                        const std::vector<size_t>& journaled_at_kill) {
+  std::vector<int64_t> frame_utimes;
+  int64_t second_session_utime = 0;
+  {
+    LcmLogReader reader(scanLog());
+    std::string first_session;
+    while (auto m = reader.next()) {
+      rgbd_frame_t msg;
+      if (m->channel != "CHANGEMON_FRAMES" || !decodeMessage(m->data, &msg)) continue;
+      frame_utimes.push_back(msg.utime);
+      if (first_session.empty()) first_session = msg.session_id;
+      if (msg.session_id != first_session && second_session_utime == 0)
+        second_session_utime = msg.utime;
+    }
+  }
+  auto frameIndex = [&](int64_t utime) {
+    return std::upper_bound(frame_utimes.begin(), frame_utimes.end(), utime) -
+           frame_utimes.begin();  // frames integrated up to and including `utime`
+  };
+  std::vector<int64_t> reached;  // per run, the last frame utime of its last status
+  double last_uptime = 1e300;
+  for (const status_t& s : statuses(bus_log)) {
+    if (s.uptime_s < last_uptime) reached.push_back(0);
+    reached.back() = std::max(reached.back(), s.last_frame_utime);
+    last_uptime = s.uptime_s;
+  }
+  if (!reached.empty()) reached.pop_back();  // the final, uninterrupted run
+  int before = 0, after = 0;
+  std::string frames, journaled;
+  for (int64_t utime : reached) {
+    (utime >= second_session_utime ? after : before)++;
+    frames += " " + std::to_string(frameIndex(utime));
+  }
+  for (size_t n : journaled_at_kill) journaled += " " + std::to_string(n);
+  std::set<int64_t> decided;
+  for (const auto& e : expected) decided.insert(frameIndex(e.utime));
+  std::string decisions;
+  for (int64_t f : decided) decisions += " " + std::to_string(f);
+  std::printf(
+      "kill -9 [%s]: %zu killed runs published a status; frame reached:%s; %d before the "
+      "session change (frame %td), %d after; reference decided at frames:%s; events journaled "
+      "at each kill:%s\n",
+      test_name, reached.size(), frames.c_str(), before, frameIndex(second_session_utime - 1),
+      after, decisions.c_str(), journaled.c_str());
+}
+
+TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
+  killNineRun({}, "KillNineAtRandomMomentsLosesNoEventAndRepeatsNone", KillSchedule{});
+}
+
+// The k-NN classifier keeps a whole session's fresh points and decides from them, so its
+// snapshot section is large (MBs) and its decisions come in bursts. knn_every_frames = 20: it
+// decides at frames 20, 40, 60 and 80 of the second pass (the first has nothing to compare
+// with) and, since 20 does not divide the pass's 90 frames, once more at the end of input
+// (with the session-end-only ADDED check); at session end only, all its decisions would come at
+// one moment, after the last frame, and kills during the scan would test none of them. Kills
+// mostly wait for the run's own snapshot (snapshots take longer than frames here, so fixed
+// delays would kill every run before it got further than the last), and one in four comes
+// after a stretch without a snapshot, so that the restart decides a removal and a return
+// again that it had journalled already.
+// DISABLED until the mapping state restores exactly (see
+// PipelineSnapshotTest.DISABLED_KnnRestoredMidScanDecidesLikeTheUninterruptedRun): a restart
+// mid-scan makes other instances (other ids, footprints) than the uninterrupted run, which the
+// k-NN decisions show. Run it with --gtest_also_run_disabled_tests.
+TEST_F(DaemonServiceTest, DISABLED_KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone) {
+  KillSchedule schedule;
+  schedule.kills = 24;
+  schedule.snapshot_period_s = 0.25;
+  schedule.after_own_snapshot_max_ms = 700;
+  schedule.ungated_snapshot_period_s = 2.0;
+  schedule.min_decision_frames = 5;
+  killNineRun({"detection.detector=knn", "detection.knn_every_frames=20"},
+              "DISABLED_KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone", schedule);
 }
 
 }  // namespace

@@ -35,6 +35,12 @@ double secondsSince(Clock::time_point t) {
 
 constexpr const char* kPublishedFile = "events.published";
 
+// Which decision an event is: the same change of the same instance decided at the same frame.
+std::string decisionKey(const ChangeEvent& e) {
+  return e.rig_id + "/" + std::to_string(e.instance_id) + "/" + changeKindName(e.kind) + "@" +
+         std::to_string(e.utime);
+}
+
 }  // namespace
 
 ChangeDaemon::ChangeDaemon(AppConfig config)
@@ -102,6 +108,26 @@ bool ChangeDaemon::loadState() {
                  journal_.lastEventSeq());
   } catch (const std::exception& e) {
     setStateError(std::string("event journal: ") + e.what());
+  }
+  // Journalled events decided at or after the snapshot's newest frame of their rig: reading
+  // those frames again decides them again. (Not "after the snapshot's last_event_seq": a run
+  // that has not caught up with the journal yet saves snapshots whose journal already holds
+  // the events of frames it has still to integrate.)
+  if (journal_.isOpen() && journal_.lastEventSeq() > 0) {
+    try {
+      for (const ChangeEvent& e : readEventsJsonl(journal_.path())) {
+        auto clock = restored_clocks_.find(e.rig_id);
+        if (clock == restored_clocks_.end() || e.utime >= clock->second)
+          journalled_after_snapshot_.insert(decisionKey(e));
+      }
+      if (!journalled_after_snapshot_.empty())
+        spdlog::info(
+            "journal: {} events are from frames after the snapshot; decided again, they are not "
+            "announced twice",
+            journalled_after_snapshot_.size());
+    } catch (const std::exception& e) {
+      spdlog::error("journal: cannot re-read the events after the snapshot: {}", e.what());
+    }
   }
   // The publication mark: event_seq of the last event handed to LCM.
   std::string published_path = dir + "/" + kPublishedFile;
@@ -218,6 +244,13 @@ void ChangeDaemon::processFrame(const rgbd_frame_t& msg) {
 }
 
 void ChangeDaemon::announce(ChangeEvent event) {
+  if (auto it = journalled_after_snapshot_.find(decisionKey(event));
+      it != journalled_after_snapshot_.end()) {
+    journalled_after_snapshot_.erase(it);
+    spdlog::debug("instance {} {} decided again from frames after the snapshot; already announced",
+                  event.instance_id, changeKindName(event.kind));
+    return;
+  }
   if (journal_.isOpen() && journal_.isDuplicate(event)) {
     spdlog::debug("instance {} {} decided again after a restart; already announced",
                   event.instance_id, changeKindName(event.kind));

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -72,6 +73,11 @@ class ChangeDaemon {
   std::unique_ptr<StateStore> store_;
   EventJournal journal_;
   std::map<std::string, int64_t> restored_clocks_;  // per rig, the snapshot's newest frame
+  // Decisions (decisionKey) in the journal from frames at or after the loaded snapshot's newest
+  // frame of their rig: when the input is read again those frames decide them again, and each
+  // is then skipped once. The journal's last kind per instance cannot tell them from a new
+  // change when an instance was removed and returned again in that stretch.
+  std::multiset<std::string> journalled_after_snapshot_;
   int64_t published_seq_ = 0;
   int published_fd_ = -1;
 
