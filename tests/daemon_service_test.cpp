@@ -342,9 +342,9 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
     ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
     ASSERT_GT(n, 0);
     self[n] = 0;
-    auto r = test::runCommand(test::inPrivateNetworkNamespace(
-        "CHANGEMON_IN_NETNS=1 " + test::shellQuote(self) +
-        " --gtest_also_run_disabled_tests --gtest_filter=DaemonServiceTest." + test_name));
+    auto r = test::runCommand(
+        test::inPrivateNetworkNamespace("CHANGEMON_IN_NETNS=1 " + test::shellQuote(self) +
+                                        " --gtest_filter=DaemonServiceTest." + test_name));
     EXPECT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
     // The inner run's account of where the kills landed, for the outer log.
@@ -526,11 +526,7 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
 // delays would kill every run before it got further than the last), and one in four comes
 // after a stretch without a snapshot, so that the restart decides a removal and a return
 // again that it had journalled already.
-// DISABLED until the mapping state restores exactly (see
-// PipelineSnapshotTest.DISABLED_KnnRestoredMidScanDecidesLikeTheUninterruptedRun): a restart
-// mid-scan makes other instances (other ids, footprints) than the uninterrupted run, which the
-// k-NN decisions show. Run it with --gtest_also_run_disabled_tests.
-TEST_F(DaemonServiceTest, DISABLED_KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone) {
+TEST_F(DaemonServiceTest, KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone) {
   KillSchedule schedule;
   schedule.kills = 24;
   schedule.snapshot_period_s = 0.25;
@@ -538,7 +534,7 @@ TEST_F(DaemonServiceTest, DISABLED_KillNineWithTheKnnDetectorLosesNoEventAndRepe
   schedule.ungated_snapshot_period_s = 2.0;
   schedule.min_decision_frames = 5;
   killNineRun({"detection.detector=knn", "detection.knn_every_frames=20"},
-              "DISABLED_KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone", schedule);
+              "KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone", schedule);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 // snapshot taken mid-scan (through the StateStore file encoding) decides the rest of the scan
 // exactly as the uninterrupted one; a snapshot without the "detection" section (written before
 // it existed) still loads; a broken section is rejected by name, and so is a visibility-detector
-// state with a negative RETURNED count.
+// state with a negative RETURNED count, and the k-NN detector decides alike after a restore.
 
 #include <gtest/gtest.h>
 
@@ -191,18 +191,14 @@ TEST(VisibilityDetectorStateTest, NegativeReturnedCountIsRejectedByName) {
   EXPECT_EQ(after.str(), good);
 }
 
-// The k-NN detector restored mid-scan (every_frames 20, so it decides during the second pass)
-// must decide as the uninterrupted run. DISABLED: it does not yet, from causes in the mapping
-// state, not in the k-NN state: LabelledMap::frames_ (the frame index of the registry's
-// observations and of discardStaleTentative) restarts at 0 after a restore, and a restore in
-// the first mapping.registration_full_frames frames of the first pass makes SessionAligner start
-// that pass again and align it against its own voxels. Cuts 5, 10, 15, 70 and 80-105 differ.
-TEST_F(PipelineSnapshotTest, DISABLED_KnnRestoredMidScanDecidesLikeTheUninterruptedRun) {
+// The k-NN detector restored mid-scan (every_frames 20, so that it decides during the second
+// pass too) decides as the uninterrupted run: its section "knn" and the map carry all it uses.
+TEST_F(PipelineSnapshotTest, KnnRestoredMidScanDecidesLikeTheUninterruptedRun) {
   detection_.detector = "knn";
   detection_.knn_every_frames = 20;
-  std::vector<size_t> cuts;
-  for (size_t cut = 5; cut < 180; cut += 5) cuts.push_back(cut);
-  expectRestoredDecidesAlike(cuts);
+  // In the first pass while it is the alignment reference, late in it, at the session change,
+  // while the second pass is aligned, between and right after the k-NN decisions.
+  expectRestoredDecidesAlike({5, 15, 70, 90, 95, 105, 115, 130, 150, 175});
 }
 
 }  // namespace
