@@ -87,6 +87,8 @@ class LabelledMap {
   const ViewHistory& viewHistory() const { return views_; }
   const MappingConfig& config() const { return config_; }
   int64_t framesIntegrated() const { return frames_; }
+  // A restored map continues the count (mapping/io/map_state.cpp), so frame indices stay ordered.
+  void restoreFramesIntegrated(int64_t frames) { frames_ = frames; }
 
   // The last integrated frame: its used points and, per segment, the instance root it was
   // associated with (0 = none). For evaluation and the detection loop.

@@ -1,5 +1,6 @@
 #include "mapping/io/map_state.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -8,6 +9,9 @@ namespace changemon {
 namespace {
 constexpr const char* kViewHistory = "view_history";
 constexpr const char* kAlignment = "alignment";
+// How many frames the map has integrated: the registry's frame indices (frames seen, idle
+// tentative instances) count on from it after a restart. Text: "frames_integrated N".
+constexpr const char* kProgress = "map_progress";
 }  // namespace
 
 StateSnapshot mapStateSnapshot(const LabelledOcTree& tree, const InstanceRegistry& registry,
@@ -64,8 +68,9 @@ StateSnapshot labelledMapSnapshot(const LabelledMap& map, StateMeta meta) {
   if (!v) throw std::runtime_error("view history serialization failed");
   std::ostringstream a(std::ios::binary);
   map.aligner().writeTo(a);
+  const std::string progress = "frames_integrated " + std::to_string(map.framesIntegrated()) + "\n";
   return mapStateSnapshot(map.tree(), map.registry(), meta,
-                          {{kViewHistory, v.str()}, {kAlignment, a.str()}});
+                          {{kViewHistory, v.str()}, {kAlignment, a.str()}, {kProgress, progress}});
 }
 
 std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
@@ -101,6 +106,22 @@ std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,
   auto map = std::make_unique<LabelledMap>(config, std::move(state.tree),
                                            std::move(*state.registry), std::move(views));
   map->aligner().restore(std::move(alignment));
+  // Without the section (older snapshots): the newest frame index an instance was seen at.
+  int64_t frames = 0;
+  for (const auto& [id, record] : map->registry().records())
+    frames = std::max(frames, record.last_frame_index);
+  if (auto pr = state.extra_sections.find(kProgress); pr != state.extra_sections.end()) {
+    std::istringstream is(pr->second);
+    std::string key;
+    long long n = -1;
+    if (!(is >> key >> n) || key != "frames_integrated" || n < frames)
+      throw std::runtime_error(std::string("section '") + kProgress +
+                               "': expected 'frames_integrated N' with N at least the registry's "
+                               "newest frame index " +
+                               std::to_string(frames) + ", got '" + pr->second + "'");
+    frames = n;
+  }
+  map->restoreFramesIntegrated(frames);
   return map;
 }
 

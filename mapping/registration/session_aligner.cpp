@@ -102,12 +102,15 @@ void SessionAligner::writeTo(std::ostream& os) const {
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 4; ++k) binio::put<double>(os, c.pose.matrix()(r, k));
   }
-  // The reference only while its session still aligns: afterwards it is never used again.
+  // The reference only while its session still aligns: afterwards it is never used again. The
+  // key also without points: the first pass had nothing to align to, and a restart must not
+  // build a reference from the map it has since made itself.
   auto it = sessions_.find(current_);
-  const bool aligning = reference_ && it != sessions_.end() && !it->second.converged;
+  const bool aligning = it != sessions_.end() && !it->second.converged;
+  const uint32_t points = aligning && reference_ ? uint32_t(reference_->points.size()) : 0u;
   binio::putString(os, aligning ? current_ : std::string());
-  binio::put<uint32_t>(os, aligning ? uint32_t(reference_->points.size()) : 0u);
-  if (aligning)
+  binio::put<uint32_t>(os, points);
+  if (points > 0)
     for (const Eigen::Vector3f& p : reference_->points)
       for (int k = 0; k < 3; ++k) binio::put<float>(os, p[k]);
 }
@@ -139,7 +142,7 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
   if (points > kMaxReferencePoints)
     throw std::runtime_error("alignment reference of " + std::to_string(points) +
                              " points is too large");
-  if (points > 0 && state.sessions.count(state.reference_key) == 0)
+  if (!state.reference_key.empty() && state.sessions.count(state.reference_key) == 0)
     throw std::runtime_error("alignment reference belongs to unknown session '" +
                              state.reference_key + "'");
   state.reference_points.resize(points);
@@ -155,10 +158,8 @@ void SessionAligner::restore(State state) {
   sessions_ = std::move(state.sessions);
   current_.clear();
   reference_.reset();
-  if (!state.reference_points.empty()) {
-    current_ = std::move(state.reference_key);
-    setReference(std::move(state.reference_points));
-  }
+  current_ = std::move(state.reference_key);
+  if (!state.reference_points.empty()) setReference(std::move(state.reference_points));
 }
 
 void SessionAligner::setReference(std::vector<Eigen::Vector3f> points) {
