@@ -158,3 +158,57 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
 
 }  // namespace
 }  // namespace changemon
+
+namespace changemon {
+namespace {
+
+// Restored in the middle of the first pass, the map goes on exactly as the uninterrupted one:
+// the first pass is not aligned to the frames it has integrated itself, and the frame count
+// (the registry's frame indices) continues instead of starting over.
+TEST(SessionAligner, AFirstPassRestoredMidWayIsNotAlignedToItself) {
+  LabelledMap whole(config()), part(config());
+  for (int i = 0; i < 10; ++i) {
+    DecodedFrame a = frameOf(i, "t0", Eigen::Isometry3d::Identity()), b = a;
+    whole.alignToMap(&a);
+    whole.integrate(a);
+    part.alignToMap(&b);
+    part.integrate(b);
+  }
+  auto restored = restoreLabelledMap(config(), labelledMapSnapshot(part, StateMeta{}));
+  EXPECT_EQ(restored->framesIntegrated(), 10);
+  for (int i = 10; i < 20; ++i) {
+    DecodedFrame a = frameOf(i, "t0", Eigen::Isometry3d::Identity()), b = a;
+    EXPECT_FALSE(whole.alignToMap(&a).aligned);
+    EXPECT_FALSE(restored->alignToMap(&b).aligned) << "frame " << i << " aligned to its own pass";
+    EXPECT_TRUE(b.world_T_camera.isApprox(a.world_T_camera));
+    whole.integrate(a);
+    restored->integrate(b);
+  }
+  EXPECT_EQ(restored->framesIntegrated(), whole.framesIntegrated());
+  std::ostringstream x, y;
+  whole.registry().writeTo(x);
+  restored->registry().writeTo(y);
+  EXPECT_EQ(x.str(), y.str()) << "the restored map's instances differ from the uninterrupted one";
+}
+
+TEST(SessionAligner, ABrokenProgressSectionIsRejectedByName) {
+  LabelledMap map(config());
+  mapFirstPass(&map);
+  StateSnapshot snap = labelledMapSnapshot(map, StateMeta{});
+  ASSERT_EQ(snap.sections.at("map_progress"), "frames_integrated 30\n");
+  for (const std::string bad : {"frames_integrated x\n", "frames 30\n", "frames_integrated 3\n"}) {
+    snap.sections["map_progress"] = bad;
+    try {
+      restoreLabelledMap(config(), snap);
+      ADD_FAILURE() << "loaded '" << bad << "'";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("map_progress"), std::string::npos) << e.what();
+    }
+  }
+  // Older snapshots have no such section: the count continues from the newest frame index.
+  snap.sections.erase("map_progress");
+  EXPECT_GT(restoreLabelledMap(config(), snap)->framesIntegrated(), 0);
+}
+
+}  // namespace
+}  // namespace changemon
