@@ -124,5 +124,34 @@ TEST(KnnChangeClassifier, SessionEndDecidesAsThePaperDoes) {
   EXPECT_TRUE(returned);
 }
 
+// With knn_every_frames, an evaluation that falls on a session's last frame must not stand in
+// for the session-end one: only that one decides ADDED (the swapped roles).
+TEST(KnnChangeClassifier, AnEveryNEvaluationOnTheLastFrameStillLeavesTheSessionEndOne) {
+  DetectionConfig config;
+  config.knn_every_frames = 2;
+  KnnChangeClassifier knn{config};
+  knn.upsertInstance(cupAt(2, 1.0f), gridIn(1, 6));
+  auto t0_points = labelled(gridIn(1, 6), 0);
+  auto table = labelled(gridIn(3, 6), 1);
+  t0_points.insert(t0_points.end(), table.begin(), table.end());
+  EXPECT_TRUE(knn.processFrame(frameOf("t0", 1000), t0_points).empty());
+
+  // t1, two frames: cup 2 gone (table in its box), a new cup 4 where t0 saw table.
+  std::vector<FramePoint> t1_points = labelled(gridIn(1, 5), 1);
+  auto cup4 = labelled(gridIn(3, 5), 0);
+  t1_points.insert(t1_points.end(), cup4.begin(), cup4.end());
+  EXPECT_TRUE(knn.processFrame(frameOf("t1", 5000), t1_points).empty());
+  knn.upsertInstance(cupAt(4, 3.0f), gridIn(3, 5));
+  auto at_last_frame = knn.processFrame(frameOf("t1", 5100), t1_points);  // every 2: evaluates
+  ASSERT_EQ(at_last_frame.size(), 1u);
+  EXPECT_EQ(at_last_frame[0].kind, ChangeKind::kRemoved);
+  EXPECT_EQ(at_last_frame[0].instance_id, 2);
+  auto at_end = knn.endSession();
+  ASSERT_EQ(at_end.size(), 1u) << "the session-end evaluation (ADDED) was skipped";
+  EXPECT_EQ(at_end[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(at_end[0].instance_id, 4);
+  EXPECT_TRUE(knn.endSession().empty());  // idempotent
+}
+
 }  // namespace
 }  // namespace changemon

@@ -181,7 +181,8 @@ ChangeEvent KnnChangeClassifier::makeEvent(const Instance& inst, ChangeKind kind
 }
 
 std::vector<ChangeEvent> KnnChangeClassifier::evaluate(bool session_end) {
-  evaluated_since_frame_ = true;
+  // Only the session-end evaluation counts: an every-N one on the last frame decides no ADDED.
+  if (session_end) evaluated_since_frame_ = true;
   std::vector<ChangeEvent> events;
   for (auto& [id, inst] : instances_) {
     const int32_t own = classId(inst.info.category);

@@ -125,7 +125,7 @@ class KnnChangeClassifier {
   std::string session_;
   int64_t session_start_utime_ = 0;
   int64_t frames_in_session_ = 0;
-  bool evaluated_since_frame_ = false;
+  bool evaluated_since_frame_ = false;  // a session-end evaluation ran since the last frame
   DecodedFrame last_frame_;  // header of the latest frame (no pixels): deciding frame of events
 };
 
