@@ -10,8 +10,6 @@
 
 #include <gtest/gtest.h>
 
-#include "daemon/lcm/frame_message.h"
-#include "daemon/lcm/lcm_log.h"
 #include "detection/change_pipeline.h"
 #include "detection/evaluation/change_metrics.h"
 #include "mapping/simulation/ground_truth.h"
@@ -29,13 +27,7 @@ class RepeatedLapsTest : public ::testing::TestWithParam<bool> {
     const std::string log = test::simulateLabScene(dir.path());
     ASSERT_FALSE(log.empty());
     gt_ = new GroundTruth(loadGroundTruth(dir.path() + "/scene/ground_truth.json"));
-    frames_ = new std::vector<RawFrame>;
-    LcmLogReader reader(log);
-    while (auto m = reader.next()) {
-      rgbd_frame_t msg;
-      if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
-        frames_->push_back(toRawFrame(msg));
-    }
+    frames_ = new std::vector<RawFrame>(test::framesInLog(log));
   }
   static void TearDownTestSuite() {
     delete gt_;

@@ -244,13 +244,14 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   std::vector<uint32_t> order;
   for (size_t s = 0; s < n_seg; ++s) {
     const Segment& seg = frame.segments[s];
-    if (segment_points_[s] == 0 || seg.category.empty()) continue;
-    segment_class_[s] = registry_.categoryId(seg.category, seg.is_thing);
+    // Also for segments without sampled points: the owner lookup wants every monitored one.
     const bool monitored =
         seg.is_thing &&
         std::find(config_.monitored_categories.begin(), config_.monitored_categories.end(),
                   seg.category) != config_.monitored_categories.end();
     segment_monitored_[s] = monitored ? 1 : 0;
+    if (segment_points_[s] == 0 || seg.category.empty()) continue;
+    segment_class_[s] = registry_.categoryId(seg.category, seg.is_thing);
     if (monitored && int(segment_voxels_[s].size()) >= config_.association_min_voxels)
       order.push_back(uint32_t(s));
   }
@@ -421,13 +422,7 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   // Owners of the segments too small to associate, looked up in the map before this frame
   // relabels anything (their voxels are this frame's unlabelled ones).
   segment_owner_ = segment_instance_;
-  segment_wanted_.assign(frame.segments.size(), 0);
-  for (size_t s = 0; s < frame.segments.size(); ++s)
-    segment_wanted_[s] =
-        frame.segments[s].is_thing &&
-        std::find(config_.monitored_categories.begin(), config_.monitored_categories.end(),
-                  frame.segments[s].category) != config_.monitored_categories.end();
-  assignSegmentOwners(frame, registry_, segment_wanted_, owner_params_, &segment_owner_);
+  assignSegmentOwners(frame, registry_, segment_monitored_, owner_params_, &segment_owner_);
   const auto t3 = Clock::now();
 
   for (size_t v = 0; v < voxels_.size(); ++v) {

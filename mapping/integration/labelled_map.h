@@ -131,10 +131,9 @@ class LabelledMap {
   std::vector<std::vector<uint32_t>> segment_voxels_;  // unique voxel indices per segment
   std::vector<int64_t> segment_points_;
   std::vector<uint16_t> segment_class_;
-  std::vector<uint8_t> segment_monitored_;
+  std::vector<uint8_t> segment_monitored_;  // monitored thing segments, sampled or not
   std::vector<uint32_t> segment_instance_;
   std::vector<uint32_t> segment_owner_;
-  std::vector<uint8_t> segment_wanted_;  // monitored thing segments (owner lookup)
   std::vector<LabelChange> changes_;
 };
 

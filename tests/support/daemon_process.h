@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "daemon/lcm/frame_message.h"
 #include "daemon/lcm/lcm_log.h"
 #include "tests/support/test_util.h"
 
@@ -121,6 +122,18 @@ inline std::string simulateLabScene(const std::string& dir) {
     return "";
   }
   return dir + "/scene/scan.lcmlog";
+}
+
+// The frames of a scan log's CHANGEMON_FRAMES channel, in log order.
+inline std::vector<RawFrame> framesInLog(const std::string& log) {
+  std::vector<RawFrame> frames;
+  LcmLogReader reader(log);
+  while (auto m = reader.next()) {
+    rgbd_frame_t msg;
+    if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
+      frames.push_back(toRawFrame(msg));
+  }
+  return frames;
 }
 
 inline std::string selfExecutable() {

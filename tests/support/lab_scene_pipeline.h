@@ -25,13 +25,7 @@ class LabScenePipelineTest : public ::testing::Test {
     TempDir dir;
     const std::string log = simulateLabScene(dir.path());
     ASSERT_FALSE(log.empty());
-    frames_ = new std::vector<RawFrame>;
-    LcmLogReader reader(log);
-    while (auto m = reader.next()) {
-      rgbd_frame_t msg;
-      if (m->channel == "CHANGEMON_FRAMES" && decodeMessage(m->data, &msg))
-        frames_->push_back(toRawFrame(msg));
-    }
+    frames_ = new std::vector<RawFrame>(framesInLog(log));
   }
 
   // Events of frames [begin, end).
