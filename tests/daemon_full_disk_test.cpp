@@ -31,25 +31,6 @@ std::vector<std::string> daemonArgs(const std::string& input, const std::string&
        "service.status_period_s=0.2", "state.snapshot_period_s=0.5"});
 }
 
-struct StatusWatch {
-  lcm::LCM* bus;
-  std::vector<status_t> seen;
-  void onStatus(const lcm::ReceiveBuffer*, const std::string&, const status_t* s) {
-    seen.push_back(*s);
-  }
-  // Handles the bus until `done(last status)` or the timeout; false on timeout.
-  template <class Pred>
-  bool until(Pred done, double timeout_s) {
-    auto deadline = std::chrono::steady_clock::now() +
-                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
-    while (std::chrono::steady_clock::now() < deadline) {
-      bus->handleTimeout(50);
-      if (!seen.empty() && done(seen.back())) return true;
-    }
-    return false;
-  }
-};
-
 TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsFreed) {
   if (test::rerunInPrivateNetworkNamespace(
           "DaemonFullDisk.KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsFreed",
@@ -89,10 +70,8 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
   auto mount = test::runCommand("mount -t tmpfs -o size=64m tmpfs " + test::shellQuote(state));
   ASSERT_EQ(mount.exit_code, 0) << "cannot mount a tmpfs in the namespace: " << mount.output;
 
-  lcm::LCM bus(kBus);
-  ASSERT_TRUE(bus.good());
-  StatusWatch watch{&bus, {}};
-  bus.subscribe("CHANGEMON_STATUS", &StatusWatch::onStatus, &watch);
+  test::StatusWatch watch(kBus);
+  ASSERT_TRUE(watch.good());
   pid_t logger = test::spawnProcess({"/usr/bin/lcm-logger", std::string("--lcm-url=") + kBus, "-c",
                                      "CHANGEMON_EVENTS", "-f", dir / "bus.lcmlog"},
                                     dir / "logger.log");
@@ -112,7 +91,7 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
         return s.frames_integrated >= fill_at && s.events_published >= 1 && s.last_save_utime > 0;
       },
       60));
-  const status_t before_fill = watch.seen.back();
+  const status_t before_fill = watch.seen().back();
   const auto journal_before = test::readTextFile(state + "/events.jsonl");
   const int64_t generation_before = StateStore(state).loadNewestValid().generation;
   ASSERT_GT(generation_before, 0);
@@ -124,9 +103,9 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
   // Phase 2: full. The status must say so, and events must still be published.
   ASSERT_TRUE(watch.until([](const status_t& s) { return !s.state_error.empty(); }, 30))
       << "no state error reported with a full disk";
-  const status_t first_error = watch.seen.back();
+  const status_t first_error = watch.seen().back();
   ASSERT_TRUE(watch.until([&](const status_t& s) { return s.frames_integrated >= free_at; }, 60));
-  const status_t while_full = watch.seen.back();
+  const status_t while_full = watch.seen().back();
   EXPECT_FALSE(while_full.state_error.empty());
   EXPECT_NE(while_full.state_error.find("No space left"), std::string::npos)
       << while_full.state_error;
@@ -142,7 +121,7 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
                s.frames_integrated == kFrames;
       },
       60))
-      << "state error: " << watch.seen.back().state_error;
+      << "state error: " << watch.seen().back().state_error;
   replay.join();
   ASSERT_EQ(kill(daemon, SIGTERM), 0);
   EXPECT_EQ(test::waitForProcess(daemon, 30), 0);
@@ -151,7 +130,7 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
   test::waitForProcess(logger, 10);
 
   std::set<std::string> errors;
-  for (const status_t& s : watch.seen)
+  for (const status_t& s : watch.seen())
     if (!s.state_error.empty()) errors.insert(s.state_error);
   for (const auto& e : errors) std::printf("state error reported: %s\n", e.c_str());
   const std::string log = test::readTextFile(dir / "daemon.log");

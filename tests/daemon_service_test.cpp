@@ -4,7 +4,9 @@
 // moments loses no event and announces none twice.
 
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
+#include <sys/inotify.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -93,14 +95,50 @@ class DaemonServiceTest : public ::testing::Test {
     // 0): long, so that the restart replays, and decides again, everything that run decided
     // (an instance removed and returned in that stretch included).
     double ungated_snapshot_period_s = 0.3;
+    // > 0: kill k of `kills` waits until the run's status (published every 10 ms) reports a
+    // frame drawn from the k-th of `kills` equal parts of the scan, then at most this long; so
+    // the kills land all over the scan however fast a run integrates it (a fixed delay lands
+    // after the end of a scan integrated in 150 ms). Between these come targeted kills:
+    int after_frame_max_ms = 0;
+    // after every this many, one the moment the run starts writing a snapshot (inotify) once it
+    // has reached a frame of the same part ...
+    int snapshot_kill_every = 0;
+    // ... and, once the reference has decided, one the moment the run appends to its event
+    // journal, between the journal's write and fsync and the event's publish.
+    int journal_kill_every = 0;
     // The reference must decide at this many distinct frames at least.
     size_t min_decision_frames = 1;
   };
   static void killNineRun(const std::vector<std::string>& settings, const char* test_name,
                           const KillSchedule& schedule);
-  static void printKillSpread(const char* test_name, const std::string& bus_log,
-                              const std::vector<ChangeEvent>& expected,
-                              const std::vector<size_t>& journaled_at_kill);
+  // One kill: what it waits for.
+  struct KillMoment {
+    enum Kind { kDelay, kOwnSnapshot, kFrame, kSnapshotWrite, kJournalWrite } kind = kDelay;
+    size_t frame = 0;  // kFrame, kSnapshotWrite: the scan frame the run must have reached
+  };
+  // The scan's frames: capture times in order, and where the second session starts.
+  struct ScanFrames {
+    std::vector<int64_t> utimes;
+    std::string first_session;
+    size_t second_session = 0;  // index of its first frame
+    // Frames integrated once `utime` is (those captured up to and including it).
+    size_t countUpTo(int64_t utime) const {
+      return std::upper_bound(utimes.begin(), utimes.end(), utime) - utimes.begin();
+    }
+  };
+  static ScanFrames scanFrames();
+  // The kill moments of a schedule with after_frame_max_ms > 0; empty otherwise (then each is
+  // drawn when it comes).
+  static std::vector<KillMoment> killPlan(const KillSchedule& schedule, const ScanFrames& scan,
+                                          const std::vector<ChangeEvent>& expected,
+                                          std::mt19937_64& rng);
+  struct KillSpread {
+    int before_session_change = 0, after_session_change = 0;  // killed runs, by frame reached
+  };
+  static KillSpread printKillSpread(const char* test_name, const ScanFrames& scan,
+                                    const std::vector<int64_t>& reached,
+                                    const std::vector<ChangeEvent>& expected,
+                                    const std::vector<size_t>& journaled_at_kill);
 
   static test::TempDir* scene_;
 };
@@ -134,6 +172,61 @@ int64_t newestGeneration(const std::string& dir) {
   }
   return newest;
 }
+
+// Whether a snapshot was being written (its temporary file is there: state-N.chm appears only
+// by the rename at the end).
+bool snapshotInProgress(const std::string& dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename().string().find(".chm.tmp.") != std::string::npos) return true;
+  return false;
+}
+
+// Wakes the moment a file in a state directory is written whose name holds `part`
+// ("events.jsonl": the journal; ".chm.tmp.": a snapshot being written). inotify on the
+// directory, so the file need not exist yet.
+class StateWriteWatch {
+ public:
+  explicit StateWriteWatch(const std::string& dir) {
+    fd_ = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+    fs::create_directories(dir);
+    if (fd_ >= 0) inotify_add_watch(fd_, dir.c_str(), IN_MODIFY);
+  }
+  ~StateWriteWatch() {
+    if (fd_ >= 0) close(fd_);
+  }
+  StateWriteWatch(const StateWriteWatch&) = delete;
+  StateWriteWatch& operator=(const StateWriteWatch&) = delete;
+
+  // Forgets the writes so far.
+  void discardPending() {
+    alignas(inotify_event) char buf[4096];
+    while (fd_ >= 0 && read(fd_, buf, sizeof buf) > 0) {
+    }
+  }
+
+  // True at the first such write, false after the timeout or once `give_up()` holds.
+  template <class GiveUp>
+  bool waitForWrite(const std::string& part, double timeout_s, GiveUp give_up) {
+    auto deadline = std::chrono::steady_clock::now() +
+                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+    alignas(inotify_event) char buf[4096];
+    while (fd_ >= 0 && std::chrono::steady_clock::now() < deadline && !give_up()) {
+      pollfd p{fd_, POLLIN, 0};
+      if (poll(&p, 1, 5) <= 0) continue;
+      ssize_t n = read(fd_, buf, sizeof buf);
+      for (ssize_t at = 0; at < n;) {
+        const auto* e = reinterpret_cast<const inotify_event*>(buf + at);
+        if (e->len > 0 && std::string(e->name).find(part) != std::string::npos) return true;
+        at += static_cast<ssize_t>(sizeof(inotify_event) + e->len);
+      }
+    }
+    return false;
+  }
+
+ private:
+  int fd_ = -1;
+};
 
 // Whether a child has exited, without reaping it.
 bool hasExited(pid_t pid) {
@@ -387,34 +480,87 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
   std::mt19937_64 rng(20261213);
   std::uniform_int_distribution<int> delay_ms(schedule.min_delay_ms, schedule.max_delay_ms);
   std::uniform_int_distribution<int> after_snapshot_ms(0, schedule.after_own_snapshot_max_ms);
+  std::uniform_int_distribution<int> after_frame_ms(0, schedule.after_frame_max_ms);
   std::bernoulli_distribution gated(0.75);
-  int kills = 0;
+  const ScanFrames scan = scanFrames();
+  const std::vector<KillMoment> plan = killPlan(schedule, scan, expected, rng);
+  const int planned = plan.empty() ? schedule.kills : static_cast<int>(plan.size());
+  test::StatusWatch watch(bus);
+  ASSERT_TRUE(watch.good());
+  int kills = 0, journal_kills = 0, snapshot_kills = 0;
   std::vector<size_t> journaled_at_kill;
-  for (int attempt = 0; attempt < 3 * schedule.kills && kills < schedule.kills; ++attempt) {
-    const int64_t generation = newestGeneration(run / "state");
-    // (No draw without gating: the visibility test's kill moments stay what they were.)
-    const bool wait_for_snapshot = schedule.after_own_snapshot_max_ms > 0 && gated(rng);
-    pid_t pid = spawn(
-        args(wait_for_snapshot ? schedule.snapshot_period_s : schedule.ungated_snapshot_period_s),
-        run / "log");
-    if (wait_for_snapshot) {
-      // The run made progress of its own (a snapshot newer than the one it loaded) or the scan
-      // is done (it exited, or it has nothing to save): then a moment in what comes next.
-      auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-      while (newestGeneration(run / "state") <= generation && !hasExited(pid) &&
-             std::chrono::steady_clock::now() < deadline)
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-      std::this_thread::sleep_for(std::chrono::milliseconds(after_snapshot_ms(rng)));
+  std::vector<int64_t> reached;  // per killed run, the frame utime of its last status (-1: none)
+  std::string moments;           // per run, what its kill waited for (KillMoment::Kind's initial)
+  for (int attempt = 0; attempt < 3 * planned && kills < planned; ++attempt) {
+    // The planned moment, or (without a plan) one drawn now: then a failed kill (the run was
+    // done already) is drawn again, a planned one is not.
+    KillMoment moment;
+    if (!plan.empty()) {
+      if (static_cast<size_t>(attempt) >= plan.size()) break;
+      moment = plan[attempt];
     } else {
-      std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+      // (No draw without gating: the kill moments of the tests without it stay what they were.)
+      moment.kind = schedule.after_own_snapshot_max_ms > 0 && gated(rng) ? KillMoment::kOwnSnapshot
+                                                                         : KillMoment::kDelay;
     }
-    if (kill(pid, SIGKILL) == 0 && waitFor(pid, 10) == -SIGKILL) {
+    const int64_t generation = newestGeneration(run / "state");
+    std::vector<std::string> run_args =
+        args(moment.kind == KillMoment::kDelay && schedule.after_own_snapshot_max_ms > 0
+                 ? schedule.ungated_snapshot_period_s
+                 : schedule.snapshot_period_s);
+    run_args.insert(run_args.end(), {"--set", "service.status_period_s=0.01"});
+    StateWriteWatch writes(run / "state");
+    watch.forget();
+    // Below the test's priority, so that on a busy machine the test still reacts to a moment
+    // (a status, a write) before the run is past it; nice execs the daemon in the same process.
+    run_args.insert(run_args.begin(), {"/usr/bin/nice", "-n", "10"});
+    pid_t pid = spawn(run_args, run / "log");
+    auto exited = [&] { return hasExited(pid); };
+    switch (moment.kind) {
+      case KillMoment::kJournalWrite:
+        writes.waitForWrite("events.jsonl", 20, exited);
+        break;
+      case KillMoment::kSnapshotWrite:  // the run's next snapshot once it is at the frame
+      case KillMoment::kFrame:
+        watch.until(
+            [&](const status_t& s) { return s.last_frame_utime >= scan.utimes[moment.frame]; }, 20,
+            exited);
+        if (moment.kind == KillMoment::kFrame) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(after_frame_ms(rng)));
+        } else {
+          writes.discardPending();
+          writes.waitForWrite(".chm.tmp.", 20, exited);
+        }
+        break;
+      case KillMoment::kOwnSnapshot: {
+        // The run made progress of its own (a snapshot newer than the one it loaded) or the scan
+        // is done (it exited, or it has nothing to save): then a moment in what comes next.
+        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+        while (newestGeneration(run / "state") <= generation && !hasExited(pid) &&
+               std::chrono::steady_clock::now() < deadline)
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        std::this_thread::sleep_for(std::chrono::milliseconds(after_snapshot_ms(rng)));
+        break;
+      }
+      case KillMoment::kDelay:
+        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
+        break;
+    }
+    const int rc = kill(pid, SIGKILL) == 0 ? waitFor(pid, 10) : -1000;
+    moments += std::string(" ") + "dofsj"[moment.kind];
+    if (rc != -SIGKILL) moments += "(exited " + std::to_string(rc) + ")";
+    if (rc == -SIGKILL) {
       ++kills;
+      journal_kills += moment.kind == KillMoment::kJournalWrite;
+      snapshot_kills += snapshotInProgress(run / "state");
       const std::string lines = test::readTextFile(run / "state/events.jsonl");
       journaled_at_kill.push_back(std::count(lines.begin(), lines.end(), '\n'));
+      watch.until([](const status_t&) { return false; }, 0.03);  // what is still in flight
+      reached.push_back(watch.seen().empty() ? -1 : watch.seen().back().last_frame_utime);
     }
   }
-  EXPECT_EQ(kills, schedule.kills);
+  // A planned kill fails when the run is done before its moment (nothing left to write).
+  EXPECT_GE(kills, schedule.kills) << "of " << planned << " planned";
   ASSERT_EQ(runDaemon(args(60), run / "log"), 0)
       << test::runCommand("tail -30 " + run / "log").output;
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -458,62 +604,114 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
   collectPublished(run / "bus.lcmlog", &published_seqs);
   for (const auto& e : journal) EXPECT_TRUE(published_seqs.count(e.event_seq)) << e.event_seq;
 
-  printKillSpread(test_name, run / "bus.lcmlog", expected, journaled_at_kill);
+  const KillSpread spread = printKillSpread(test_name, scan, reached, expected, journaled_at_kill);
+  // A kill after an event's journal write and before its publish: the restart re-publishes it.
+  const std::string log = test::readTextFile(run / "log");
+  int republished = 0;
+  for (size_t at = log.find("re-publishing event #"); at != std::string::npos;
+       at = log.find("re-publishing event #", at + 1))
+    ++republished;
+  std::printf(
+      "kill -9 [%s]: %d kills at a journal write, %d during a snapshot; %d events re-published "
+      "after a restart; kill moments (d delay, o own snapshot, f frame, s snapshot write, j "
+      "journal write):%s\n",
+      test_name, journal_kills, snapshot_kills, republished, moments.c_str());
+  if (!plan.empty()) {
+    EXPECT_GE(spread.before_session_change, schedule.kills / 4) << "kills not spread over pass 1";
+    EXPECT_GE(spread.after_session_change, schedule.kills / 4) << "kills not spread over pass 2";
+  }
+  if (schedule.journal_kill_every > 0) {
+    EXPECT_GE(republished, 1) << "no kill landed between a journal write and its publish";
+  }
+}
+
+DaemonServiceTest::ScanFrames DaemonServiceTest::scanFrames() {
+  ScanFrames scan;
+  for (const RawFrame& f : test::framesInLog(scanLog())) {
+    if (!scan.utimes.empty() && scan.second_session == 0 && f.session_id != scan.first_session)
+      scan.second_session = scan.utimes.size();
+    if (scan.utimes.empty()) scan.first_session = f.session_id;
+    scan.utimes.push_back(f.utime);
+  }
+  return scan;
+}
+
+std::vector<DaemonServiceTest::KillMoment> DaemonServiceTest::killPlan(
+    const KillSchedule& schedule, const ScanFrames& scan, const std::vector<ChangeEvent>& expected,
+    std::mt19937_64& rng) {
+  std::vector<KillMoment> plan;
+  if (schedule.after_frame_max_ms <= 0) return plan;
+  size_t first_decision = scan.utimes.size(), last_decision = 0;
+  for (const ChangeEvent& e : expected) {
+    first_decision = std::min(first_decision, scan.countUpTo(e.utime));
+    last_decision = std::max(last_decision, scan.countUpTo(e.utime));
+  }
+  const size_t part = scan.utimes.size() / schedule.kills;
+  for (int k = 0; k < schedule.kills; ++k) {
+    const size_t start = k * part;
+    auto in_part = [&] {
+      return std::min(scan.utimes.size() - 1,
+                      start + std::uniform_int_distribution<size_t>(0, part - 1)(rng));
+    };
+    plan.push_back({KillMoment::kFrame, in_part()});
+    auto last_of_group = [&](int every) { return every > 0 && k % every == every - 1; };
+    if (last_of_group(schedule.snapshot_kill_every))
+      plan.push_back({KillMoment::kSnapshotWrite, in_part()});
+    // Only where events are still to come, so the run writes one.
+    if (last_of_group(schedule.journal_kill_every) && start >= first_decision &&
+        start < last_decision)
+      plan.push_back({KillMoment::kJournalWrite});
+  }
+  return plan;
 }
 
 // Where the kills landed: per killed run that got to publish a status, the scan frame it had
-// reached (its last status's last_frame_utime; runs are told apart by uptime_s starting again),
-// against the session change and the frames the reference decided at.
-void DaemonServiceTest::printKillSpread(const char* test_name, const std::string& bus_log,
-                                        const std::vector<ChangeEvent>& expected,
-                                        const std::vector<size_t>& journaled_at_kill) {
-  std::vector<int64_t> frame_utimes;
-  int64_t second_session_utime = 0;
-  {
-    LcmLogReader reader(scanLog());
-    std::string first_session;
-    while (auto m = reader.next()) {
-      rgbd_frame_t msg;
-      if (m->channel != "CHANGEMON_FRAMES" || !decodeMessage(m->data, &msg)) continue;
-      frame_utimes.push_back(msg.utime);
-      if (first_session.empty()) first_session = msg.session_id;
-      if (msg.session_id != first_session && second_session_utime == 0)
-        second_session_utime = msg.utime;
-    }
-  }
-  auto frameIndex = [&](int64_t utime) {
-    return std::upper_bound(frame_utimes.begin(), frame_utimes.end(), utime) -
-           frame_utimes.begin();  // frames integrated up to and including `utime`
-  };
-  std::vector<int64_t> reached;  // per run, the last frame utime of its last status
-  double last_uptime = 1e300;
-  for (const status_t& s : statuses(bus_log)) {
-    if (s.uptime_s < last_uptime) reached.push_back(0);
-    reached.back() = std::max(reached.back(), s.last_frame_utime);
-    last_uptime = s.uptime_s;
-  }
-  if (!reached.empty()) reached.pop_back();  // the final, uninterrupted run
-  int before = 0, after = 0;
+// reached (its last status's last_frame_utime), against the session change and the frames the
+// reference decided at.
+DaemonServiceTest::KillSpread DaemonServiceTest::printKillSpread(
+    const char* test_name, const ScanFrames& scan, const std::vector<int64_t>& reached,
+    const std::vector<ChangeEvent>& expected, const std::vector<size_t>& journaled_at_kill) {
+  KillSpread spread;
+  int without_status = 0;
   std::string frames, journaled;
   for (int64_t utime : reached) {
-    (utime >= second_session_utime ? after : before)++;
-    frames += " " + std::to_string(frameIndex(utime));
+    if (utime < 0) {
+      ++without_status;
+      continue;
+    }
+    const size_t frame = scan.countUpTo(utime);
+    (frame > scan.second_session ? spread.after_session_change : spread.before_session_change)++;
+    frames += " " + std::to_string(frame);
   }
   for (size_t n : journaled_at_kill) journaled += " " + std::to_string(n);
-  std::set<int64_t> decided;
-  for (const auto& e : expected) decided.insert(frameIndex(e.utime));
+  std::set<size_t> decided;
+  for (const auto& e : expected) decided.insert(scan.countUpTo(e.utime));
   std::string decisions;
-  for (int64_t f : decided) decisions += " " + std::to_string(f);
+  for (size_t f : decided) decisions += " " + std::to_string(f);
   std::printf(
-      "kill -9 [%s]: %zu killed runs published a status; frame reached:%s; %d before the "
-      "session change (frame %td), %d after; reference decided at frames:%s; events journaled "
-      "at each kill:%s\n",
-      test_name, reached.size(), frames.c_str(), before, frameIndex(second_session_utime - 1),
-      after, decisions.c_str(), journaled.c_str());
+      "kill -9 [%s]: %zu killed runs, %d before publishing a status; frame reached:%s; %d "
+      "before the session change (frame %zu), %d after; reference decided at frames:%s; events "
+      "journaled at each kill:%s\n",
+      test_name, reached.size(), without_status, frames.c_str(), spread.before_session_change,
+      scan.second_session, spread.after_session_change, decisions.c_str(), journaled.c_str());
+  return spread;
 }
 
+// A run integrates the whole scan in a few hundred ms, so the kills follow the run's progress:
+// kill k lands at a frame of the k-th of 24 parts of the scan (during integration, during a
+// snapshot, during a decision, wherever the run is then); after every fourth comes one the
+// moment the run starts writing a snapshot and, after every second in the part of the scan
+// where events are decided, one the moment it writes an event to its journal, before it
+// publishes it.
 TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
-  killNineRun({}, "KillNineAtRandomMomentsLosesNoEventAndRepeatsNone", KillSchedule{});
+  KillSchedule schedule;
+  schedule.kills = 24;
+  schedule.snapshot_period_s = 0.1;
+  schedule.after_frame_max_ms = 5;
+  schedule.snapshot_kill_every = 4;
+  schedule.journal_kill_every = 2;
+  schedule.min_decision_frames = 5;
+  killNineRun({}, "KillNineAtRandomMomentsLosesNoEventAndRepeatsNone", schedule);
 }
 
 // The k-NN classifier keeps a whole session's fresh points and decides from them, so its

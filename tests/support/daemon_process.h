@@ -84,6 +84,42 @@ inline std::vector<status_t> statusesInLog(const std::string& output_log) {
   return out;
 }
 
+// Follows a daemon's CHANGEMON_STATUS messages on a bus, handled on the caller's thread.
+class StatusWatch {
+ public:
+  explicit StatusWatch(const std::string& url) : bus_(url) {
+    if (bus_.good()) bus_.subscribe("CHANGEMON_STATUS", &StatusWatch::onStatus, this);
+  }
+  bool good() { return bus_.good(); }
+  const std::vector<status_t>& seen() const { return seen_; }
+  void forget() { seen_.clear(); }
+
+  // Handles the bus until `done(newest status)` holds (true), or the timeout passes or
+  // `give_up()` holds (false).
+  template <class Done, class GiveUp>
+  bool until(Done done, double timeout_s, GiveUp give_up) {
+    auto deadline = std::chrono::steady_clock::now() +
+                    std::chrono::milliseconds(static_cast<int64_t>(timeout_s * 1000));
+    while (std::chrono::steady_clock::now() < deadline) {
+      bus_.handleTimeout(5);
+      if (!seen_.empty() && done(seen_.back())) return true;
+      if (give_up()) return false;
+    }
+    return false;
+  }
+  template <class Done>
+  bool until(Done done, double timeout_s) {
+    return until(done, timeout_s, [] { return false; });
+  }
+
+ private:
+  void onStatus(const lcm::ReceiveBuffer*, const std::string&, const status_t* s) {
+    seen_.push_back(*s);
+  }
+  lcm::LCM bus_;
+  std::vector<status_t> seen_;
+};
+
 inline int64_t rejectCountOf(const status_t& s, const std::string& reason) {
   for (int i = 0; i < s.num_reject_reasons; ++i)
     if (s.reject_reasons[i] == reason) return s.reject_counts[i];
