@@ -130,8 +130,9 @@ detection:
   depth_noise_sigmas: 2.5
   # pose error between passes added to every depth tolerance (m, 0 .. 1)
   registration_tolerance: 0.015
-  # lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high (0 .. 2)
-  evidence_min_confidence: 1
+  # lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high (high, as the map: an
+  # instance is removed only on depth as trusted as the depth that mapped it) (0 .. 2)
+  evidence_min_confidence: 2
   # voxels nearer than this give no evidence (m, 0 .. 100)
   evidence_min_range: 0.1
   # voxels farther than this give no evidence (m, 0 .. 100)

@@ -30,7 +30,7 @@ struct DetectionConfig {
   // --- visibility detector: sensor and registration tolerances ---
   double depth_noise_sigmas = 2.5;          // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
   double registration_tolerance = 0.015;    // m
-  int evidence_min_confidence = 1;          // lowest ARKit confidence used as evidence
+  int evidence_min_confidence = 2;          // lowest ARKit confidence used as evidence
   double evidence_min_range = 0.1;          // m
   double evidence_max_range = 5.0;          // m
   int mask_bleed_px = 1;                    // pixel radius searched for the instance's class
@@ -92,7 +92,9 @@ struct DetectionConfig {
     v.field("registration_tolerance", registration_tolerance,
             "pose error between passes added to every depth tolerance", "m", 0.0, 1.0);
     v.field("evidence_min_confidence", evidence_min_confidence,
-            "lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high", "", 0, 2);
+            "lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high (high, as "
+            "the map: an instance is removed only on depth as trusted as the depth that mapped it)",
+            "", 0, 2);
     v.field("evidence_min_range", evidence_min_range, "voxels nearer than this give no evidence",
             "m", 0.0, 100.0);
     v.field("evidence_max_range", evidence_max_range, "voxels farther than this give no evidence",

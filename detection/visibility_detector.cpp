@@ -33,6 +33,32 @@ const std::vector<Eigen::Vector3f>& evidencePositions(const MonitoredInstance& i
                                                              : instance.voxels;
 }
 
+// An event's box: where the positions the evidence is about lie, robustly. The map's box of an
+// instance spans every voxel it owns, and mixed pixels at depth edges or mask bleed onto the
+// background leave a few stray voxels far off (a bottle's box reaching 1.5 m across the floor),
+// so the box locating the object drops the outermost 5 % of the positions at each end of every
+// axis, is grown by half a voxel (positions are voxel centres or surface points), and stays
+// inside the map's box. Fewer positions than kMinPositions: the map's box.
+Eigen::AlignedBox3d evidenceBox(const MonitoredInstance& m) {
+  constexpr size_t kMinPositions = 20;
+  constexpr double kTrim = 0.05;
+  const size_t n = m.voxels.size();
+  if (n < kMinPositions || m.bbox.isEmpty()) return m.bbox;
+  Eigen::AlignedBox3d box;
+  std::vector<float> axis(n);
+  const size_t lo = static_cast<size_t>(kTrim * n), hi = n - 1 - lo;
+  for (int a = 0; a < 3; ++a) {
+    for (size_t i = 0; i < n; ++i) axis[i] = m.voxels[i][a];
+    std::nth_element(axis.begin(), axis.begin() + lo, axis.end());
+    const double vmin = axis[lo];
+    std::nth_element(axis.begin(), axis.begin() + hi, axis.end());
+    const double vmax = axis[hi];
+    box.min()[a] = std::max(m.bbox.min()[a], vmin - 0.5 * m.voxel_size);
+    box.max()[a] = std::min(m.bbox.max()[a], vmax + 0.5 * m.voxel_size);
+  }
+  return box;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3f> footprintSubsample(const std::vector<Eigen::Vector3f>& voxels,
@@ -98,9 +124,10 @@ ChangeEvent VisibilityDetector::makeEvent(const Tracked& t, ChangeKind kind,
   ev.category = t.info.category;
   ev.kind = kind;
   ev.voxel_count = static_cast<int32_t>(t.source_voxels);
+  const Eigen::AlignedBox3d box = evidenceBox(t.info);
   for (int a = 0; a < 3; ++a) {
-    ev.bbox_min[a] = t.info.bbox.min()[a];
-    ev.bbox_max[a] = t.info.bbox.max()[a];
+    ev.bbox_min[a] = box.min()[a];
+    ev.bbox_max[a] = box.max()[a];
   }
   ev.last_seen_utime = t.evidence.lastSeenUtime();
   const double p_absent = t.evidence.absentProbability();
@@ -131,10 +158,13 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
     if (empty > 0 && empty >= 2 * occupied) ++seen_empty;
     if (v.own_class > empty) ++seen_own;
   }
-  if (observed == 0 || seen_empty < config_.min_frame_voxels ||
-      seen_empty < config_.added_min_empty_fraction * static_cast<double>(n) ||
-      seen_own > kAddedMaxOccupiedShare * observed)
-    return;
+  const bool added = observed > 0 && seen_empty >= config_.min_frame_voxels &&
+                     seen_empty >= config_.added_min_empty_fraction * static_cast<double>(n) &&
+                     seen_own <= kAddedMaxOccupiedShare * observed;
+  if (trace_.on_added_check)
+    trace_.on_added_check(
+        {frame.utime, t.info.id, static_cast<int32_t>(n), observed, seen_empty, seen_own, added});
+  if (!added) return;
   t.added = true;
   t.added_pending = false;
   ChangeEvent ev = makeEvent(t, ChangeKind::kAdded, frame);
@@ -186,6 +216,10 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
       ++t.returns;
       events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
     }
+    if (trace_.on_frame)
+      trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
+                       t.evidence.coverage(), t.evidence.absentEpisode().frames, t.supported_frames,
+                       t.decided});
   }
   return events;
 }

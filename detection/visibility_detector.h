@@ -15,6 +15,8 @@
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
 // max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then
 // bounded per-position work for the instances in view only.
+// Each event's box is the box of the central 90 % of those positions on each axis (inside the
+// map's box of the instance), so a few stray voxels far off do not move it off the object.
 
 #include <cstdint>
 #include <functional>
@@ -23,6 +25,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "detection/core/change_event.h"
@@ -46,6 +49,36 @@ struct InstanceDecisionStatus {
   int32_t supported_frames = 0;  // frames this detector saw it supported, ever
   int64_t last_seen_utime = 0;
   bool added = false;  // reported ADDED
+};
+
+// What the detector made of one instance in one frame it was in view of: for diagnosis tools
+// and tests (the detector's decisions do not depend on anyone listening).
+struct InstanceFrameTrace {
+  int64_t utime = 0;
+  int64_t id = 0;
+  FootprintEvidence evidence;
+  FrameVerdict verdict = FrameVerdict::kNoEvidence;
+  double log_odds = 0;
+  double coverage = 0;           // of the absent episode, after this frame
+  int32_t absent_frames = 0;     // frames in the absent episode, after this frame
+  int32_t supported_frames = 0;  // ever
+  MonitoredState decided = MonitoredState::kPresent;  // after this frame
+};
+
+// One check of a new instance against the prior views (ADDED).
+struct AddedCheckTrace {
+  int64_t utime = 0;
+  int64_t id = 0;
+  int32_t footprint = 0;   // positions asked about
+  int32_t observed = 0;    // of those, seen by some earlier view
+  int32_t seen_empty = 0;  // seen empty (through, or another class) by most views that saw it
+  int32_t seen_own = 0;    // seen as the instance's own class by most views that saw it
+  bool added = false;
+};
+
+struct DetectorTrace {
+  std::function<void(const InstanceFrameTrace&)> on_frame;
+  std::function<void(const AddedCheckTrace&)> on_added_check;
 };
 
 class VisibilityDetector {
@@ -78,6 +111,9 @@ class VisibilityDetector {
     int64_t voxels_checked = 0;
   };
   const FrameStats& lastFrameStats() const { return stats_; }
+
+  // Reports every per-frame verdict and ADDED check to `trace` (empty functions: none).
+  void setTrace(DetectorTrace trace) { trace_ = std::move(trace); }
 
   // The decision state of every tracked instance (footprint subsample, evidence, decided state,
   // ADDED bookkeeping) and the current session, for the daemon's snapshots: a detector restored
@@ -119,6 +155,7 @@ class VisibilityDetector {
   std::string current_session_;
   int64_t session_start_utime_ = 0;
   FrameStats stats_;
+  DetectorTrace trace_;
   std::vector<VoxelEvidence> per_voxel_;  // scratch
 };
 

@@ -179,6 +179,19 @@ TEST(FootprintEvidence, InvalidOrLowConfidenceDepthIsUnobserved) {
   EXPECT_EQ(evaluate(low.frame(), nullptr, accept_low).seen_through, 25);
 }
 
+TEST(FootprintEvidence, MediumConfidenceDepthIsNoEvidenceByDefault) {
+  // The map integrates high-confidence depth only; by default the evidence does too, so an
+  // instance is never removed on depth less trusted than what mapped it.
+  SyntheticFrame medium = wallFrame();
+  medium.setConfidence(kU0, kU1, kV0, kV1, kConfidenceMedium);
+  const FootprintEvidenceParams defaults = FootprintEvidenceParams::fromConfig(DetectionConfig{});
+  EXPECT_EQ(defaults.min_confidence, kConfidenceHigh);
+  EXPECT_EQ(evaluate(medium.frame(), nullptr, defaults).unobserved, 25);
+  FootprintEvidenceParams accept_medium = defaults;
+  accept_medium.min_confidence = kConfidenceMedium;
+  EXPECT_EQ(evaluate(medium.frame(), nullptr, accept_medium).seen_through, 25);
+}
+
 TEST(FootprintEvidence, HalfRemovedSplitsIntoSupportAndSeenThrough) {
   // Only the left part of the footprint has the cup's surface (u <= 79); voxel columns at
   // u = 74.2 and 76.8 support, 79.5 (pixel 80) has the cup one pixel away (support within the

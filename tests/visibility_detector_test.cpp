@@ -224,6 +224,74 @@ TEST(VisibilityDetector, SegmenterNoiseOnAPresentObjectIsNotARemoval) {
   EXPECT_EQ(d.status(3)->state, MonitoredState::kPresent);
 }
 
+TEST(VisibilityDetector, ASegmenterMissOnAPresentCupIsNotARemoval) {
+  // The cup stays; its surface covers two of its three voxel columns (the third is its opening,
+  // seen through to the wall in every frame). In runs of 6 frames (then 10 labelled ones) the
+  // segmenter misses it: no support, a third of the positions seen through, two thirds an
+  // unlabelled surface at the voxel. The unlabelled surface dilutes the seen-through share (a
+  // third of a frame's weight), so the misses never add up to a removal; counted alone, the
+  // seen-through third would make every missed frame a fully contradicting one and remove the
+  // cup within five.
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kCup));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  const auto cup = [](const std::string& label) {
+    return [label](SyntheticFrame& s) { s.paint(kCup.u0, 43, kV0, kV1, 1.5f, label); };
+  };
+  EXPECT_TRUE(run(d, t0, 10, {}, cup("cup")).empty());
+  std::vector<InstanceFrameTrace> traces;
+  d.setTrace({[&traces](const InstanceFrameTrace& t) { traces.push_back(t); }, nullptr});
+  for (int cycle = 0; cycle < 3; ++cycle) {
+    EXPECT_TRUE(run(d, t1, 6, {}, cup("")).empty()) << "cycle " << cycle;
+    EXPECT_TRUE(run(d, t1, 10, {}, cup("cup")).empty()) << "cycle " << cycle;
+  }
+  EXPECT_EQ(d.status(3)->state, MonitoredState::kPresent);
+  ASSERT_EQ(traces.size(), 48u);  // one per frame the cup was in view of
+  const FootprintEvidence& missed = traces[0].evidence;
+  EXPECT_EQ(missed.support, 0);
+  EXPECT_EQ(missed.seen_through, 5);
+  EXPECT_EQ(missed.unlabelled_surface, 10);
+  EXPECT_EQ(traces[0].verdict, FrameVerdict::kContradicted);
+  EXPECT_NEAR(traces[0].log_odds - (-2.0), 1.0 / 3.0, 1e-9);  // from the clamp, a third
+  EXPECT_EQ(traces[6].verdict, FrameVerdict::kSupported);
+  for (const InstanceFrameTrace& t : traces) EXPECT_LT(t.log_odds, 1.0);
+
+  // Taken away, the same cup is removed within a few frames.
+  const auto gone = run(d, t1, 10, {});
+  ASSERT_EQ(gone.size(), 1u);
+  EXPECT_EQ(gone[0].kind, ChangeKind::kRemoved);
+}
+
+TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
+  // A 6 x 5 voxel book whose instance also owns one stray voxel 0.5 m off (mixed pixels at a
+  // depth edge): the map's box spans both, the REMOVED event's box is where the book was.
+  VisibilityDetector d{DetectionConfig{}};
+  MonitoredInstance m;
+  m.id = 9;
+  m.category = "book";
+  m.voxels = voxelBlock({-0.06, -0.04, 1.5}, {0.04, 0.04, 1.5}, kVoxel);
+  m.voxels.emplace_back(0.5f, 0.3f, 1.5f);
+  m.bbox =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.51, 0.31, 1.51));
+  m.voxel_size = kVoxel;
+  m.first_seen_utime = m.last_seen_utime = 1000000;
+  d.upsertInstance(m);
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  const auto book = [](SyntheticFrame& s) { s.paint(70, 86, kV0, kV1, 1.5f, "book"); };
+  EXPECT_TRUE(run(d, t0, 10, {}, book).empty());
+  const auto events = run(d, t1, 20, {});
+  ASSERT_EQ(events.size(), 1u);
+  const ChangeEvent& e = events[0];
+  EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+  EXPECT_EQ(e.voxel_count, 31);
+  EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-6);
+  EXPECT_NEAR(e.bbox_max[0], 0.05, 1e-6);
+  EXPECT_NEAR(e.bbox_min[1], -0.05, 1e-6);
+  EXPECT_NEAR(e.bbox_max[1], 0.05, 1e-6);
+  EXPECT_NEAR(e.bbox_min[2], 1.49, 1e-6);
+  EXPECT_NEAR(e.bbox_max[2], 1.51, 1e-6);
+}
+
 TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {
   // After removal the camera sees the table top at the cup's voxels: another class, not
   // seen-through; it still decides, a little later.

@@ -79,9 +79,15 @@ FrameVerdict InstanceEvidenceState::update(const FootprintEvidence& e,
   // registration error pushed off the object must not count like a full view.
   const double sliver = std::max<double>(params.min_frame_voxels, 0.1 * footprint_size_);
   const double weight = std::min(1.0, evidence / sliver);
-  const double delta = weight * (params.logodds_seen_through * e.seen_through / evidence +
-                                 params.logodds_other_class * e.other_class / evidence -
-                                 params.logodds_support * support_share);
+  // Shares of everything the frame revealed at the footprint: a surface at a voxel without the
+  // instance's label (a segmenter miss) is no support, but it is something there, so it dilutes
+  // the frame's seen-through and other-class share. A present cup the segmenter misses shows
+  // its surface at most positions and is seen through only at the few positions of its opening
+  // and rim; without this, those few would count as a fully contradicting frame.
+  const double denom = evidence + e.unlabelled_surface;
+  const double delta = weight * (params.logodds_seen_through * e.seen_through / denom +
+                                 params.logodds_other_class * e.other_class / denom -
+                                 params.logodds_support * e.support / denom);
   log_odds_ = std::clamp(log_odds_ + delta, params.logodds_min, params.logodds_max);
 
   FrameVerdict verdict;

@@ -5,6 +5,8 @@
 //
 // Robustness lives in the frame weights: occlusion and unobserved voxels are no evidence at
 // all; another-class contradiction weighs less than seen-through (segmenters mislabel and miss);
+// a frame's shares are of everything it revealed at the footprint, a surface there without the
+// instance's label included (a segmenter miss: no support, but no empty space either);
 // a frame's weight is its evidence share, so a few edge voxels off by registration error cannot
 // outvote the rest; the clamp keeps an instance that sat still for an hour able to flip within a
 // few frames.

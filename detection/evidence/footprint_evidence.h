@@ -44,7 +44,7 @@ struct FootprintEvidenceParams {
   double depth_noise_base = 0.001;  // m: sigma(d) = base + quadratic * d^2
   double depth_noise_quadratic = 0.0025;
   double registration_tolerance = 0.015;  // m: pose error between passes
-  int min_confidence = 1;                 // lowest ARKit confidence used as evidence
+  int min_confidence = 2;                 // lowest ARKit confidence used as evidence (high)
   double min_range = 0.1;                 // m
   double max_range = 5.0;                 // m
   int max_neighbourhood_px = 1;           // pixel radius searched around each projection
