@@ -81,6 +81,35 @@ TEST(InstanceMetrics, AVoxelStraddlingTouchingBooksIsNoOverMerge) {
   EXPECT_EQ(m.over_merged[0].gt_ids, (std::vector<int32_t>{1, 2}));
 }
 
+TEST(InstanceMetrics, NoiseInFrontOfARecessedSpineIsItsOwnBooksNotTheNeighbours) {
+  // Book 1 (y < 0.017) sticks out to x 0.19; book 2 beside it is recessed (spine at x 0.172).
+  // Depth noise on book 2's spine fills the voxel layer in front of it (centres x 0.19): those
+  // voxels lie in neither box grown by half a voxel, and the nearest box is book 1's (1.3 cm
+  // away, book 2's 1.8 cm), but book 2's box grown by one voxel (the purity's tolerance) holds
+  // them, so they are book 2's.
+  std::vector<MetricObject> objects = {
+      {1, "book", Eigen::Vector3d(0, -0.04, 0), Eigen::Vector3d(0.19, 0.017, 0.1), 500},
+      {2, "book", Eigen::Vector3d(0, 0.017, 0), Eigen::Vector3d(0.172, 0.06, 0.1), 500}};
+  // Book 2's spine voxels (x 0.17) and the noise layer in front of it (x 0.19).
+  std::vector<Eigen::Vector3d> book2 =
+      voxels(Eigen::Vector3d(0.16, 0.02, 0), Eigen::Vector3d(0.20, 0.06, 0.1));
+  ASSERT_EQ(book2.size(), 20u);
+  std::vector<MetricInstance> inst = {{1, "book", book2}};
+  InstanceMetricsParams p;
+  InstanceMetrics m = computeInstanceMetrics(objects, inst, p);
+  EXPECT_EQ(m.instances_over_merged, 0);
+  ASSERT_EQ(m.evaluated.size(), 2u);
+  EXPECT_EQ(m.evaluated[1].covering, (std::vector<int64_t>{1}));
+  EXPECT_TRUE(m.evaluated[0].covering.empty());  // book 1 is missed, not covered by noise
+  // Voxels deep in book 1 still make the instance cover it.
+  auto both = book2;
+  for (const auto& v : voxels(Eigen::Vector3d(0.16, -0.04, 0), Eigen::Vector3d(0.20, 0.0, 0.1)))
+    both.push_back(v);
+  inst = {{1, "book", both}};
+  m = computeInstanceMetrics(objects, inst, p);
+  EXPECT_EQ(m.instances_over_merged, 1);
+}
+
 TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
   GroundTruth gt;
   GroundTruthObject o;

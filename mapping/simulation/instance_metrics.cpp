@@ -75,6 +75,9 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
     // voxel straddling two touching books holds surface of either), else the nearest one
     // within one voxel.
     std::vector<std::vector<size_t>> candidates(inst.voxel_centers.size());
+    // Voxels outside every box (grown by half a voxel): the objects within one voxel, which is
+    // the purity's tolerance (depth noise in front of a spine recessed behind its neighbour's).
+    std::vector<std::vector<size_t>> near(inst.voxel_centers.size());
     std::map<size_t, int> unambiguous;  // object index -> voxels with it as only candidate
     for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
       const Eigen::Vector3d& c = inst.voxel_centers[v];
@@ -85,6 +88,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
         if (inside(c, objects[o].min, objects[o].max, 0.5 * g)) {
           candidates[v].push_back(o);
         } else if (inside(c, objects[o].min, objects[o].max, g)) {
+          near[v].push_back(o);
           const double d = distanceToBox(c, objects[o].min, objects[o].max);
           if (d < nearest_d) {
             nearest_d = d;
@@ -92,7 +96,11 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
           }
         }
       }
-      if (candidates[v].empty() && nearest < objects.size()) candidates[v].push_back(nearest);
+      if (candidates[v].empty() && nearest < objects.size()) {
+        candidates[v].push_back(nearest);
+      } else {
+        near[v].clear();
+      }
       if (candidates[v].size() == 1) ++unambiguous[candidates[v][0]];
     }
     // The instance's own object: most unambiguous voxels. A straddling voxel counts for it when
@@ -109,6 +117,10 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
     for (size_t v = 0; v < candidates.size(); ++v) {
       const auto& cand = candidates[v];
       if (cand.empty()) continue;
+      if (std::find(near[v].begin(), near[v].end(), own) != near[v].end()) {
+        ++assigned[own];
+        continue;
+      }
       if (cand.size() == 1 || std::find(cand.begin(), cand.end(), own) != cand.end()) {
         ++assigned[cand.size() == 1 ? cand[0] : own];
         continue;

@@ -7,9 +7,12 @@
 //   candidate is assigned to it. A voxel straddling touching objects (two books side by side:
 //   its cube holds surface of either, and which one depends on where the grid falls) is
 //   assigned to the instance's own object (the one with most single-candidate voxels) when
-//   that is a candidate, else to the candidate whose box holds its centre deepest. So a
-//   second object counts as covered only through voxels the instance's own object cannot
-//   explain: a clean map of a book row scores no over-merge, two books in one instance do;
+//   that is a candidate, else to the candidate whose box holds its centre deepest. A voxel in
+//   no box (grown by half a voxel) but within one voxel of the own object's box (purity's
+//   tolerance: depth noise in front of a spine recessed behind its neighbour's) is the own
+//   object's too, even when a neighbour's box is nearer. So a second object counts as covered
+//   only through voxels the instance's own object cannot explain: a clean map of a book row
+//   scores no over-merge, two books in one instance do;
 // - split_free_fraction: share of the evaluated objects (monitored, >= min_observed_points
 //   integrated points inside the box grown by one voxel) covered by exactly one confirmed
 //   instance (a missed object counts as not split-free). Observed points are counted like
