@@ -72,6 +72,7 @@ uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
       slot.root = root;
       slot.pos = static_cast<uint32_t>(dst.footprint.size());
       dst.footprint.push_back(key);
+      dst.extendBounds(key);
     }
     dst.points_seen += src.points_seen;
     dst.equivalent_points += src.equivalent_points;
@@ -125,6 +126,7 @@ void InstanceRegistry::assignVoxel(const octomap::OcTreeKey& key, uint32_t id) {
   if (rec == records_.end()) return;
   voxel_owner_[packed] = Slot{root, static_cast<uint32_t>(rec->second.footprint.size())};
   rec->second.footprint.push_back(key);
+  rec->second.extendBounds(key);
 }
 
 size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_idle_frames) {
@@ -329,6 +331,7 @@ InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
         throw std::runtime_error("instance registry: a voxel belongs to two instances");
       reg.voxel_owner_[packed] = Slot{r.id, static_cast<uint32_t>(r.footprint.size())};
       r.footprint.push_back(unpackKey(packed));
+      r.extendBounds(r.footprint.back());
     }
     reg.records_[r.id] = std::move(r);
   }

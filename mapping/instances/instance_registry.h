@@ -65,6 +65,10 @@ struct InstanceRecord {
   uint16_t class_id = 0;
   InstanceState state = InstanceState::kTentative;
   std::vector<octomap::OcTreeKey> footprint;  // unordered; see InstanceRegistry::footprint()
+  // Key box holding every voxel the footprint ever had: grows with it, never shrinks, so it is
+  // a cheap superset for culling (the exact box is bbox()). Empty when lo > hi. Not saved:
+  // rebuilt from the footprint on load.
+  octomap::OcTreeKey bounds_lo{65535, 65535, 65535}, bounds_hi{0, 0, 0};
   int64_t points_seen = 0;
   double equivalent_points = 0;  // points at the paper's 5000 samples per frame (confirmation)
   int32_t frames_seen = 0;
@@ -74,6 +78,12 @@ struct InstanceRecord {
   PointReservoir sample;
 
   bool confirmed() const { return state != InstanceState::kTentative; }
+  void extendBounds(const octomap::OcTreeKey& k) {
+    for (int a = 0; a < 3; ++a) {
+      if (k[a] < bounds_lo[a]) bounds_lo[a] = k[a];
+      if (k[a] > bounds_hi[a]) bounds_hi[a] = k[a];
+    }
+  }
 };
 
 class InstanceRegistry {

@@ -1,6 +1,7 @@
 #include "mapping/integration/labelled_map.h"
 
 #include "mapping/core/occlusion_edge.h"
+#include "mapping/integration/rendered_overlap.h"
 
 #include <algorithm>
 #include <chrono>
@@ -104,6 +105,13 @@ SessionAlignerParams LabelledMap::alignerParams(const MappingConfig& c) {
   return p;
 }
 
+RenderedOverlapParams LabelledMap::renderedOverlapParams(const MappingConfig& c) {
+  RenderedOverlapParams p;
+  p.min_range = c.min_range;
+  p.max_range = c.max_range;
+  return p;
+}
+
 SegmentOwnerParams LabelledMap::segmentOwnerParams(const MappingConfig& c) {
   SegmentOwnerParams p;
   p.min_range = c.min_range;
@@ -117,7 +125,8 @@ LabelledMap::LabelledMap(const MappingConfig& config)
       registry_(config.resolution, registryParams(config)),
       views_(viewHistoryParams(config)),
       aligner_(alignerParams(config)),
-      owner_params_(segmentOwnerParams(config)) {
+      owner_params_(segmentOwnerParams(config)),
+      render_params_(renderedOverlapParams(config)) {
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }
 
@@ -128,7 +137,8 @@ LabelledMap::LabelledMap(const MappingConfig& config, std::unique_ptr<LabelledOc
       registry_(std::move(registry)),
       views_(std::move(views)),
       aligner_(alignerParams(config)),
-      owner_params_(segmentOwnerParams(config)) {
+      owner_params_(segmentOwnerParams(config)),
+      render_params_(renderedOverlapParams(config)) {
   registry_.setParams(registryParams(config));
   tree_->setLabelWeightCap(uint16_t(std::clamp(config.label_weight_cap, 1, 65535)));
 }
@@ -364,6 +374,50 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       continue;
     segment_instance_[v.segment] = v.root;
     claimed.push_back(v.root);
+  }
+  // 2c. Rendered overlap (rendered_overlap.h): a segment still without a match whose pixels
+  // hold most of an unclaimed instance's visible surface in this frame is that instance, even
+  // when its sparse samples missed the instance's voxels. Only the classes of unmatched
+  // segments are rendered, and nothing when every segment matched.
+  std::vector<uint8_t> unmatched(n_seg, 0);
+  std::vector<uint8_t> wanted_class(registry_.categoryCount(), 0);
+  bool any_unmatched = false;
+  for (uint32_t s : order) {
+    if (segment_instance_[s] != 0) continue;
+    unmatched[s] = 1;
+    any_unmatched = true;
+    if (segment_class_[s] < wanted_class.size()) wanted_class[segment_class_[s]] = 1;
+  }
+  if (any_unmatched) {
+    struct RenderVote {
+      uint32_t segment, root;
+      int hits;
+      double share;  // hits / visible voxels of the instance
+    };
+    std::vector<RenderVote> render_votes;
+    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_);
+    for (const RenderedOverlap& r : rendered_) {
+      if (r.segment < 0 || size_t(r.segment) >= n_seg || !unmatched[size_t(r.segment)] ||
+          isClaimed(r.root))
+        continue;
+      const InstanceRecord* rec = registry_.instance(r.root);
+      if (!rec || rec->class_id != segment_class_[size_t(r.segment)]) continue;
+      const double share = double(r.hits) / double(r.visible);
+      if (r.hits >= render_params_.min_hits && share >= render_params_.min_share)
+        render_votes.push_back({uint32_t(r.segment), r.root, r.hits, share});
+    }
+    std::sort(render_votes.begin(), render_votes.end(),
+              [](const RenderVote& a, const RenderVote& b) {
+                if (a.share != b.share) return a.share > b.share;
+                if (a.hits != b.hits) return a.hits > b.hits;
+                if (a.segment != b.segment) return a.segment < b.segment;
+                return a.root < b.root;
+              });
+    for (const RenderVote& v : render_votes) {
+      if (segment_instance_[v.segment] != 0 || isClaimed(v.root)) continue;
+      segment_instance_[v.segment] = v.root;
+      claimed.push_back(v.root);
+    }
   }
   // 3. A segment lying almost entirely on an instance another segment claimed is a piece of a
   // split mask, not a second object: it joins that instance (and no cannot-link is added).

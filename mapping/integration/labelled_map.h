@@ -19,6 +19,14 @@
 // is not cannot-linked to (the older id stays root, the merge is recorded). Each segment's
 // instance is cannot-linked to the instances of the segments of the same frame before it, so
 // two objects seen side by side in one frame never merge later.
+//
+// A segment that finds no instance that way is checked against the instances rendered into the
+// frame (rendered_overlap.h, panoptic_mapping's overlap test): when most of an unclaimed
+// same-class instance's visible voxels project into the segment's pixels, the segment is that
+// instance. Sparse samples of a small or young object rarely touch the few voxels it has, so
+// without this each pass over it started a new tentative instance and none was confirmed. The
+// rendered overlap only matches; it never unions two instances (measured: unions on it merged
+// neighbouring books more often than they joined fragments).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -31,6 +39,7 @@
 #include "mapping/core/mapping_config.h"
 #include "mapping/core/view_history.h"
 #include "mapping/instances/instance_registry.h"
+#include "mapping/integration/rendered_overlap.h"
 #include "mapping/integration/segment_owners.h"
 #include "mapping/octree/labelled_octree.h"
 #include "mapping/registration/session_aligner.h"
@@ -104,6 +113,7 @@ class LabelledMap {
   static RegistryParams registryParams(const MappingConfig& config);
   static SessionAlignerParams alignerParams(const MappingConfig& config);
   static SegmentOwnerParams segmentOwnerParams(const MappingConfig& config);
+  static RenderedOverlapParams renderedOverlapParams(const MappingConfig& config);
 
  private:
   void selectPixels(const DecodedFrame& frame);
@@ -117,6 +127,7 @@ class LabelledMap {
   ViewHistory views_;
   SessionAligner aligner_;
   SegmentOwnerParams owner_params_;
+  RenderedOverlapParams render_params_;
   int64_t frames_ = 0;
 
   // Per-frame scratch, kept to avoid allocations.
@@ -135,6 +146,7 @@ class LabelledMap {
   std::vector<uint32_t> segment_instance_;
   std::vector<uint32_t> segment_owner_;
   std::vector<LabelChange> changes_;
+  std::vector<RenderedOverlap> rendered_;
 };
 
 }  // namespace changemon

@@ -1,0 +1,54 @@
+#pragma once
+// How much of each map instance's surface, as the camera sees it in this frame, lies in each of
+// the frame's segments: panoptic_mapping's association by rendered overlap, in voxels.
+//
+// Association by 3-D proximity compares the frame's sampled voxels with the voxels an instance
+// collected before, both sparse at n_sample 5000 (a book across the room gets a handful of
+// samples per frame, each in another voxel), so a small or young instance is often not found
+// again and the object ends up as several tentative instances, none confirmed. Here every
+// footprint voxel of an instance in view is projected into the image and, where the frame's
+// depth at that pixel agrees with the voxel's (so it is visible, not occluded and not gone),
+// counted for the segment labelling that pixel (the full label image, not the sample). An
+// instance most of whose visible voxels fall in one segment is that segment's object, however
+// few of the segment's samples touched its voxels.
+//
+// Cost: one transform and one depth lookup per footprint voxel of the instances whose key box
+// is in front of the camera and of a wanted class; nothing per pixel.
+
+#include <cstdint>
+#include <vector>
+
+#include "mapping/core/frame.h"
+#include "mapping/instances/instance_registry.h"
+
+namespace changemon {
+
+struct RenderedOverlapParams {
+  double min_range = 0.1, max_range = 5.0;
+  // A voxel is visible when the frame's depth at its pixel is within this of the voxel
+  // centre's depth: half a voxel diagonal plus depth noise that grows with range.
+  double depth_tolerance = 0.03;      // m
+  double depth_tolerance_rel = 0.02;  // share of the depth added to it
+  // The association (labelled_map.h, step 2c) takes an instance for a segment when at least
+  // min_hits of its visible voxels and min_share of them fall in the segment. Measured on the
+  // benchmark's default-noise scenes: 0.5 beat 0.35, 0.6 and 0.7; 3 hits beat 2 and 4.
+  int min_hits = 3;
+  double min_share = 0.5;
+};
+
+struct RenderedOverlap {
+  uint32_t root = 0;     // instance
+  int16_t segment = -1;  // frame segment index
+  int hits = 0;          // visible footprint voxels whose pixel the segment labels
+  int visible = 0;       // all visible footprint voxels of the instance in this frame
+};
+
+// For every instance whose class has wanted_class[class_id] != 0, one entry per segment (of any
+// class) holding at least one of its visible voxels, with the instance's visible count. Entries
+// ordered by root, then segment (deterministic); an instance none of whose visible voxels is
+// labelled has none.
+void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registry,
+                      const std::vector<uint8_t>& wanted_class, const RenderedOverlapParams& params,
+                      std::vector<RenderedOverlap>* out);
+
+}  // namespace changemon

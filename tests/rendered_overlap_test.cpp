@@ -1,0 +1,164 @@
+// Association by rendered overlap (mapping/integration/rendered_overlap.h): an instance's
+// footprint projected into a frame, counted per segment where the frame's depth agrees, and
+// the association step that uses it for segments whose sparse samples missed the instance.
+#include "mapping/integration/rendered_overlap.h"
+
+#include <gtest/gtest.h>
+
+#include "mapping/integration/labelled_map.h"
+#include "tests/support/box_frames.h"
+
+namespace changemon {
+namespace {
+
+using test::Box;
+using test::lookAt;
+using test::renderBoxes;
+
+MappingConfig everyPixelConfig() {
+  MappingConfig c;
+  c.n_sample = 0;
+  c.n_discard = 0;
+  c.min_frames = 1;
+  c.resolution = 0.02;
+  return c;
+}
+
+Box table() { return {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 0.7), "table", false}; }
+Box wall() { return {Eigen::Vector3d(0.6, -2, 0), Eigen::Vector3d(0.62, 2, 2), "wall", false}; }
+const Box kBook{Eigen::Vector3d(0, -0.1, 0.7), Eigen::Vector3d(0.15, 0.1, 0.95), "book"};
+
+Eigen::Isometry3d frontView(int i) {
+  const Eigen::Vector3d eye(-0.8, 0.04 * std::sin(i * 1.3), 1.0 + 0.03 * std::cos(i * 0.7));
+  return lookAt(eye, Eigen::Vector3d(0, 0, 0.8));
+}
+
+DecodedFrame frame(const std::vector<Box>& boxes, int i) {
+  return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
+}
+
+uint32_t onlyBook(const InstanceRegistry& reg) {
+  uint32_t found = 0;
+  for (const auto& [id, r] : reg.records())
+    if (reg.category(r.class_id).name == "book") {
+      EXPECT_EQ(found, 0u) << "more than one book instance";
+      found = id;
+    }
+  return found;
+}
+
+std::vector<uint8_t> wantBooks(const InstanceRegistry& reg) {
+  std::vector<uint8_t> wanted(reg.categoryCount(), 0);
+  wanted[size_t(reg.findCategory("book"))] = 1;
+  return wanted;
+}
+
+TEST(RenderedOverlap, VisibleFootprintFallsInTheSegmentShowingIt) {
+  LabelledMap map(everyPixelConfig());
+  for (int i = 0; i < 3; ++i) map.integrate(frame({table(), wall(), kBook}, i));
+  const uint32_t book = onlyBook(map.registry());
+  ASSERT_NE(book, 0u);
+  const DecodedFrame f = frame({table(), wall(), kBook}, 3);
+  // The book's segment index in this frame: the one labelling the image centre.
+  const int16_t seg = f.segment_index[size_t(48) * 128 + 64];
+  ASSERT_GE(seg, 0);
+  ASSERT_EQ(f.segments[size_t(seg)].category, "book");
+  std::vector<RenderedOverlap> out;
+  renderedOverlaps(f, map.registry(), wantBooks(map.registry()), RenderedOverlapParams{}, &out);
+  ASSERT_FALSE(out.empty());
+  int hits_in_book = 0, visible = 0;
+  for (const auto& r : out) {
+    EXPECT_EQ(r.root, book);
+    visible = r.visible;
+    if (r.segment == seg) hits_in_book = r.hits;
+  }
+  // Most of the footprint is the face the camera sees (its voxel layer behind it is hidden).
+  EXPECT_GT(visible, 40);
+  EXPECT_GE(hits_in_book, int(0.9 * visible));
+  // Classes not asked for are not rendered.
+  std::vector<uint8_t> none(map.registry().categoryCount(), 0);
+  renderedOverlaps(f, map.registry(), none, RenderedOverlapParams{}, &out);
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(RenderedOverlap, OccludedOrAbsentFootprintIsNotVisible) {
+  LabelledMap map(everyPixelConfig());
+  for (int i = 0; i < 3; ++i) map.integrate(frame({table(), wall(), kBook}, i));
+  ASSERT_NE(onlyBook(map.registry()), 0u);
+  std::vector<RenderedOverlap> out;
+  // A board right in front of the book hides it: its voxels lie behind the measured depth.
+  const Box board{Eigen::Vector3d(-0.3, -0.5, 0.5), Eigen::Vector3d(-0.28, 0.5, 1.3), "board",
+                  false};
+  renderedOverlaps(frame({table(), wall(), kBook, board}, 3), map.registry(),
+                   wantBooks(map.registry()), RenderedOverlapParams{}, &out);
+  EXPECT_TRUE(out.empty());
+  // The book is gone: the camera sees the wall behind where it stood. Only its bottom voxel
+  // layer, which holds the table top too, is still seen.
+  renderedOverlaps(frame({table(), wall(), kBook}, 3), map.registry(), wantBooks(map.registry()),
+                   RenderedOverlapParams{}, &out);
+  ASSERT_FALSE(out.empty());
+  const int present = out[0].visible;
+  renderedOverlaps(frame({table(), wall()}, 3), map.registry(), wantBooks(map.registry()),
+                   RenderedOverlapParams{}, &out);
+  const int gone = out.empty() ? 0 : out[0].visible;
+  EXPECT_LT(gone, present / 10) << present;
+  // What is still seen there is the table's surface (its segment), no book's.
+  const DecodedFrame no_book = frame({table(), wall()}, 3);
+  for (const auto& r : out) EXPECT_EQ(no_book.segments[size_t(r.segment)].category, "table");
+  // Looking away: culled by its box, nothing projected.
+  DecodedFrame away = renderBoxes(
+      {table(), wall(), kBook}, lookAt(Eigen::Vector3d(-0.8, 0, 1.0), Eigen::Vector3d(-2, 0, 1.0)),
+      3, 3000, "t0", 128, 96, 106.0, 301);
+  renderedOverlaps(away, map.registry(), wantBooks(map.registry()), RenderedOverlapParams{}, &out);
+  EXPECT_TRUE(out.empty());
+}
+
+// Sparse samples (a few dozen pixels per frame, as n_sample 5000 gives a small object across
+// the room): each frame's samples fall in other voxels of the book's face than the footprint
+// holds, so the voxel test alone misses the book and starts a new instance most frames.
+// Rendering the footprint into the frame finds it in the book's full mask.
+TEST(RenderedOverlap, SparselySampledBookIsFoundAgainEveryFrame) {
+  MappingConfig c = everyPixelConfig();
+  c.n_sample = 100;
+  LabelledMap map(c);
+  int created = 0, associated = 0;
+  for (int i = 0; i < 12; ++i) {
+    const IntegrationResult r = map.integrate(frame({table(), wall(), kBook}, i));
+    created += r.new_instances;
+    associated += r.segments_associated;
+  }
+  ASSERT_GE(associated, 10);  // the book had enough samples in (almost) every frame
+  EXPECT_EQ(created, 1) << associated;
+  const uint32_t book = onlyBook(map.registry());
+  ASSERT_NE(book, 0u);
+  EXPECT_GE(map.registry().instance(book)->frames_seen, 10);
+}
+
+// A book beside a known one, seen alone while the segmenter misses the known one: the known
+// book's visible voxels fall in the known book's unlabelled pixels, not in the newcomer's
+// segment, so rendering does not hand the newcomer the known instance.
+TEST(RenderedOverlap, NewBookBesideAMissedKnownOneGetsItsOwnInstance) {
+  const Box a{Eigen::Vector3d(0, -0.06, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.06, 0.92), "book"};
+  Box a_missed = a;
+  a_missed.labelled = false;
+  MappingConfig c = everyPixelConfig();
+  c.n_sample = 200;
+  LabelledMap map(c);
+  for (int i = 0; i < 5; ++i) map.integrate(frame({table(), wall(), a}, i));
+  const uint32_t known = onlyBook(map.registry());
+  ASSERT_NE(known, 0u);
+  for (int i = 5; i < 10; ++i) map.integrate(frame({table(), wall(), a_missed, b}, i));
+  std::vector<uint32_t> books;
+  for (const auto& [id, r] : map.registry().records())
+    if (map.registry().category(r.class_id).name == "book") books.push_back(id);
+  ASSERT_GE(books.size(), 2u);
+  EXPECT_EQ(books[0], known);
+  // The known book's instance did not grow onto the newcomer: its box stays on book a.
+  Eigen::Vector3d lo, hi;
+  ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
+  EXPECT_LE(hi.y(), 0.0 + 0.02 + 1e-9);
+}
+
+}  // namespace
+}  // namespace changemon
