@@ -182,7 +182,16 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     std::function<bool(uint32_t, uint32_t)> distinct) {
   std::vector<ChangeEvent> events;
   if (frame.session_id != current_session_ || session_start_utime_ == 0) {
-    if (frame.session_id != current_session_) session_start_utime_ = frame.utime;
+    if (frame.session_id != current_session_) {
+      session_start_utime_ = frame.utime;
+      // A new pass: what the last one saw says the instance was there then, not that it is
+      // still there an hour later (finding that out is this pass's job), so its evidence starts
+      // from no less than the neutral prior instead of the lower clamp; within a pass the clamp
+      // still keeps a moment's contradiction from removing what was just seen.
+      if (!current_session_.empty())
+        for (auto& [id, t] : tracked_)
+          if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
+    }
     current_session_ = frame.session_id;
   }
   stats_ = FrameStats{};

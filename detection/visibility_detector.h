@@ -2,12 +2,13 @@
 // The default detector (`detector: visibility`): re-checks every confirmed instance whose box is
 // in a frame's view against that frame (footprint_evidence.h), accumulates the evidence
 // (instance_evidence_state.h) and decides, as soon as the evidence is confident:
-//  - REMOVED: P(absent) >= removed_confidence, coverage >= min_coverage, >= min_evidence_frames;
-//    only for an instance this detector has seen supported at least once, so an instance that
-//    was mapped from a few frames and never looked at again is never removed; after k RETURNED
-//    events of the instance, the absent evidence must span 2^k times min_evidence_frames (up to
-//    16 times), so an instance that one viewpoint sees through and the next supports (one that
-//    spans two books) cannot flip on every revisit;
+//  - REMOVED: P(absent) >= removed_confidence, coverage >= min_coverage, >= min_evidence_frames
+//    (each pass starts a present instance's P(absent) at no less than 1/2: the last pass saw it
+//    then, not now); only for an instance this detector has seen supported at least once, so an
+//    instance that was mapped from a few frames and never looked at again is never removed; after k
+//    RETURNED events of the instance, the absent evidence must span 2^k times min_evidence_frames
+//    (up to 16 times), so an instance that one viewpoint sees through and the next supports (one
+//    that spans two books) cannot flip on every revisit;
 //  - RETURNED: a removed instance supported again;
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
 //    first_seen) saw empty: seen through or another class there, hardly ever its own class.

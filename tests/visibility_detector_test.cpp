@@ -114,6 +114,27 @@ TEST(VisibilityDetector, RemovesOnlyTheRemovedOfTwoTouchingBooks) {
   EXPECT_EQ(d.status(2)->state, MonitoredState::kPresent);
 }
 
+TEST(VisibilityDetector, ANewPassStartsFromTheNeutralPriorNotFromTheLastPassesSupport) {
+  // Within a pass, a few frames seeing through a book just seen (a moment's misregistration)
+  // start from the lower clamp and remove nothing; the next pass starts from P(absent) = 1/2,
+  // so the book taken away between passes is removed after min_evidence_frames frames.
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  EXPECT_TRUE(run(d, t0, 20, {kBookA}).empty());
+  EXPECT_TRUE(run(d, t0, 3, {}).empty());
+  EXPECT_LT(d.status(1)->confidence, 0.75);
+  EXPECT_TRUE(run(d, t0, 20, {kBookA}).empty());
+  std::vector<InstanceFrameTrace> traces;
+  d.setTrace({[&traces](const InstanceFrameTrace& t) { traces.push_back(t); }, nullptr});
+  const auto events = run(d, t1, 3, {});
+  ASSERT_EQ(traces.size(), 3u);
+  EXPECT_NEAR(traces[0].log_odds, 1.0, 1e-9);  // 0, then one fully seen-through frame
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+  EXPECT_EQ(events[0].evidence_frames, DetectionConfig{}.min_evidence_frames);
+}
+
 TEST(VisibilityDetector, RemovedObjectPutBackGivesReturned) {
   VisibilityDetector d{DetectionConfig{}};
   d.upsertInstance(instanceOf(kBookA));
@@ -202,9 +223,10 @@ TEST(VisibilityDetector, PersonPassingInFrontIsNotARemoval) {
   run(d, t0, 10, {kBookA});
   auto person = [](SyntheticFrame& s) { s.paint(60, 100, 0, kH - 1, 0.7f, "person"); };
   EXPECT_TRUE(run(d, t1, 60, {kBookA}, person).empty());
-  // Occluded the whole time: it stays present, and was never verified in t1.
+  // Occluded the whole time: it stays present, and was never verified in t1 (no evidence
+  // either way in this pass: P(absent) stays at the pass's neutral start).
   EXPECT_EQ(d.status(1)->state, MonitoredState::kUnverified);
-  EXPECT_LT(d.status(1)->confidence, 0.5);
+  EXPECT_LE(d.status(1)->confidence, 0.5);
 }
 
 TEST(VisibilityDetector, SegmenterNoiseOnAPresentObjectIsNotARemoval) {
@@ -252,9 +274,11 @@ TEST(VisibilityDetector, ASegmenterMissOnAPresentCupIsNotARemoval) {
   EXPECT_EQ(missed.seen_through, 5);
   EXPECT_EQ(missed.unlabelled_surface, 10);
   EXPECT_EQ(traces[0].verdict, FrameVerdict::kContradicted);
-  EXPECT_NEAR(traces[0].log_odds - (-2.0), 1.0 / 3.0, 1e-9);  // from the clamp, a third
+  EXPECT_NEAR(traces[0].log_odds, 1.0 / 3.0, 1e-9);  // from the pass's neutral start, a third
   EXPECT_EQ(traces[6].verdict, FrameVerdict::kSupported);
-  for (const InstanceFrameTrace& t : traces) EXPECT_LT(t.log_odds, 1.0);
+  // At most 6 thirds, short of the 2.94 that P(absent) 0.95 needs (three full frames would pass
+  // it).
+  for (const InstanceFrameTrace& t : traces) EXPECT_LE(t.log_odds, 2.0 + 1e-9);
 
   // Taken away, the same cup is removed within a few frames.
   const auto gone = run(d, t1, 10, {});

@@ -11,6 +11,7 @@
 // outvote the rest; the clamp keeps an instance that sat still for an hour able to flip within a
 // few frames.
 
+#include <algorithm>
 #include <cstdint>
 #include <istream>
 #include <ostream>
@@ -75,6 +76,10 @@ class InstanceEvidenceState {
 
   // A new footprint subsample (the instance grew while present): coverage restarts.
   void resetFootprint(size_t footprint_size);
+
+  // A new pass begins: the log-odds of absence restarts from no less than the neutral prior (the
+  // previous pass's support is about then; the episodes and coverage are kept).
+  void startPass() { log_odds_ = std::max(log_odds_, 0.0); }
 
   // Folds one frame in. `per_voxel` is the kernel's per-voxel output for the footprint.
   FrameVerdict update(const FootprintEvidence& e, const std::vector<VoxelEvidence>& per_voxel,
