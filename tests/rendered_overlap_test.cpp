@@ -160,5 +160,27 @@ TEST(RenderedOverlap, NewBookBesideAMissedKnownOneGetsItsOwnInstance) {
   EXPECT_LE(hi.y(), 0.0 + 0.02 + 1e-9);
 }
 
+// Book a's instance took a 2 cm strip of book b in earlier frames (a's mask bled onto b, which
+// was not segmented). Now b is segmented and a is missed: over a third of b's voxels lie on
+// a's instance along the camera rays, but of what the camera sees of that instance only the
+// strip (about a tenth: a is 30 cm wide) falls in b's segment, so b must not join it.
+TEST(RenderedOverlap, SegmentMeetingOnlyAStripOfAVisibleInstanceDoesNotJoinIt) {
+  const Box a_with_strip{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.02, 0.92), "book"};
+  Box a_missed{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  a_missed.labelled = false;
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.05, 0.92), "book"};
+  LabelledMap map(everyPixelConfig());
+  for (int i = 0; i < 5; ++i) map.integrate(frame({table(), wall(), a_with_strip}, i));
+  const uint32_t known = onlyBook(map.registry());
+  ASSERT_NE(known, 0u);
+  int created = 0;
+  for (int i = 5; i < 10; ++i)
+    created += map.integrate(frame({table(), wall(), a_missed, b}, i)).new_instances;
+  EXPECT_EQ(created, 1);  // b is a new instance in its first frame, then found again
+  Eigen::Vector3d lo, hi;
+  ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
+  EXPECT_LE(hi.y(), 0.02 + 0.02 + 1e-9);  // the known instance did not grow over b
+}
+
 }  // namespace
 }  // namespace changemon

@@ -358,9 +358,35 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   auto isClaimed = [&](uint32_t root) {
     return std::find(claimed.begin(), claimed.end(), root) != claimed.end();
   };
+  // The instances of the segments' classes rendered into this frame (rendered_overlap.h):
+  // a voxel match is refused when the instance is in view (min_visible voxels) and almost none
+  // of what the camera sees of it lies in the segment (less than veto_share): the segment's
+  // voxels met the edge of an instance whose object is elsewhere in the image, typically a
+  // book's strip the neighbour's instance took over in an earlier frame while this book's mask
+  // was missed. Without the veto the segment joins that instance and hands it the rest of the
+  // book.
+  std::vector<uint8_t> wanted_class(registry_.categoryCount(), 0);
+  for (uint32_t s : order)
+    if (segment_class_[s] < wanted_class.size()) wanted_class[segment_class_[s]] = 1;
+  if (!order.empty())
+    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_);
+  else
+    rendered_.clear();
+  auto seenElsewhere = [&](uint32_t segment, uint32_t root) {
+    // rendered_ is ordered by root, then segment.
+    auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
+                               [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
+    if (it == rendered_.end() || it->root != root) return false;  // not in view: no evidence
+    const int visible = it->visible;
+    int hits = 0;
+    for (; it != rendered_.end() && it->root == root; ++it)
+      if (it->segment == int16_t(segment)) hits = it->hits;
+    return visible >= render_params_.veto_min_visible &&
+           double(hits) < render_params_.veto_share * double(visible);
+  };
   for (const Vote& v : votes) {
     if (segment_instance_[v.segment] != 0 || isClaimed(v.root) ||
-        v.share < config_.association_min_overlap || v.hits < 3)
+        v.share < config_.association_min_overlap || v.hits < 3 || seenElsewhere(v.segment, v.root))
       continue;
     segment_instance_[v.segment] = v.root;
     claimed.push_back(v.root);
@@ -370,23 +396,20 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   // voxels each frame), if no other segment of the frame claimed it.
   for (const Vote& v : votes) {
     if (segment_instance_[v.segment] != 0 || isClaimed(v.root) ||
-        v.around_share < config_.association_fallback_overlap)
+        v.around_share < config_.association_fallback_overlap || seenElsewhere(v.segment, v.root))
       continue;
     segment_instance_[v.segment] = v.root;
     claimed.push_back(v.root);
   }
-  // 2c. Rendered overlap (rendered_overlap.h): a segment still without a match whose pixels
-  // hold most of an unclaimed instance's visible surface in this frame is that instance, even
-  // when its sparse samples missed the instance's voxels. Only the classes of unmatched
-  // segments are rendered, and nothing when every segment matched.
+  // 2c. Rendered overlap: a segment still without a match whose pixels hold most of an
+  // unclaimed instance's visible surface in this frame is that instance, even when its sparse
+  // samples missed the instance's voxels.
   std::vector<uint8_t> unmatched(n_seg, 0);
-  std::vector<uint8_t> wanted_class(registry_.categoryCount(), 0);
   bool any_unmatched = false;
   for (uint32_t s : order) {
     if (segment_instance_[s] != 0) continue;
     unmatched[s] = 1;
     any_unmatched = true;
-    if (segment_class_[s] < wanted_class.size()) wanted_class[segment_class_[s]] = 1;
   }
   if (any_unmatched) {
     struct RenderVote {
@@ -395,7 +418,6 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       double share;  // hits / visible voxels of the instance
     };
     std::vector<RenderVote> render_votes;
-    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_);
     for (const RenderedOverlap& r : rendered_) {
       if (r.segment < 0 || size_t(r.segment) >= n_seg || !unmatched[size_t(r.segment)] ||
           isClaimed(r.root))
@@ -434,7 +456,9 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   // the union of objects once seen apart.
   for (const Vote& v : votes) {
     const uint32_t mine = segment_instance_[v.segment];
-    if (mine == 0 || fragment[v.segment] || v.share < config_.association_bridge_overlap) continue;
+    if (mine == 0 || fragment[v.segment] || v.share < config_.association_bridge_overlap ||
+        seenElsewhere(v.segment, v.root))
+      continue;
     const uint32_t mine_root = registry_.find(mine), other = registry_.find(v.root);
     if (other == mine_root || isClaimed(v.root)) continue;
     const uint32_t merged = registry_.merge(mine_root, other, frame.utime);

@@ -25,8 +25,12 @@
 // same-class instance's visible voxels project into the segment's pixels, the segment is that
 // instance. Sparse samples of a small or young object rarely touch the few voxels it has, so
 // without this each pass over it started a new tentative instance and none was confirmed. The
-// rendered overlap only matches; it never unions two instances (measured: unions on it merged
-// neighbouring books more often than they joined fragments).
+// same rendering refuses a match by voxels with an instance that is in view but shows almost
+// none of its visible surface in the segment (its object is elsewhere in the image: the
+// segment only met a strip of it, typically a neighbour's instance that took over part of this
+// book while its mask was missed). The rendered overlap only matches and vetoes; it never
+// unions two instances (measured: unions on it merged neighbouring books more often than they
+// joined fragments).
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -34,6 +34,11 @@ struct RenderedOverlapParams {
   // benchmark's default-noise scenes: 0.5 beat 0.35, 0.6 and 0.7; 3 hits beat 2 and 4.
   int min_hits = 3;
   double min_share = 0.5;
+  // ... and refuses a match by voxels (steps 2, 2b) or a union (step 4) with an instance with
+  // at least veto_min_visible visible voxels of which less than veto_share fall in the segment.
+  // Measured (default scenes): 0.2 beat 0.1, 0.15, 0.25, 0.3; 5, 10, 20 visible about equal.
+  int veto_min_visible = 5;
+  double veto_share = 0.2;
 };
 
 struct RenderedOverlap {
