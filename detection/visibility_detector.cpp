@@ -15,6 +15,16 @@ constexpr int kMaxAddedChecks = 4;
 // A voxel that earlier views saw as the instance's own class more than this share of the
 // time was not empty: the instance was there (and only got confirmed late).
 constexpr double kAddedMaxOccupiedShare = 0.2;
+// A new instance whose footprint earlier views observed only in part (the rest hidden behind a
+// shelf side or outside their images) is ADDED when that part was clearly empty: at least this
+// share of it (positions they never saw are no evidence either way, but the band where the object
+// touches its support or a neighbour reads occupied and weighs more in a part than in the whole),
+// and the part is at least kAddedMinObservedShare of the footprint: the footprint is the surface
+// this pass sees, an earlier pass from elsewhere covers the faces both see, about half of a convex
+// object from one side, often half of that among neighbours. Less than that, the object was
+// hardly looked at before, which is no evidence that it is new.
+constexpr double kAddedPartialEmptyShare = 0.75;
+constexpr double kAddedMinObservedShare = 0.25;
 
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
@@ -158,8 +168,11 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
     if (empty > 0 && empty >= 2 * occupied) ++seen_empty;
     if (v.own_class > empty) ++seen_own;
   }
-  const bool added = observed > 0 && seen_empty >= config_.min_frame_voxels &&
-                     seen_empty >= config_.added_min_empty_fraction * static_cast<double>(n) &&
+  const double footprint = static_cast<double>(n);
+  const bool empty_enough = seen_empty >= config_.added_min_empty_fraction * footprint ||
+                            (observed >= kAddedMinObservedShare * footprint &&
+                             seen_empty >= kAddedPartialEmptyShare * observed);
+  const bool added = observed > 0 && seen_empty >= config_.min_frame_voxels && empty_enough &&
                      seen_own <= kAddedMaxOccupiedShare * observed;
   if (trace_.on_added_check)
     trace_.on_added_check(

@@ -11,7 +11,9 @@
 //    that spans two books) cannot flip on every revisit;
 //  - RETURNED: a removed instance supported again;
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
-//    first_seen) saw empty: seen through or another class there, hardly ever its own class.
+//    first_seen) saw empty: seen through or another class there, hardly ever its own class; at
+//    least added_min_empty_fraction of the footprint, or, where earlier views observed only part
+//    of it (at least a quarter), three quarters of that part.
 // The positions checked per instance ("footprint" below): its surface points inside voxels it
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
 // max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then

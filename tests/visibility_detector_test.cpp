@@ -366,6 +366,57 @@ TEST(VisibilityDetector, AddedNeedsPriorViewsThatSawTheSpaceEmpty) {
   EXPECT_TRUE(added_events(nullptr).empty());
 }
 
+// Prior views with scripted answers: of the footprint's positions (in the order asked), the
+// first `observed` share was seen by earlier views, the first `empty` share of all of them seen
+// through, the rest of the observed ones seen occupied; the others never observed.
+class ScriptedPriorViews : public PriorViews {
+ public:
+  ScriptedPriorViews(double observed, double empty) : observed_(observed), empty_(empty) {}
+  PriorViewAnswer ask(const std::vector<Eigen::Vector3f>& voxels, const std::string&, double,
+                      int64_t) const override {
+    PriorViewAnswer a;
+    const double n = static_cast<double>(voxels.size());
+    a.votes.resize(voxels.size());
+    for (size_t i = 0; i < voxels.size(); ++i) {
+      if (i < empty_ * n)
+        a.votes[i].empty = 3;
+      else if (i < observed_ * n)
+        a.votes[i].occupied = 3;
+    }
+    a.views_with_evidence = 3;
+    a.first_empty_utime = 1000000;
+    return a;
+  }
+
+ private:
+  double observed_, empty_;
+};
+
+TEST(VisibilityDetector, AddedWhenThePartEarlierViewsSawWasClearlyEmpty) {
+  const auto added = [](double observed, double empty) {
+    ScriptedPriorViews views(observed, empty);
+    VisibilityDetector d(DetectionConfig{}, &views);
+    MonitoredInstance cup = instanceOf(kCup, 9000000);
+    // 10 x 10 positions, so that the shares below are counts well above min_frame_voxels.
+    cup.voxels = voxelBlock({-0.30, -0.10, 1.5}, {-0.12, 0.08, 1.5}, kVoxel);
+    EXPECT_EQ(cup.voxels.size(), 100u);
+    d.upsertInstance(cup);
+    Session t1("t1", 9000000);
+    const auto events = run(d, t1, 2, {kCup});
+    return events.size() == 1 && events[0].kind == ChangeKind::kAdded;
+  };
+  // Seen in full, half of it empty: added (the contact band may read occupied).
+  EXPECT_TRUE(added(1.0, 0.55));
+  EXPECT_FALSE(added(1.0, 0.45));
+  // Seen in part (the rest hidden before), that part all empty: added, although the empty
+  // positions are less than half of the footprint.
+  EXPECT_TRUE(added(0.4, 0.4));
+  // ... but a part seen only half empty is no clear evidence.
+  EXPECT_FALSE(added(0.4, 0.24));
+  // Hardly looked at before (a fifth of it): not added, however empty that fifth was.
+  EXPECT_FALSE(added(0.2, 0.2));
+}
+
 TEST(VisibilityDetector, AddedFromTheMappingsViewHistory) {
   // The same through the map's depth-only keyframes: t0 saw through the cup's place.
   ViewHistory history;
