@@ -124,6 +124,19 @@ void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
 
 void VisibilityDetector::eraseInstance(int64_t id) { tracked_.erase(id); }
 
+void VisibilityDetector::recheckAddedAround(const Tracked& removed) {
+  // Its space now counts as empty for the new instances of other classes that overlap it: each
+  // gets one more ADDED check (beyond kMaxAddedChecks: one per removal nearby, so still bounded).
+  const Eigen::AlignedBox3d box = evidenceBox(removed.info);
+  for (auto& [id, t] : tracked_) {
+    if (!t.added_pending || t.info.category == removed.info.category ||
+        t.info.first_seen_utime <= removed.info.first_seen_utime || !box.intersects(t.info.bbox))
+      continue;
+    t.added_recheck = true;
+    t.added_checks = std::min(t.added_checks, kMaxAddedChecks - 1);
+  }
+}
+
 ChangeEvent VisibilityDetector::makeEvent(const Tracked& t, ChangeKind kind,
                                           const DecodedFrame& frame) const {
   ChangeEvent ev;
@@ -159,14 +172,40 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   if (!prior_views_ || n == 0) return;
   PriorViewAnswer a =
       prior_views_->ask(t.info.voxels, t.info.category, t.info.voxel_size, t.info.first_seen_utime);
-  int32_t seen_empty = 0, seen_own = 0, observed = 0;
+  // Where the new instance stands, the earlier views may have seen another object that this
+  // detector has since seen gone (a phone laid where a bottle stood, a book where the laptop
+  // was): a surface there then was that object's, not this one's, so for this instance it is
+  // empty space like a table top (the map keeps no class for a thing's pixels, see
+  // view_history.h). Only objects of another class, mapped before this one, decided REMOVED.
+  std::vector<Eigen::AlignedBox3d> gone;
+  for (const auto& [id, r] : tracked_) {
+    if (id == t.info.id || r.decided != MonitoredState::kRemoved ||
+        r.info.category == t.info.category || r.info.first_seen_utime >= t.info.first_seen_utime)
+      continue;
+    Eigen::AlignedBox3d box = evidenceBox(r.info);
+    if (box.isEmpty() || !box.intersects(t.info.bbox)) continue;
+    box.extend(box.min() - Eigen::Vector3d::Constant(0.5 * r.info.voxel_size));
+    box.extend(box.max() + Eigen::Vector3d::Constant(0.5 * r.info.voxel_size));
+    gone.push_back(box);
+  }
+  const auto in_gone = [&](const Eigen::Vector3f& p) {
+    for (const Eigen::AlignedBox3d& box : gone)
+      if (box.contains(p.cast<double>())) return true;
+    return false;
+  };
+  int32_t seen_empty = 0, seen_own = 0, observed = 0, seen_gone = 0;
   for (size_t i = 0; i < n && i < a.votes.size(); ++i) {
     const PriorVoxelVotes& v = a.votes[i];
     const int32_t empty = v.empty + v.other_class, occupied = v.own_class + v.occupied;
     if (empty + occupied == 0) continue;
     ++observed;
-    if (empty > 0 && empty >= 2 * occupied) ++seen_empty;
     if (v.own_class > empty) ++seen_own;
+    if (empty > 0 && empty >= 2 * occupied) {
+      ++seen_empty;
+    } else if (v.own_class * 2 <= v.occupied && !gone.empty() && in_gone(t.info.voxels[i])) {
+      ++seen_empty;  // occupied then, by what has gone since
+      ++seen_gone;
+    }
   }
   const double footprint = static_cast<double>(n);
   const bool empty_enough = seen_empty >= config_.added_min_empty_fraction * footprint ||
@@ -175,8 +214,8 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   const bool added = observed > 0 && seen_empty >= config_.min_frame_voxels && empty_enough &&
                      seen_own <= kAddedMaxOccupiedShare * observed;
   if (trace_.on_added_check)
-    trace_.on_added_check(
-        {frame.utime, t.info.id, static_cast<int32_t>(n), observed, seen_empty, seen_own, added});
+    trace_.on_added_check({frame.utime, t.info.id, static_cast<int32_t>(n), observed, seen_empty,
+                           seen_own, seen_gone, added});
   if (!added) return;
   t.added = true;
   t.added_pending = false;
@@ -232,6 +271,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
           t.evidence.absentEpisode().frames >= needed) {
         t.decided = MonitoredState::kRemoved;
         events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
+        recheckAddedAround(t);
       }
     } else if (t.evidence.returnDecided(state_params_)) {
       t.decided = MonitoredState::kPresent;

@@ -13,7 +13,9 @@
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
 //    first_seen) saw empty: seen through or another class there, hardly ever its own class; at
 //    least added_min_empty_fraction of the footprint, or, where earlier views observed only part
-//    of it (at least a quarter), three quarters of that part.
+//    of it (at least a quarter), three quarters of that part. A surface they saw where an object
+//    of another class stood that this detector has since decided REMOVED counts as empty (a phone
+//    laid where a bottle stood); such a REMOVED checks the new instances around it again.
 // The positions checked per instance ("footprint" below): its surface points inside voxels it
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
 // max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then
@@ -76,6 +78,7 @@ struct AddedCheckTrace {
   int32_t observed = 0;    // of those, seen by some earlier view
   int32_t seen_empty = 0;  // seen empty (through, or another class) by most views that saw it
   int32_t seen_own = 0;    // seen as the instance's own class by most views that saw it
+  int32_t seen_gone = 0;   // of seen_empty: occupied then by an object of another class, removed
   bool added = false;
 };
 
@@ -147,6 +150,8 @@ class VisibilityDetector {
   void adoptFootprint(Tracked& t, const MonitoredInstance& instance);
   // Checks prior views for free space where `t` now is; emits ADDED when they saw it empty.
   void checkAdded(Tracked& t, const DecodedFrame& frame, std::vector<ChangeEvent>* events);
+  // A REMOVED `removed`: the new instances of other classes overlapping it are checked again.
+  void recheckAddedAround(const Tracked& removed);
   ChangeEvent makeEvent(const Tracked& t, ChangeKind kind, const DecodedFrame& frame) const;
   MonitoredState stateOf(const Tracked& t) const;
 

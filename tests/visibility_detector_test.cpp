@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "detection/core/view_history_prior_views.h"
 #include "tests/support/synthetic_frame.h"
 
@@ -415,6 +417,40 @@ TEST(VisibilityDetector, AddedWhenThePartEarlierViewsSawWasClearlyEmpty) {
   EXPECT_FALSE(added(0.4, 0.24));
   // Hardly looked at before (a fifth of it): not added, however empty that fifth was.
   EXPECT_FALSE(added(0.2, 0.2));
+}
+
+TEST(VisibilityDetector, AddedWhereAnObjectOfAnotherClassWasRemoved) {
+  // Earlier views saw a surface at the cup's place of unknown class (a thing's pixels carry
+  // none): a bottle stood there. In t1 the bottle is gone and a phone lies there instead.
+  const Object bottle{3, "bottle", kCup.x0, kCup.x1, kCup.u0, kCup.u1};
+  const Object phone{9, "cell phone", kCup.x0, kCup.x1, kCup.u0, kCup.u1};
+  const auto events_with = [&](const Object& newcomer, bool bottle_goes) {
+    ScriptedPriorViews views(1.0, 0.0);  // all seen, all occupied
+    VisibilityDetector d(DetectionConfig{}, &views);
+    d.upsertInstance(instanceOf(bottle, 1000000));
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    run(d, t0, 3, {bottle});  // supported: a removal candidate
+    // The newcomer is confirmed at the start of t1, before the bottle is found gone.
+    MonitoredInstance m = instanceOf(newcomer, 9000000);
+    d.upsertInstance(m);
+    auto events = run(d, t1, 20, {bottle_goes ? newcomer : bottle});
+    std::vector<ChangeKind> kinds;
+    for (const ChangeEvent& e : events) kinds.push_back(e.kind);
+    return std::make_pair(kinds, events);
+  };
+  auto [kinds, events] = events_with(phone, true);
+  ASSERT_EQ(kinds.size(), 2u);
+  EXPECT_EQ(kinds[0], ChangeKind::kRemoved);  // the bottle
+  EXPECT_EQ(events[0].instance_id, 3);
+  EXPECT_EQ(kinds[1], ChangeKind::kAdded);  // then the phone, checked again after that removal
+  EXPECT_EQ(events[1].instance_id, 9);
+  EXPECT_GE(events[1].utime, events[0].utime);  // the same frame: the phone is checked after
+  // The bottle still there: the surface was (and is) the bottle's, the phone is no evidence.
+  EXPECT_TRUE(events_with(phone, false).first.empty());
+  // A new bottle where the old bottle was removed may be the same bottle mapped afresh: no ADDED.
+  const Object bottle2{9, "bottle", kCup.x0, kCup.x1, kCup.u0, kCup.u1};
+  const auto same_class = events_with(bottle2, true).first;
+  EXPECT_EQ(std::count(same_class.begin(), same_class.end(), ChangeKind::kAdded), 0);
 }
 
 TEST(VisibilityDetector, AddedFromTheMappingsViewHistory) {
