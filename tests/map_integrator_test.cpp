@@ -10,19 +10,10 @@ namespace changemon {
 namespace {
 
 using test::Box;
+using test::everyPixelConfig;
 using test::lookAt;
 using test::renderBoxes;
-
-MappingConfig testConfig() {
-  MappingConfig c;
-  c.n_sample = 0;
-  c.n_discard = 0;
-  c.min_frames = 1;
-  c.resolution = 0.02;
-  return c;
-}
-
-Box table() { return {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 0.7), "table", false}; }
+using test::tableBox;
 
 // Camera 0.8 m in front of the scene (at x = -0.8), jittered a little per frame.
 Eigen::Isometry3d frontView(int i, double target_y = 0.0) {
@@ -54,10 +45,10 @@ TEST(LabelledMap, TouchingSameClassBooksInOneFrameStayTwoInstances) {
   // Two books standing side by side (touching along y = 0) on the table.
   const Box a{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
   const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.15, 0.92), "book"};
-  LabelledMap map(testConfig());
+  LabelledMap map(everyPixelConfig());
   for (int i = 0; i < 10; ++i)
-    map.integrate(
-        renderBoxes({table(), a, b}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+    map.integrate(renderBoxes({tableBox(), a, b}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0,
+                              100 * i + 1));
   const auto books = rootsOfCategory(map.registry(), "book");
   ASSERT_EQ(books.size(), 2u);
   EXPECT_TRUE(map.registry().cannotLink(books[0], books[1]));
@@ -81,12 +72,12 @@ size_t booksAfterNeighbourArrives(const MappingConfig& config, uint32_t* known, 
   LabelledMap map(config);
   for (int i = 0; i < 5; ++i)
     map.integrate(
-        renderBoxes({table(), a}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+        renderBoxes({tableBox(), a}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
   const auto before = rootsOfCategory(map.registry(), "book");
   EXPECT_EQ(before.size(), 1u);
   *known = before.empty() ? 0 : before[0];
   for (int i = 5; i < 10; ++i)
-    map.integrate(renderBoxes({table(), a_missed, b}, frontView(i), i, 1000 * i, "t0", 128, 96,
+    map.integrate(renderBoxes({tableBox(), a_missed, b}, frontView(i), i, 1000 * i, "t0", 128, 96,
                               106.0, 100 * i + 1));
   *newcomer = b;
   size_t with_voxels = 0;
@@ -99,10 +90,10 @@ TEST(LabelledMap, NewBookBesideAKnownOneIsANewInstanceEvenWhenTheKnownOneIsMisse
   uint32_t known = 0;
   Box b;
   // An instance lying mostly on the newcomer, distinct from the known book's.
-  EXPECT_EQ(booksAfterNeighbourArrives(testConfig(), &known, &b), 1u);
+  EXPECT_EQ(booksAfterNeighbourArrives(everyPixelConfig(), &known, &b), 1u);
   // Contrast: accepting any voxel beside an instance (the cube neighbourhood as the main test)
   // lets the newcomer join the known book.
-  MappingConfig loose = testConfig();
+  MappingConfig loose = everyPixelConfig();
   loose.association_fallback_overlap = 0.2;
   EXPECT_EQ(booksAfterNeighbourArrives(loose, &known, &b), 0u);
 }
@@ -110,13 +101,13 @@ TEST(LabelledMap, NewBookBesideAKnownOneIsANewInstanceEvenWhenTheKnownOneIsMisse
 TEST(LabelledMap, StaleTentativeInstancesAreForgottenConfirmedOnesStay) {
   const Box book{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
   const Box cup{Eigen::Vector3d(0.05, 0.1, 0.7), Eigen::Vector3d(0.13, 0.18, 0.8), "cup"};
-  MappingConfig c = testConfig();
+  MappingConfig c = everyPixelConfig();
   c.min_frames = 3;
   c.tentative_max_idle_frames = 10;
   LabelledMap map(c);
   // The cup is seen in two frames only (stays tentative), the book in every frame.
   for (int i = 0; i < 70; ++i) {
-    std::vector<Box> boxes = {table(), book};
+    std::vector<Box> boxes = {tableBox(), book};
     if (i < 2) boxes.push_back(cup);
     map.integrate(renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
     if (i == 30) {
@@ -135,10 +126,10 @@ TEST(LabelledMap, StaleTentativeInstancesAreForgottenConfirmedOnesStay) {
 
 TEST(LabelledMap, SameObjectWithFreshSegmentIdsEachFrameIsOneInstance) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
-  LabelledMap map(testConfig());
+  LabelledMap map(everyPixelConfig());
   for (int i = 0; i < 8; ++i) {
     const auto r = map.integrate(
-        renderBoxes({table(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 7 * i + 3));
+        renderBoxes({tableBox(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 7 * i + 3));
     EXPECT_EQ(r.segments_associated, 1);
     EXPECT_EQ(r.new_instances, i == 0 ? 1 : 0);
   }
@@ -157,17 +148,18 @@ TEST(LabelledMap, BridgingSegmentUnionsTwoInstancesKeepingTheOldestId) {
   const Box left{Eigen::Vector3d(0, -0.25, 0.7), Eigen::Vector3d(0.15, -0.1, 0.73), "keyboard"};
   const Box right{Eigen::Vector3d(0, 0.1, 0.7), Eigen::Vector3d(0.15, 0.25, 0.73), "keyboard"};
   const Box whole{Eigen::Vector3d(0, -0.25, 0.7), Eigen::Vector3d(0.15, 0.25, 0.73), "keyboard"};
-  LabelledMap map(testConfig());
+  LabelledMap map(everyPixelConfig());
   int64_t t = 0;
   for (int i = 0; i < 3; ++i, ++t)
-    map.integrate(renderBoxes({table(), left}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+    map.integrate(renderBoxes({tableBox(), left}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
   for (int i = 0; i < 3; ++i, ++t)
-    map.integrate(renderBoxes({table(), right}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+    map.integrate(
+        renderBoxes({tableBox(), right}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
   auto kb = rootsOfCategory(map.registry(), "keyboard");
   ASSERT_EQ(kb.size(), 2u);
   const uint32_t older = std::min(kb[0], kb[1]), newer = std::max(kb[0], kb[1]);
-  const auto r =
-      map.integrate(renderBoxes({table(), whole}, frontView(0), t, t * 1000, "t0", 128, 96, 106.0));
+  const auto r = map.integrate(
+      renderBoxes({tableBox(), whole}, frontView(0), t, t * 1000, "t0", 128, 96, 106.0));
   EXPECT_EQ(r.merges, 1);
   kb = rootsOfCategory(map.registry(), "keyboard");
   ASSERT_EQ(kb.size(), 1u);
@@ -182,7 +174,7 @@ TEST(LabelledMap, BridgingSegmentUnionsTwoInstancesKeepingTheOldestId) {
 
 TEST(LabelledMap, TentativeUntilNDiscardAndMinFrames) {
   const Box laptop{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.2, 0.15, 0.72), "laptop"};
-  MappingConfig c = testConfig();
+  MappingConfig c = everyPixelConfig();
   c.n_sample = 5000;
   c.min_frames = 3;
   c.n_discard = 400;  // the laptop gets ~250 of the 5000 samples per frame: two frames suffice
@@ -190,7 +182,7 @@ TEST(LabelledMap, TentativeUntilNDiscardAndMinFrames) {
   std::vector<InstanceState> states;
   for (int i = 0; i < 4; ++i) {
     map.integrate(
-        renderBoxes({table(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
+        renderBoxes({tableBox(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
     const auto ids = rootsOfCategory(map.registry(), "laptop");
     ASSERT_EQ(ids.size(), 1u);
     states.push_back(map.registry().instance(ids[0])->state);
@@ -203,7 +195,7 @@ TEST(LabelledMap, TentativeUntilNDiscardAndMinFrames) {
   LabelledMap strict(c);
   for (int i = 0; i < 4; ++i)
     strict.integrate(
-        renderBoxes({table(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
+        renderBoxes({tableBox(), laptop}, frontView(i, 0.0), i, 1000 * i, "t0", 128, 96, 106.0));
   EXPECT_EQ(strict.registry().confirmedCount(), 0u);
   EXPECT_EQ(strict.registry().infos(true).size(), 0u);
   EXPECT_EQ(strict.registry().infos(false).size(), 1u);
@@ -213,12 +205,12 @@ TEST(LabelledMap, NDiscardScalesWithPixelsUsedAtNSampleZero) {
   // The laptop covers a fixed share of the frame, so its sample-equivalent points per frame
   // are the same whether every pixel is used or 5000 are drawn.
   const Box laptop{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.2, 0.15, 0.72), "laptop"};
-  MappingConfig full = testConfig(), sampled = testConfig();
+  MappingConfig full = everyPixelConfig(), sampled = everyPixelConfig();
   full.n_sample = 0;
   sampled.n_sample = 5000;
   LabelledMap a(full), b(sampled);
   const DecodedFrame f =
-      renderBoxes({table(), laptop}, frontView(0), 1, 1000, "t0", 128, 96, 106.0);
+      renderBoxes({tableBox(), laptop}, frontView(0), 1, 1000, "t0", 128, 96, 106.0);
   a.integrate(f);
   b.integrate(f);
   const auto* ra = a.registry().instance(1);
@@ -231,13 +223,13 @@ TEST(LabelledMap, NDiscardScalesWithPixelsUsedAtNSampleZero) {
 
 TEST(LabelledMap, NSampleIsDeterministicPerFrame) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
-  MappingConfig c = testConfig();
+  MappingConfig c = everyPixelConfig();
   c.n_sample = 500;
   auto run = [&](int64_t seq_offset) {
     LabelledMap map(c);
     for (int i = 0; i < 5; ++i)
-      map.integrate(renderBoxes({table(), cup}, frontView(i), i + seq_offset, 1000 * i, "t0", 128,
-                                96, 106.0));
+      map.integrate(renderBoxes({tableBox(), cup}, frontView(i), i + seq_offset, 1000 * i, "t0",
+                                128, 96, 106.0));
     std::stringstream tree, reg;
     map.tree().write(tree);
     map.registry().writeTo(reg);
@@ -253,9 +245,9 @@ TEST(LabelledMap, OneMislabelledFrameDoesNotStealVoxels) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
   Box wrong = cup;
   wrong.category = "bottle";
-  LabelledMap map(testConfig());
+  LabelledMap map(everyPixelConfig());
   for (int i = 0; i < 5; ++i)
-    map.integrate(renderBoxes({table(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0));
+    map.integrate(renderBoxes({tableBox(), cup}, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0));
   const uint32_t id = rootsOfCategory(map.registry(), "cup").at(0);
   // Voxels voted cup at least twice must survive one contrary vote; voxels seen once may not.
   std::vector<octomap::OcTreeKey> strong;
@@ -263,7 +255,7 @@ TEST(LabelledMap, OneMislabelledFrameDoesNotStealVoxels) {
     if (map.tree().search(k)->labelWeight() >= 2) strong.push_back(k);
   const size_t before = map.registry().instance(id)->footprint.size();
   ASSERT_GT(strong.size(), before / 2);
-  map.integrate(renderBoxes({table(), wrong}, frontView(5), 5, 5000, "t0", 128, 96, 106.0));
+  map.integrate(renderBoxes({tableBox(), wrong}, frontView(5), 5, 5000, "t0", 128, 96, 106.0));
   for (const auto& k : strong) {
     EXPECT_EQ(map.registry().instanceAt(k), id);
     EXPECT_EQ(map.registry().category(map.tree().search(k)->classId()).name, "cup");
@@ -274,11 +266,11 @@ TEST(LabelledMap, OneMislabelledFrameDoesNotStealVoxels) {
 TEST(LabelledMap, RegistryAndTreeRoundTripContinueIds) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
   const Box book{Eigen::Vector3d(0, 0.2, 0.7), Eigen::Vector3d(0.15, 0.22, 0.92), "book"};
-  MappingConfig c = testConfig();
+  MappingConfig c = everyPixelConfig();
   LabelledMap map(c);
   for (int i = 0; i < 4; ++i)
     map.integrate(
-        renderBoxes({table(), cup, book}, frontView(i, 0.1), i, 1000 * i, "t0", 128, 96, 106.0));
+        renderBoxes({tableBox(), cup, book}, frontView(i, 0.1), i, 1000 * i, "t0", 128, 96, 106.0));
   std::stringstream tree, reg, views;
   ASSERT_TRUE(map.tree().write(tree));
   map.registry().writeTo(reg);
@@ -294,8 +286,8 @@ TEST(LabelledMap, RegistryAndTreeRoundTripContinueIds) {
   EXPECT_EQ(back.viewHistory().size(), map.viewHistory().size());
   // A new object after the restart gets the next id, and the old ones keep associating.
   const Box bottle{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.06, -0.24, 0.9), "bottle"};
-  const auto r = back.integrate(
-      renderBoxes({table(), cup, book, bottle}, frontView(5, 0.0), 5, 5000, "t1", 128, 96, 106.0));
+  const auto r = back.integrate(renderBoxes({tableBox(), cup, book, bottle}, frontView(5, 0.0), 5,
+                                            5000, "t1", 128, 96, 106.0));
   EXPECT_EQ(r.new_instances, 1);
   EXPECT_EQ(rootsOfCategory(back.registry(), "bottle").at(0), map.registry().unionFind().nextId());
   EXPECT_EQ(rootsOfCategory(back.registry(), "cup").size(), 1u);

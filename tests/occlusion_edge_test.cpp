@@ -101,10 +101,7 @@ DecodedFrame bottleWithBleedingMask(int i) {
 
 // Share of the bottle instance's voxels nearer than the wall (x < 0.9).
 double bottleVoxelsOffTheWall(int guard_px) {
-  MappingConfig c;
-  c.n_sample = 0;
-  c.n_discard = 0;
-  c.min_frames = 1;
+  MappingConfig c = test::everyPixelConfig();
   c.label_edge_guard_px = guard_px;
   LabelledMap map(c);
   for (int i = 0; i < 6; ++i) map.integrate(bottleWithBleedingMask(i));

@@ -12,19 +12,11 @@ namespace changemon {
 namespace {
 
 using test::Box;
+using test::everyPixelConfig;
 using test::lookAt;
 using test::renderBoxes;
+using test::tableBox;
 
-MappingConfig everyPixelConfig() {
-  MappingConfig c;
-  c.n_sample = 0;
-  c.n_discard = 0;
-  c.min_frames = 1;
-  c.resolution = 0.02;
-  return c;
-}
-
-Box table() { return {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 0.7), "table", false}; }
 Box wall() { return {Eigen::Vector3d(0.6, -2, 0), Eigen::Vector3d(0.62, 2, 2), "wall", false}; }
 const Box kBook{Eigen::Vector3d(0, -0.1, 0.7), Eigen::Vector3d(0.15, 0.1, 0.95), "book"};
 
@@ -55,10 +47,10 @@ std::vector<uint8_t> wantBooks(const InstanceRegistry& reg) {
 
 TEST(RenderedOverlap, VisibleFootprintFallsInTheSegmentShowingIt) {
   LabelledMap map(everyPixelConfig());
-  for (int i = 0; i < 3; ++i) map.integrate(frame({table(), wall(), kBook}, i));
+  for (int i = 0; i < 3; ++i) map.integrate(frame({tableBox(), wall(), kBook}, i));
   const uint32_t book = onlyBook(map.registry());
   ASSERT_NE(book, 0u);
-  const DecodedFrame f = frame({table(), wall(), kBook}, 3);
+  const DecodedFrame f = frame({tableBox(), wall(), kBook}, 3);
   // The book's segment index in this frame: the one labelling the image centre.
   const int16_t seg = f.segment_index[size_t(48) * 128 + 64];
   ASSERT_GE(seg, 0);
@@ -83,32 +75,33 @@ TEST(RenderedOverlap, VisibleFootprintFallsInTheSegmentShowingIt) {
 
 TEST(RenderedOverlap, OccludedOrAbsentFootprintIsNotVisible) {
   LabelledMap map(everyPixelConfig());
-  for (int i = 0; i < 3; ++i) map.integrate(frame({table(), wall(), kBook}, i));
+  for (int i = 0; i < 3; ++i) map.integrate(frame({tableBox(), wall(), kBook}, i));
   ASSERT_NE(onlyBook(map.registry()), 0u);
   std::vector<RenderedOverlap> out;
   // A board right in front of the book hides it: its voxels lie behind the measured depth.
   const Box board{Eigen::Vector3d(-0.3, -0.5, 0.5), Eigen::Vector3d(-0.28, 0.5, 1.3), "board",
                   false};
-  renderedOverlaps(frame({table(), wall(), kBook, board}, 3), map.registry(),
+  renderedOverlaps(frame({tableBox(), wall(), kBook, board}, 3), map.registry(),
                    wantBooks(map.registry()), RenderedOverlapParams{}, &out);
   EXPECT_TRUE(out.empty());
   // The book is gone: the camera sees the wall behind where it stood. Only its bottom voxel
   // layer, which holds the table top too, is still seen.
-  renderedOverlaps(frame({table(), wall(), kBook}, 3), map.registry(), wantBooks(map.registry()),
+  renderedOverlaps(frame({tableBox(), wall(), kBook}, 3), map.registry(), wantBooks(map.registry()),
                    RenderedOverlapParams{}, &out);
   ASSERT_FALSE(out.empty());
   const int present = out[0].visible;
-  renderedOverlaps(frame({table(), wall()}, 3), map.registry(), wantBooks(map.registry()),
+  renderedOverlaps(frame({tableBox(), wall()}, 3), map.registry(), wantBooks(map.registry()),
                    RenderedOverlapParams{}, &out);
   const int gone = out.empty() ? 0 : out[0].visible;
   EXPECT_LT(gone, present / 10) << present;
   // What is still seen there is the table's surface (its segment), no book's.
-  const DecodedFrame no_book = frame({table(), wall()}, 3);
+  const DecodedFrame no_book = frame({tableBox(), wall()}, 3);
   for (const auto& r : out) EXPECT_EQ(no_book.segments[size_t(r.segment)].category, "table");
   // Looking away: culled by its box, nothing projected.
-  DecodedFrame away = renderBoxes(
-      {table(), wall(), kBook}, lookAt(Eigen::Vector3d(-0.8, 0, 1.0), Eigen::Vector3d(-2, 0, 1.0)),
-      3, 3000, "t0", 128, 96, 106.0, 301);
+  DecodedFrame away =
+      renderBoxes({tableBox(), wall(), kBook},
+                  lookAt(Eigen::Vector3d(-0.8, 0, 1.0), Eigen::Vector3d(-2, 0, 1.0)), 3, 3000, "t0",
+                  128, 96, 106.0, 301);
   renderedOverlaps(away, map.registry(), wantBooks(map.registry()), RenderedOverlapParams{}, &out);
   EXPECT_TRUE(out.empty());
 }
@@ -123,7 +116,7 @@ TEST(RenderedOverlap, SparselySampledBookIsFoundAgainEveryFrame) {
   LabelledMap map(c);
   int created = 0, associated = 0;
   for (int i = 0; i < 12; ++i) {
-    const IntegrationResult r = map.integrate(frame({table(), wall(), kBook}, i));
+    const IntegrationResult r = map.integrate(frame({tableBox(), wall(), kBook}, i));
     created += r.new_instances;
     associated += r.segments_associated;
   }
@@ -145,10 +138,10 @@ TEST(RenderedOverlap, NewBookBesideAMissedKnownOneGetsItsOwnInstance) {
   MappingConfig c = everyPixelConfig();
   c.n_sample = 200;
   LabelledMap map(c);
-  for (int i = 0; i < 5; ++i) map.integrate(frame({table(), wall(), a}, i));
+  for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), a}, i));
   const uint32_t known = onlyBook(map.registry());
   ASSERT_NE(known, 0u);
-  for (int i = 5; i < 10; ++i) map.integrate(frame({table(), wall(), a_missed, b}, i));
+  for (int i = 5; i < 10; ++i) map.integrate(frame({tableBox(), wall(), a_missed, b}, i));
   std::vector<uint32_t> books;
   for (const auto& [id, r] : map.registry().records())
     if (map.registry().category(r.class_id).name == "book") books.push_back(id);
@@ -170,12 +163,12 @@ TEST(RenderedOverlap, SegmentMeetingOnlyAStripOfAVisibleInstanceDoesNotJoinIt) {
   a_missed.labelled = false;
   const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.05, 0.92), "book"};
   LabelledMap map(everyPixelConfig());
-  for (int i = 0; i < 5; ++i) map.integrate(frame({table(), wall(), a_with_strip}, i));
+  for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), a_with_strip}, i));
   const uint32_t known = onlyBook(map.registry());
   ASSERT_NE(known, 0u);
   int created = 0;
   for (int i = 5; i < 10; ++i)
-    created += map.integrate(frame({table(), wall(), a_missed, b}, i)).new_instances;
+    created += map.integrate(frame({tableBox(), wall(), a_missed, b}, i)).new_instances;
   EXPECT_EQ(created, 1);  // b is a new instance in its first frame, then found again
   Eigen::Vector3d lo, hi;
   ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));

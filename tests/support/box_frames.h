@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "mapping/core/frame.h"
+#include "mapping/core/mapping_config.h"
 
 namespace changemon::test {
 
@@ -19,6 +20,22 @@ struct Box {
   bool is_thing = true;
   bool labelled = true;  // false: the segmenter misses it (pixels unlabelled)
 };
+
+// A map that keeps every pixel and confirms an instance at its first frame: box scenes are
+// exact, so the tests see the association itself, not the confirmation thresholds.
+inline MappingConfig everyPixelConfig() {
+  MappingConfig c;
+  c.n_sample = 0;
+  c.n_discard = 0;
+  c.min_frames = 1;
+  c.resolution = 0.02;
+  return c;
+}
+
+// A 2 m square table top at 0.7 m: the stuff surface the test objects stand on.
+inline Box tableBox() {
+  return {Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 1, 0.7), "table", false};
+}
 
 // Camera at `eye` looking at `target`, world z up, OpenCV axes (x right, y down, z forward).
 inline Eigen::Isometry3d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
