@@ -45,7 +45,6 @@ class DetectionLoop {
   Events finish();
 
   const VisibilityDetector* visibility() const { return visibility_.get(); }
-  VisibilityDetector* visibility() { return visibility_.get(); }
   const KnnChangeClassifier* knn() const { return knn_.get(); }
 
   // The loop's own bookkeeping (which instances were synced at what size) and the visibility

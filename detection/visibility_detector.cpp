@@ -43,12 +43,12 @@ const std::vector<Eigen::Vector3f>& evidencePositions(const MonitoredInstance& i
                                                              : instance.voxels;
 }
 
-// An event's box: where the positions the evidence is about lie, robustly. The map's box of an
-// instance spans every voxel it owns, and mixed pixels at depth edges or mask bleed onto the
-// background leave a few stray voxels far off (a bottle's box reaching 1.5 m across the floor),
-// so the box locating the object drops the outermost 5 % of the positions at each end of every
-// axis, is grown by half a voxel (positions are voxel centres or surface points), and stays
-// inside the map's box. Fewer positions than kMinPositions: the map's box.
+// An event's box: where the instance's voxels lie, robustly. The map's box of an instance spans
+// every voxel it owns, and mixed pixels at depth edges or mask bleed onto the background leave a
+// few stray voxels far off (a bottle's box reaching 1.5 m across the floor), so the box locating
+// the object drops the outermost 5 % of the voxel centres at each end of every axis, is grown by
+// half a voxel (to the voxels' faces), and stays inside the map's box. Fewer voxels than
+// kMinPositions: the map's box.
 Eigen::AlignedBox3d evidenceBox(const MonitoredInstance& m) {
   constexpr size_t kMinPositions = 20;
   constexpr double kTrim = 0.05;

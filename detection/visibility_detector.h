@@ -20,8 +20,9 @@
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
 // max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then
 // bounded per-position work for the instances in view only.
-// Each event's box is the box of the central 90 % of those positions on each axis (inside the
-// map's box of the instance), so a few stray voxels far off do not move it off the object.
+// Each event's box is the box of the central 90 % of the instance's voxel centres on each axis
+// (inside the map's box of the instance), so a few stray voxels far off do not move it off the
+// object.
 
 #include <cstdint>
 #include <functional>
