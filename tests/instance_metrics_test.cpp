@@ -139,5 +139,24 @@ TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
   EXPECT_DOUBLE_EQ(objects[1].observed_points, 3.5);
 }
 
+TEST(ObservedPointCounter, APointBetweenTouchingBooksCountsForOneOfThem) {
+  // Two 2 cm books side by side: their boxes grown by one voxel overlap over 6 cm.
+  std::vector<MetricObject> books(2);
+  books[0].category = books[1].category = "book";
+  books[0].min = Eigen::Vector3d(0.00, 0, 0);
+  books[0].max = Eigen::Vector3d(0.02, 0.2, 0.25);
+  books[1].min = Eigen::Vector3d(0.02, 0, 0);
+  books[1].max = Eigen::Vector3d(0.04, 0.2, 0.25);
+  ObservedPointCounter counter(&books, 0.02);
+  counter.add(Eigen::Vector3f(0.005f, 0.1f, 0.1f));  // inside book 0, in book 1's grown box
+  EXPECT_DOUBLE_EQ(books[0].observed_points, 1.0);
+  EXPECT_DOUBLE_EQ(books[1].observed_points, 0.0);
+  counter.add(Eigen::Vector3f(0.035f, 0.1f, 0.1f));  // inside book 1
+  EXPECT_DOUBLE_EQ(books[1].observed_points, 1.0);
+  counter.add(Eigen::Vector3f(0.05f, 0.1f, 0.1f));  // beside book 1, in no box: the nearer one
+  EXPECT_DOUBLE_EQ(books[0].observed_points, 1.0);
+  EXPECT_DOUBLE_EQ(books[1].observed_points, 2.0);
+}
+
 }  // namespace
 }  // namespace changemon

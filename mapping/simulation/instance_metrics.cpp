@@ -54,10 +54,23 @@ void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight) {
   const Eigen::Vector3d p = pf.cast<double>();
   auto it = grid_.find(cellOf(p));
   if (it == grid_.end()) return;
+  // A point is one surface sample of one object: of the boxes (grown by one voxel) that hold
+  // it, the nearest box gets it, and among boxes holding it, the one holding it deepest. So a
+  // thin book between two touching neighbours is not credited with their spines' points.
+  MetricObject* owner = nullptr;
+  double owner_score = std::numeric_limits<double>::infinity();
   for (uint32_t i : it->second) {
     auto& o = (*objects_)[i];
-    if (inside(p, o.min, o.max, grow_)) o.observed_points += weight;
+    if (!inside(p, o.min, o.max, grow_)) continue;
+    const double outside = distanceToBox(p, o.min, o.max);
+    const double depth = std::min((p - o.min).minCoeff(), (o.max - p).minCoeff());
+    const double score = outside > 0 ? outside : -depth;
+    if (score < owner_score) {
+      owner_score = score;
+      owner = &o;
+    }
   }
+  if (owner) owner->observed_points += weight;
 }
 
 InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,

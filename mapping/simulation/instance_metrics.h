@@ -15,9 +15,10 @@
 //   scores no over-merge, two books in one instance do;
 // - split_free_fraction: share of the evaluated objects (monitored, >= min_observed_points
 //   integrated points inside the box grown by one voxel) covered by exactly one confirmed
-//   instance (a missed object counts as not split-free). Observed points are counted like
-//   n_discard counts them (InstanceRegistry): each frame's point weighs 5000 / pixels used in
-//   that frame, so the threshold means the same at any n_sample;
+//   instance (a missed object counts as not split-free). A point counts for one object only
+//   (touching books do not share their spines' points, see ObservedPointCounter). Observed
+//   points are counted like n_discard counts them (InstanceRegistry): each frame's point
+//   weighs 5000 / pixels used in that frame, so the threshold means the same at any n_sample;
 // - over_merge_fraction: share of confirmed instances covering two or more objects;
 // - purity of an instance: share of its voxels inside the box, grown by one voxel, of the object
 //   it has most voxels in (0 when it covers none); purity_median over confirmed instances.
@@ -90,8 +91,10 @@ struct InstanceMetrics {
 // The monitored objects of a ground truth (moved ones twice), with zero observed points.
 std::vector<MetricObject> metricObjects(const GroundTruth& gt);
 
-// Counts integrated points inside each object's box grown by one voxel (a coarse grid keeps it
-// linear in the points); weight: 5000 / pixels used in the point's frame.
+// Counts integrated points as observed points of the objects they sample: a point inside
+// several objects' boxes grown by one voxel counts once, for the nearest box (for the box
+// holding it deepest when it is inside several). A coarse grid keeps it linear in the points;
+// weight: 5000 / pixels used in the point's frame.
 class ObservedPointCounter {
  public:
   ObservedPointCounter(std::vector<MetricObject>* objects, double voxel);
