@@ -368,6 +368,29 @@ TEST(ChangeMetricsTest, TotalsAddScenesAndRecomputeRatios) {
   EXPECT_DOUBLE_EQ(*ratesOf(report.totals).precision_removed, 5.0 / 11);
 }
 
+TEST(ChangeMetricsTest, AddedRecallIsSplitByTheLaterPassesVisibleFraction) {
+  // Two books put down in t1: one the later pass saw well and an ADDED reported, one it barely
+  // saw (behind the door) and nothing reported. Only the first is an "observed" addition.
+  GroundTruth gt = twoSessions();
+  gt.objects.push_back(object(1, "book", 0, "added", 0.9));
+  gt.objects.push_back(object(2, "book", 1, "added", 0.05));
+  const SceneScore s = scoreScene(gt, {event(ChangeKind::kAdded, "book", 0, 55000000)}, "two");
+  EXPECT_EQ(s.counts.added_by_visibility, (std::array<int, 3>{1, 0, 1}));
+  EXPECT_EQ(s.counts.added_detected_by_visibility, (std::array<int, 3>{1, 0, 0}));
+  const ChangeRates r = ratesOf(s.counts);
+  EXPECT_DOUBLE_EQ(*r.recall_added, 0.5);
+  EXPECT_DOUBLE_EQ(*r.recall_added_by_visibility[kObserved], 1.0);
+  EXPECT_FALSE(r.recall_added_by_visibility[kPartial].has_value());
+  EXPECT_DOUBLE_EQ(*r.recall_added_by_visibility[kUnobservable], 0.0);
+  const YAML::Node j = parseJson(reportToJson(makeReport({s})));
+  EXPECT_DOUBLE_EQ(j["recall_added_observed"].as<double>(), 1.0);
+  EXPECT_EQ(j["recall_added_by_visibility"]["unobservable"]["objects"].as<int>(), 1);
+  EXPECT_EQ(j["recall_added_by_visibility"]["unobservable"]["detected"].as<int>(), 0);
+  const std::string table = reportToTable(makeReport({s}));
+  EXPECT_NE(table.find("1 / 1 1.000"), std::string::npos) << table;
+  EXPECT_NE(table.find("0 / 1 0.000"), std::string::npos) << table;
+}
+
 TEST(EvalReportTest, JsonHasTheRequiredKeysAndNullForUndefined) {
   GroundTruth gt = twoSessions();
   gt.objects.push_back(object(1, "cup", 0, "no_change"));

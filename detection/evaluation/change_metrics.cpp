@@ -30,6 +30,8 @@ void ChangeCounts::add(const ChangeCounts& o) {
   for (int b = 0; b < 3; ++b) {
     removed_by_visibility[b] += o.removed_by_visibility[b];
     removed_detected_by_visibility[b] += o.removed_detected_by_visibility[b];
+    added_by_visibility[b] += o.added_by_visibility[b];
+    added_detected_by_visibility[b] += o.added_detected_by_visibility[b];
   }
   removed_events += o.removed_events;
   removed_events_true += o.removed_events_true;
@@ -82,9 +84,12 @@ ChangeRates ratesOf(const ChangeCounts& c) {
   r.recall_no_change = ratio(c.no_change_kept, c.no_change);
   r.recall_removed = ratio(c.removed_detected, c.removed);
   r.recall_added = ratio(c.added_detected, c.added);
-  for (int b = 0; b < 3; ++b)
+  for (int b = 0; b < 3; ++b) {
     r.recall_removed_by_visibility[b] =
         ratio(c.removed_detected_by_visibility[b], c.removed_by_visibility[b]);
+    r.recall_added_by_visibility[b] =
+        ratio(c.added_detected_by_visibility[b], c.added_by_visibility[b]);
+  }
   r.precision_removed = ratio(c.removed_events_true, c.removed_events);
   r.precision_added = ratio(c.added_events_true, c.added_events);
   r.f1_removed = f1Score(r.precision_removed, r.recall_removed);
@@ -210,17 +215,21 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         }
         break;
       }
-      case TruthClass::kAdded:
+      case TruthClass::kAdded: {
         ++c.added;
-        if (!added_by[t] && visibilityBucket(tg.visible_fraction) == kObserved)
+        const int bucket = visibilityBucket(tg.visible_fraction);
+        ++c.added_by_visibility[bucket];
+        if (!added_by[t] && bucket == kObserved)
           notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "added",
                                    tg.visible_fraction, boxCentre(tg.box)});
         if (added_by[t]) {
           predicted = 2;
           ++c.added_detected;
+          ++c.added_detected_by_visibility[bucket];
           ++c.added_events_true;
         }
         break;
+      }
     }
     ++c.confusion[row][predicted];
   }

@@ -12,8 +12,9 @@
 // - precision_removed / precision_added: events of the kind that matched a removal / addition,
 //   over all events of the kind (unmatched ones, duplicates and ones matching a present object
 //   are false positives).
-// - removed recall by the later pass's visible_fraction: observed >= 0.5, partial 0.1-0.5,
-//   unobservable < 0.1.
+// - removed and added recall by the later pass's visible_fraction: observed >= 0.5, partial
+//   0.1-0.5, unobservable < 0.1. An added object the later pass barely saw cannot be reported
+//   by any detector, like a removal it barely looked at; issue 5's targets are over "observed".
 // - false_alarms_unobservable: REMOVED events matched to a present object or to a removal
 //   whose visible_fraction is < 0.1: no evidence could justify them. (A REMOVED on an
 //   unobservable removal still counts as a true detection for recall and precision.)
@@ -56,6 +57,8 @@ struct ChangeCounts {
   int added = 0, added_detected = 0;
   std::array<int, 3> removed_by_visibility{};  // indexed by VisibilityBucket
   std::array<int, 3> removed_detected_by_visibility{};
+  std::array<int, 3> added_by_visibility{};  // indexed by VisibilityBucket
+  std::array<int, 3> added_detected_by_visibility{};
 
   int removed_events = 0, removed_events_true = 0;
   int added_events = 0, added_events_true = 0;
@@ -86,6 +89,7 @@ std::optional<double> percentile(std::vector<double> values, double q);
 struct ChangeRates {
   std::optional<double> recall_no_change, recall_removed, recall_added;
   std::array<std::optional<double>, 3> recall_removed_by_visibility;
+  std::array<std::optional<double>, 3> recall_added_by_visibility;
   std::optional<double> precision_removed, precision_added, f1_removed, f1_added;
   std::optional<double> latency_frames_median, latency_frames_p90;
   std::optional<double> latency_ms_median, latency_ms_p90;

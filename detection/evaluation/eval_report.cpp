@@ -2,6 +2,7 @@
 
 #include <cstdarg>
 #include <cstdio>
+#include <string>
 
 #include "mapping/io/json_writer.h"
 
@@ -17,6 +18,20 @@ JsonWriter& optionalField(JsonWriter& w, const char* key, const std::optional<do
   return v ? w.value(*v) : w.null();
 }
 
+void writeByVisibility(JsonWriter& w, const char* key, const std::array<int, 3>& objects,
+                       const std::array<int, 3>& detected,
+                       const std::array<std::optional<double>, 3>& recall) {
+  w.key(key).beginObject();
+  for (int b = 0; b < 3; ++b) {
+    w.key(visibilityBucketName(b)).beginObject();
+    w.field("objects", objects[b]);
+    w.field("detected", detected[b]);
+    optionalField(w, "recall", recall[b]);
+    w.endObject();
+  }
+  w.endObject();
+}
+
 void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
   const ChangeRates r = ratesOf(c);
   w.field("pairs", c.pairs);
@@ -29,19 +44,15 @@ void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
   optionalField(w, "recall_removed", r.recall_removed);
   optionalField(w, "recall_removed_observed", r.recall_removed_by_visibility[kObserved]);
   optionalField(w, "recall_added", r.recall_added);
+  optionalField(w, "recall_added_observed", r.recall_added_by_visibility[kObserved]);
   optionalField(w, "precision_removed", r.precision_removed);
   optionalField(w, "precision_added", r.precision_added);
   optionalField(w, "f1_removed", r.f1_removed);
   optionalField(w, "f1_added", r.f1_added);
-  w.key("recall_removed_by_visibility").beginObject();
-  for (int b = 0; b < 3; ++b) {
-    w.key(visibilityBucketName(b)).beginObject();
-    w.field("objects", c.removed_by_visibility[b]);
-    w.field("detected", c.removed_detected_by_visibility[b]);
-    optionalField(w, "recall", r.recall_removed_by_visibility[b]);
-    w.endObject();
-  }
-  w.endObject();
+  writeByVisibility(w, "recall_removed_by_visibility", c.removed_by_visibility,
+                    c.removed_detected_by_visibility, r.recall_removed_by_visibility);
+  writeByVisibility(w, "recall_added_by_visibility", c.added_by_visibility,
+                    c.added_detected_by_visibility, r.recall_added_by_visibility);
   w.field("removed_detected", c.removed_detected);
   w.field("added_detected", c.added_detected);
   w.field("no_change_kept", c.no_change_kept);
@@ -195,12 +206,19 @@ std::string reportToTable(const EvaluationReport& report) {
   appendf(&out, "  %-10s %7d %7d %10s %8s %8s\n\n", "added", c.added_events, c.added_events_true,
           fmt(r.precision_added).c_str(), fmt(r.recall_added).c_str(), fmt(r.f1_added).c_str());
 
-  out += "Removed recall by the later pass's visible fraction\n";
+  out += "Recall by the later pass's visible fraction (detected / objects)\n";
+  appendf(&out, "  %-22s %-20s %s\n", "", "removed", "added");
   const char* const bucket_labels[] = {">= 0.5 (observed)", "0.1-0.5 (partial)",
                                        "< 0.1 (unobservable)"};
-  for (int b = 0; b < 3; ++b)
-    appendf(&out, "  %-22s %5d / %-5d %s\n", bucket_labels[b], c.removed_detected_by_visibility[b],
-            c.removed_by_visibility[b], fmt(r.recall_removed_by_visibility[b]).c_str());
+  for (int b = 0; b < 3; ++b) {
+    const std::string removed = std::to_string(c.removed_detected_by_visibility[b]) + " / " +
+                                std::to_string(c.removed_by_visibility[b]) + " " +
+                                fmt(r.recall_removed_by_visibility[b]);
+    const std::string added = std::to_string(c.added_detected_by_visibility[b]) + " / " +
+                              std::to_string(c.added_by_visibility[b]) + " " +
+                              fmt(r.recall_added_by_visibility[b]);
+    appendf(&out, "  %-22s %-20s %s\n", bucket_labels[b], removed.c_str(), added.c_str());
+  }
   out += "\n";
 
   out += "False alarms\n";

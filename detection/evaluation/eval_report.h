@@ -10,11 +10,11 @@
 namespace changemon::eval {
 
 // Pretty-printed JSON: the totals' keys at the top level (recall_no_change, recall_removed,
-// recall_removed_observed, recall_added, precision_removed, precision_added, f1_*,
-// false_alarms_unobservable, unmatched_events, latency_frames_median, latency_frames_p90,
+// recall_removed_observed, recall_added, recall_added_observed, precision_removed, precision_added,
+// f1_*, false_alarms_unobservable, unmatched_events, latency_frames_median, latency_frames_p90,
 // latency_ms_*, objects, removed_objects, added_objects, recall_removed_by_visibility,
-// confusion, ...), then "scenes" (the same keys per scene and per pass pair), "unmatched" and
-// "false_alarms" (the events, with their scene and why they are listed).
+// recall_added_by_visibility, confusion, ...), then "scenes" (the same keys per scene and per pass
+// pair), "unmatched" and "false_alarms" (the events, with their scene and why they are listed).
 std::string reportToJson(const EvaluationReport& report);
 
 std::string reportToTable(const EvaluationReport& report);
