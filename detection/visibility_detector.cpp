@@ -43,30 +43,54 @@ const std::vector<Eigen::Vector3f>& evidencePositions(const MonitoredInstance& i
                                                              : instance.voxels;
 }
 
-// An event's box: where the instance's voxels lie, robustly. The map's box of an instance spans
-// every voxel it owns, and mixed pixels at depth edges or mask bleed onto the background leave a
-// few stray voxels far off (a bottle's box reaching 1.5 m across the floor), so the box locating
-// the object drops the outermost 5 % of the voxel centres at each end of every axis, is grown by
-// half a voxel (to the voxels' faces), and stays inside the map's box. Fewer voxels than
-// kMinPositions: the map's box.
-Eigen::AlignedBox3d evidenceBox(const MonitoredInstance& m) {
-  constexpr size_t kMinPositions = 20;
+// The box of `positions` robustly: mixed pixels at depth edges or mask bleed onto the
+// background leave a few stray voxels far off (a bottle's box reaching 1.5 m across the floor),
+// so it drops the outermost 5 % of the positions at each end of every axis (none of fewer than
+// 20), is grown by half a voxel (to the voxels' faces), and stays inside `bound`.
+Eigen::AlignedBox3d trimmedBox(const std::vector<Eigen::Vector3f>& positions, double voxel_size,
+                               const Eigen::AlignedBox3d& bound) {
   constexpr double kTrim = 0.05;
-  const size_t n = m.voxels.size();
-  if (n < kMinPositions || m.bbox.isEmpty()) return m.bbox;
+  const size_t n = positions.size();
   Eigen::AlignedBox3d box;
+  if (n == 0) return box;
   std::vector<float> axis(n);
   const size_t lo = static_cast<size_t>(kTrim * n), hi = n - 1 - lo;
   for (int a = 0; a < 3; ++a) {
-    for (size_t i = 0; i < n; ++i) axis[i] = m.voxels[i][a];
+    for (size_t i = 0; i < n; ++i) axis[i] = positions[i][a];
     std::nth_element(axis.begin(), axis.begin() + lo, axis.end());
     const double vmin = axis[lo];
     std::nth_element(axis.begin(), axis.begin() + hi, axis.end());
     const double vmax = axis[hi];
-    box.min()[a] = std::max(m.bbox.min()[a], vmin - 0.5 * m.voxel_size);
-    box.max()[a] = std::min(m.bbox.max()[a], vmax + 0.5 * m.voxel_size);
+    box.min()[a] = std::max(bound.min()[a], vmin - 0.5 * voxel_size);
+    box.max()[a] = std::min(bound.max()[a], vmax + 0.5 * voxel_size);
   }
   return box;
+}
+
+// An event's box: where the instance's voxels lie, robustly (trimmedBox inside the map's box of
+// the instance, which spans every voxel it owns). Fewer voxels than kMinPositions: the map's box.
+Eigen::AlignedBox3d evidenceBox(const MonitoredInstance& m) {
+  constexpr size_t kMinPositions = 20;
+  if (m.voxels.size() < kMinPositions || m.bbox.isEmpty()) return m.bbox;
+  return trimmedBox(m.voxels, m.voxel_size, m.bbox);
+}
+
+// A REMOVED's box: the part of the instance that its absent episode saw through or saw as
+// another class (inside evidenceBox). An instance that also took in a strip of a neighbour that
+// stays (two books under one instance) is decided on the evidence of the whole footprint, but
+// what is gone is where it was contradicted: the neighbour's strip kept showing its surface.
+// Fewer contradicted positions than kMinContradicted (or a state saved without them): the
+// whole instance's box.
+Eigen::AlignedBox3d removedBox(const MonitoredInstance& m, const EvidenceEpisode& episode) {
+  constexpr size_t kMinContradicted = 8;
+  const Eigen::AlignedBox3d whole = evidenceBox(m);
+  if (whole.isEmpty()) return whole;
+  std::vector<Eigen::Vector3f> gone;
+  for (size_t i = 0; i < m.voxels.size(); ++i)
+    if (episode.contradictedAt(i)) gone.push_back(m.voxels[i]);
+  if (gone.size() < kMinContradicted) return whole;
+  const Eigen::AlignedBox3d part = trimmedBox(gone, m.voxel_size, whole);
+  return part.isEmpty() ? whole : part;
 }
 
 }  // namespace
@@ -147,7 +171,9 @@ ChangeEvent VisibilityDetector::makeEvent(const Tracked& t, ChangeKind kind,
   ev.category = t.info.category;
   ev.kind = kind;
   ev.voxel_count = static_cast<int32_t>(t.source_voxels);
-  const Eigen::AlignedBox3d box = evidenceBox(t.info);
+  const Eigen::AlignedBox3d box = kind == ChangeKind::kRemoved
+                                      ? removedBox(t.info, t.evidence.absentEpisode())
+                                      : evidenceBox(t.info);
   for (int a = 0; a < 3; ++a) {
     ev.bbox_min[a] = box.min()[a];
     ev.bbox_max[a] = box.max()[a];
@@ -281,7 +307,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     if (trace_.on_frame)
       trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
                        t.evidence.coverage(), t.evidence.absentEpisode().frames, t.supported_frames,
-                       t.decided});
+                       t.decided, &t.info.voxels, &per_voxel_});
   }
   return events;
 }

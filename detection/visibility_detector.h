@@ -22,7 +22,9 @@
 // bounded per-position work for the instances in view only.
 // Each event's box is the box of the central 90 % of the instance's voxel centres on each axis
 // (inside the map's box of the instance), so a few stray voxels far off do not move it off the
-// object.
+// object. A REMOVED's box is that of the footprint positions its absent episode saw through or
+// saw as another class (inside the former box): an instance that also took in a strip of a
+// neighbour that stays is reported where it was seen gone, not over both.
 
 #include <cstdint>
 #include <functional>
@@ -69,6 +71,9 @@ struct InstanceFrameTrace {
   int32_t absent_frames = 0;     // frames in the absent episode, after this frame
   int32_t supported_frames = 0;  // ever
   MonitoredState decided = MonitoredState::kPresent;  // after this frame
+  // The positions checked and what the frame said of each (same order); valid during the call.
+  const std::vector<Eigen::Vector3f>* positions = nullptr;
+  const std::vector<VoxelEvidence>* per_voxel = nullptr;
 };
 
 // One check of a new instance against the prior views (ADDED).

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <sstream>
 
 #include "detection/core/view_history_prior_views.h"
 #include "tests/support/synthetic_frame.h"
@@ -111,7 +112,8 @@ TEST(VisibilityDetector, RemovesOnlyTheRemovedOfTwoTouchingBooks) {
   EXPECT_EQ(e.utime, 9000000 + decided_at * kFramePeriod);
   EXPECT_EQ(e.first_evidence_utime, 9000000);
   EXPECT_EQ(e.last_seen_utime, 1000000 + 29 * kFramePeriod);  // last t0 frame
-  EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-9);
+  EXPECT_NEAR(e.bbox_min[0], -0.07,
+              1e-6);  // A's face: its voxel centres (floats) less half a voxel
   EXPECT_EQ(d.status(1)->state, MonitoredState::kRemoved);
   EXPECT_EQ(d.status(2)->state, MonitoredState::kPresent);
 }
@@ -316,6 +318,69 @@ TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
   EXPECT_NEAR(e.bbox_max[1], 0.05, 1e-6);
   EXPECT_NEAR(e.bbox_min[2], 1.49, 1e-6);
   EXPECT_NEAR(e.bbox_max[2], 1.51, 1e-6);
+}
+
+// An instance that took in book A and a strip of book B beside it (the map merged the two where
+// they touch): when A is taken away, the frames see through A's part and B's strip keeps showing
+// its surface; the evidence of the whole footprint decides REMOVED, and the event's box is the
+// part seen gone, not the instance's box over both books.
+MonitoredInstance bookAWithAStripOfB() {
+  MonitoredInstance m;
+  m.id = 9;
+  m.category = "book";
+  m.voxels = voxelBlock({-0.06, -0.04, 1.5}, {0.0, 0.04, 1.5}, kVoxel);  // A's 3 columns + 1 of B
+  m.bbox =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.01, 0.05, 1.51));
+  m.voxel_size = kVoxel;
+  m.first_seen_utime = m.last_seen_utime = 1000000;
+  m.first_session = "t0";
+  return m;
+}
+
+TEST(VisibilityDetector, TheRemovedBoxIsThePartSeenGoneNotANeighboursStrip) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(bookAWithAStripOfB());
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  EXPECT_TRUE(run(d, t0, 10, {kBookA, kBookB}).empty());
+  const auto events = run(d, t1, 20, {kBookB});
+  ASSERT_EQ(events.size(), 1u);
+  const ChangeEvent& e = events[0];
+  EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+  EXPECT_EQ(e.instance_id, 9);
+  EXPECT_FLOAT_EQ(e.observed_fraction, 1.0f);  // B's strip was observed too (supported)
+  EXPECT_NEAR(e.contradicted_fraction, 0.75, 1e-6);
+  // A's voxel centres span x -0.06 .. -0.02: the box ends at A's face, short of B (x >= -0.01).
+  EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-6);
+  EXPECT_NEAR(e.bbox_max[0], -0.01, 1e-6);
+  EXPECT_NEAR(e.bbox_min[1], -0.05, 1e-6);
+  EXPECT_NEAR(e.bbox_max[1], 0.05, 1e-6);
+}
+
+TEST(VisibilityDetector, TheRemovedPartSurvivesARestoreMidEpisode) {
+  // The contradicted positions are part of the persisted evidence: a detector restored after a
+  // few frames of the absent episode places the REMOVED where the uninterrupted one does.
+  DetectionConfig config;
+  VisibilityDetector d(config);
+  d.upsertInstance(bookAWithAStripOfB());
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {kBookA, kBookB});
+  EXPECT_TRUE(run(d, t1, 3, {kBookB}).empty());
+  std::ostringstream saved;
+  d.writeStateTo(saved);
+  VisibilityDetector restored(config);
+  std::istringstream is(saved.str());
+  restored.readStateFrom(is);
+  Session t1b = t1;
+  const auto a = run(d, t1, 10, {kBookB});
+  const auto b = run(restored, t1b, 10, {kBookB});
+  ASSERT_EQ(a.size(), 1u);
+  ASSERT_EQ(b.size(), 1u);
+  EXPECT_EQ(a[0].utime, b[0].utime);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a[0].bbox_min[i], b[0].bbox_min[i]);
+    EXPECT_EQ(a[0].bbox_max[i], b[0].bbox_max[i]);
+  }
+  EXPECT_NEAR(b[0].bbox_max[0], -0.01, 1e-6);
 }
 
 TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {

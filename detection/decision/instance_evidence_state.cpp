@@ -10,7 +10,8 @@
 namespace changemon {
 namespace {
 constexpr char kEvidenceTag[4] = {'C', 'M', 'E', 'S'};
-constexpr uint32_t kEvidenceVersion = 1;
+// Version 2 adds each episode's contradicted_bits.
+constexpr uint32_t kEvidenceVersion = 2;
 }  // namespace
 
 InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig& config) {
@@ -30,6 +31,7 @@ InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig&
 
 void EvidenceEpisode::reset(size_t footprint_size) {
   observed_bits.assign((footprint_size + 63) / 64, 0);
+  contradicted_bits.assign(observed_bits.size(), 0);
   observed_voxels = 0;
   frames = 0;
   first_utime = 0;
@@ -49,6 +51,9 @@ void EvidenceEpisode::add(const std::vector<VoxelEvidence>& per_voxel, const Foo
       observed_bits[i / 64] |= bit;
       ++observed_voxels;
     }
+    if ((v == VoxelEvidence::kSeenThrough || v == VoxelEvidence::kOtherClass) &&
+        i / 64 < contradicted_bits.size())
+      contradicted_bits[i / 64] |= bit;
   }
   if (frames == 0) first_utime = utime;
   ++frames;
@@ -132,6 +137,7 @@ namespace changemon {
 
 void EvidenceEpisode::writeTo(std::ostream& os) const {
   binio::putVector(os, observed_bits);
+  binio::putVector(os, contradicted_bits);
   binio::put(os, observed_voxels);
   binio::put(os, frames);
   binio::put(os, first_utime);
@@ -139,12 +145,26 @@ void EvidenceEpisode::writeTo(std::ostream& os) const {
   binio::put(os, contradicted_voxels);
 }
 
-EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_size) {
+EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_size,
+                                          uint32_t version) {
   EvidenceEpisode e;
   e.observed_bits = binio::getVector<uint64_t>(is, "evidence episode bits", 1u << 24);
   if (e.observed_bits.size() != (footprint_size + 63) / 64)
     throw std::runtime_error("evidence episode: " + std::to_string(e.observed_bits.size()) +
                              " bit words for a footprint of " + std::to_string(footprint_size));
+  if (version >= 2) {
+    e.contradicted_bits =
+        binio::getVector<uint64_t>(is, "evidence episode contradicted bits", 1u << 24);
+    if (e.contradicted_bits.size() != e.observed_bits.size())
+      throw std::runtime_error("evidence episode: " + std::to_string(e.contradicted_bits.size()) +
+                               " contradicted bit words for a footprint of " +
+                               std::to_string(footprint_size));
+    for (size_t w = 0; w < e.observed_bits.size(); ++w)
+      if (e.contradicted_bits[w] & ~e.observed_bits[w])
+        throw std::runtime_error("evidence episode: contradicted voxels not observed");
+  } else {
+    e.contradicted_bits.assign(e.observed_bits.size(), 0);  // unknown: the event box is the whole
+  }
   e.observed_voxels = binio::get<int32_t>(is, "evidence episode observed voxels");
   e.frames = binio::get<int32_t>(is, "evidence episode frames");
   e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
@@ -169,7 +189,8 @@ void InstanceEvidenceState::writeTo(std::ostream& os) const {
 }
 
 InstanceEvidenceState InstanceEvidenceState::readFrom(std::istream& is) {
-  binio::getHeader(is, kEvidenceTag, kEvidenceVersion, "instance evidence state");
+  const uint32_t version =
+      binio::getHeader(is, kEvidenceTag, kEvidenceVersion, "instance evidence state");
   InstanceEvidenceState s;
   const uint64_t n = binio::get<uint64_t>(is, "evidence footprint size");
   if (n > (1u << 24)) throw std::runtime_error("evidence: implausible footprint size");
@@ -178,8 +199,8 @@ InstanceEvidenceState InstanceEvidenceState::readFrom(std::istream& is) {
   if (!std::isfinite(s.log_odds_)) throw std::runtime_error("evidence: log-odds not finite");
   s.last_seen_utime_ = binio::get<int64_t>(is, "evidence last seen utime");
   s.frames_with_evidence_ = binio::get<int64_t>(is, "evidence frame count");
-  s.absent_ = EvidenceEpisode::readFrom(is, s.footprint_size_);
-  s.present_ = EvidenceEpisode::readFrom(is, s.footprint_size_);
+  s.absent_ = EvidenceEpisode::readFrom(is, s.footprint_size_, version);
+  s.present_ = EvidenceEpisode::readFrom(is, s.footprint_size_, version);
   return s;
 }
 

@@ -49,22 +49,30 @@ enum class FrameVerdict : uint8_t {
 // contradicting frame (for RETURNED).
 struct EvidenceEpisode {
   std::vector<uint64_t> observed_bits;  // one bit per footprint voxel observed in the episode
-  int32_t observed_voxels = 0;          // bits set
-  int32_t frames = 0;                   // frames with evidence in the episode
-  int64_t first_utime = 0;              // first of those frames (0 = none yet)
-  int64_t evidence_voxels = 0;          // support + contradiction voxels summed over the frames
+  // One bit per footprint voxel seen through or seen as another class in some frame of the
+  // episode (a subset of observed_bits): where the evidence says the object is gone, so a
+  // REMOVED can be placed on that part of an instance that also took in a neighbour.
+  std::vector<uint64_t> contradicted_bits;
+  int32_t observed_voxels = 0;  // bits set
+  int32_t frames = 0;           // frames with evidence in the episode
+  int64_t first_utime = 0;      // first of those frames (0 = none yet)
+  int64_t evidence_voxels = 0;  // support + contradiction voxels summed over the frames
   int64_t contradicted_voxels = 0;
 
   void reset(size_t footprint_size);
   void add(const std::vector<VoxelEvidence>& per_voxel, const FootprintEvidence& e, int64_t utime);
+  bool contradictedAt(size_t i) const {
+    return i / 64 < contradicted_bits.size() && (contradicted_bits[i / 64] >> (i % 64)) & 1u;
+  }
   double contradictedFraction() const {
     return evidence_voxels ? static_cast<double>(contradicted_voxels) / evidence_voxels : 0.0;
   }
 
   // Binary form for the daemon's snapshots (mapping/io/binary_stream.h); readFrom throws
   // std::runtime_error naming the field that is truncated or inconsistent with footprint_size.
+  // `version`: of the enclosing evidence state (1 has no contradicted_bits: read as none).
   void writeTo(std::ostream& os) const;
-  static EvidenceEpisode readFrom(std::istream& is, size_t footprint_size);
+  static EvidenceEpisode readFrom(std::istream& is, size_t footprint_size, uint32_t version);
 };
 
 class InstanceEvidenceState {

@@ -1,0 +1,105 @@
+// The per-instance evidence state's record of where its absent episode was contradicted (state
+// version 2), and that a version-1 state (saved before it) still loads.
+#include "detection/decision/instance_evidence_state.h"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mapping/io/binary_stream.h"
+
+namespace changemon {
+namespace {
+
+constexpr char kTag[4] = {'C', 'M', 'E', 'S'};
+
+// One episode in the layout of EvidenceEpisode::writeTo; `version` 1 has no contradicted bits.
+void putEpisode(std::ostream& os, uint32_t version, uint64_t observed, uint64_t contradicted,
+                int32_t observed_voxels, int32_t frames) {
+  binio::putVector(os, std::vector<uint64_t>{observed});
+  if (version >= 2) binio::putVector(os, std::vector<uint64_t>{contradicted});
+  binio::put<int32_t>(os, observed_voxels);
+  binio::put<int32_t>(os, frames);
+  binio::put<int64_t>(os, frames ? 5000 : 0);  // first utime
+  binio::put<int64_t>(os, 6);                  // evidence voxels
+  binio::put<int64_t>(os, frames ? 4 : 0);     // contradicted voxels
+}
+
+// A state of a 10-voxel footprint whose absent episode observed voxels 0-2 in two frames.
+std::string stateBytes(uint32_t version, uint64_t absent_contradicted) {
+  std::ostringstream os;
+  binio::putHeader(os, kTag, version);
+  binio::put<uint64_t>(os, 10);   // footprint size
+  binio::put<double>(os, 1.5);    // log-odds
+  binio::put<int64_t>(os, 4000);  // last seen
+  binio::put<int64_t>(os, 7);     // frames with evidence
+  putEpisode(os, version, 0b111, absent_contradicted, 3, 2);
+  putEpisode(os, version, 0, 0, 0, 0);
+  return os.str();
+}
+
+InstanceEvidenceState read(const std::string& bytes) {
+  std::istringstream is(bytes);
+  return InstanceEvidenceState::readFrom(is);
+}
+
+TEST(EvidenceState, RecordsWhereTheAbsentEpisodeWasContradicted) {
+  InstanceEvidenceParams params;
+  InstanceEvidenceState s(6, 0);
+  using V = VoxelEvidence;
+  // Voxels 0-3 seen through or another class, 4 supported, 5 occluded: a contradicted frame.
+  const std::vector<V> per_voxel = {V::kSeenThrough, V::kSeenThrough, V::kOtherClass,
+                                    V::kSeenThrough, V::kSupport,     V::kOccluded};
+  FootprintEvidence e;
+  e.seen_through = 3;
+  e.other_class = 1;
+  e.support = 1;
+  e.occluded = 1;
+  EXPECT_EQ(s.update(e, per_voxel, 1000, params), FrameVerdict::kContradicted);
+  const std::vector<bool> expected = {true, true, true, true, false, false};
+  for (size_t i = 0; i < expected.size(); ++i)
+    EXPECT_EQ(s.absentEpisode().contradictedAt(i), expected[i]) << i;
+
+  // Kept by a round trip through the binary form.
+  std::ostringstream os;
+  s.writeTo(os);
+  const InstanceEvidenceState back = read(os.str());
+  for (size_t i = 0; i < expected.size(); ++i)
+    EXPECT_EQ(back.absentEpisode().contradictedAt(i), expected[i]) << i;
+
+  // A supported frame ends the episode: nothing is contradicted any more.
+  FootprintEvidence all;
+  all.support = 6;
+  EXPECT_EQ(s.update(all, std::vector<V>(6, V::kSupport), 2000, params), FrameVerdict::kSupported);
+  for (size_t i = 0; i < expected.size(); ++i) EXPECT_FALSE(s.absentEpisode().contradictedAt(i));
+}
+
+TEST(EvidenceState, AVersionOneStateLoadsWithNoContradictedVoxels) {
+  const InstanceEvidenceState s = read(stateBytes(1, 0));
+  EXPECT_EQ(s.footprintSize(), 10u);
+  EXPECT_DOUBLE_EQ(s.logOdds(), 1.5);
+  EXPECT_EQ(s.absentEpisode().observed_voxels, 3);
+  EXPECT_EQ(s.absentEpisode().frames, 2);
+  for (size_t i = 0; i < 10; ++i) EXPECT_FALSE(s.absentEpisode().contradictedAt(i)) << i;
+  // Written back as version 2, which reads the same.
+  std::ostringstream os;
+  s.writeTo(os);
+  EXPECT_EQ(os.str(), stateBytes(2, 0));
+}
+
+TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
+  EXPECT_TRUE(read(stateBytes(2, 0b101)).absentEpisode().contradictedAt(2));
+  try {
+    read(stateBytes(2, 0b1001));  // voxel 3 was not observed
+    ADD_FAILURE() << "a contradicted voxel outside the observed ones was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("contradicted voxels not observed"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(read(stateBytes(3, 0)), std::runtime_error);  // a version from the future
+}
+
+}  // namespace
+}  // namespace changemon
