@@ -196,8 +196,10 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   ++t.added_checks;
   const size_t n = t.info.voxels.size();
   if (!prior_views_ || n == 0) return;
-  PriorViewAnswer a =
-      prior_views_->ask(t.info.voxels, t.info.category, t.info.voxel_size, t.info.first_seen_utime);
+  // The views of its own pass before it was confirmed saw the object itself (unsegmented, too
+  // far, too few frames): only what they saw empty counts (PriorViews::askForNew).
+  PriorViewAnswer a = prior_views_->askForNew(t.info.voxels, t.info.category, t.info.voxel_size,
+                                              t.info.first_seen_utime, t.info.first_session);
   // Where the new instance stands, the earlier views may have seen another object that this
   // detector has since seen gone (a phone laid where a bottle stood, a book where the laptop
   // was): a surface there then was that object's, not this one's, so for this instance it is

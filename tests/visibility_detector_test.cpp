@@ -575,6 +575,73 @@ TEST(VisibilityDetector, AddedOnASurfaceTheKeyframesSawAsAnotherClass) {
   EXPECT_TRUE(added_after("").empty());            // a surface of unknown class: no evidence
 }
 
+TEST(VisibilityDetector, ItsOwnPassSeeingTheNewObjectBeforeItWasConfirmedIsNoPriorOccupancy) {
+  // t0's keyframes saw the desk where a phone now lies (empty of it); t1's first keyframes saw
+  // the phone itself before the map confirmed it (a thing's cells keep no class: a surface of
+  // unknown class there). Those are the object's own first views, not proof that it was there
+  // before: it is ADDED on t0's evidence. In its first pass, with no earlier pass to go by, the
+  // same unknown surface still counts against ADDED.
+  const Object phone{4, "cell phone", -0.30, -0.26, 38, 46};
+  const auto desk = [&](SyntheticFrame& s) {
+    s.segment("table", /*is_thing=*/false);
+    s.paint(phone.u0 - 8, phone.u1 + 8, kV0 - 8, kV1 + 8, 1.5f, "table");
+  };
+  const auto phone_on_desk = [&](SyntheticFrame& s) {
+    desk(s);
+    s.segment("cell phone", /*is_thing=*/true);
+    s.paint(phone.u0, phone.u1, kV0, kV1, 1.5f, "cell phone");
+  };
+  const auto added_after = [&](int desk_keyframes, int phone_keyframes_t1) {  // first seen in t1
+    ViewHistory history;
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    for (int i = 0; i < desk_keyframes; ++i) history.addKeyframe(t0.frame({}, desk));
+    for (int i = 0; i < phone_keyframes_t1; ++i) history.addKeyframe(t1.frame({}, phone_on_desk));
+    ViewHistoryPriorViews views(history);
+    VisibilityDetector d(DetectionConfig{}, &views);
+    const DecodedFrame confirmed = t1.frame({phone});
+    MonitoredInstance m = instanceOf(phone, confirmed.utime);
+    m.first_session = "t1";
+    d.upsertInstance(m);
+    auto events = d.processFrame(confirmed);
+    const auto more = run(d, t1, 2, {phone});
+    events.insert(events.end(), more.begin(), more.end());
+    return events;
+  };
+  const auto added = added_after(2, 4);
+  ASSERT_EQ(added.size(), 1u);
+  EXPECT_EQ(added[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(added[0].instance_id, 4);
+  EXPECT_EQ(added[0].first_evidence_utime, 1000000);
+
+  // The phone already on the desk in t0 (unknown class there then too): not added.
+  ViewHistory history;
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  for (int i = 0; i < 2; ++i) history.addKeyframe(t0.frame({}, phone_on_desk));
+  for (int i = 0; i < 4; ++i) history.addKeyframe(t1.frame({}, phone_on_desk));
+  ViewHistoryPriorViews views(history);
+  VisibilityDetector d(DetectionConfig{}, &views);
+  const DecodedFrame confirmed = t1.frame({phone});
+  MonitoredInstance m1 = instanceOf(phone, confirmed.utime);
+  m1.first_session = "t1";
+  d.upsertInstance(m1);
+  EXPECT_TRUE(d.processFrame(confirmed).empty());
+  EXPECT_TRUE(run(d, t1, 2, {phone}).empty());
+
+  // First pass only: t0 saw the desk, then the phone before confirming it: not added.
+  ViewHistory first_pass;
+  Session f0("t0", 1000000);
+  for (int i = 0; i < 2; ++i) first_pass.addKeyframe(f0.frame({}, desk));
+  for (int i = 0; i < 4; ++i) first_pass.addKeyframe(f0.frame({}, phone_on_desk));
+  ViewHistoryPriorViews first_views(first_pass);
+  VisibilityDetector d0(DetectionConfig{}, &first_views);
+  MonitoredInstance m = instanceOf(phone, 0);  // first_session t0
+  const DecodedFrame confirmed0 = f0.frame({phone});
+  m.first_seen_utime = m.last_seen_utime = confirmed0.utime;
+  d0.upsertInstance(m);
+  EXPECT_TRUE(d0.processFrame(confirmed0).empty());
+  EXPECT_TRUE(run(d0, f0, 2, {phone}).empty());
+}
+
 TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {
   VisibilityDetector d{DetectionConfig{}};
   d.upsertInstance(instanceOf(kBookA));

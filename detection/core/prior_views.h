@@ -34,6 +34,17 @@ class PriorViews {
   virtual PriorViewAnswer ask(const std::vector<Eigen::Vector3f>& voxels,
                               const std::string& category, double voxel_size,
                               int64_t before_utime) const = 0;
+  // The same for a new instance first seen in session `own_session`: views of that session saw
+  // the instance's own object before it was confirmed (too far, unsegmented, not yet enough
+  // frames) and keep no class for a thing's pixels, so only what they saw empty (seen through,
+  // or a surface of another class) counts from them; a surface of unknown class there counts
+  // from the earlier sessions only. Sources that cannot tell sessions apart answer ask().
+  virtual PriorViewAnswer askForNew(const std::vector<Eigen::Vector3f>& voxels,
+                                    const std::string& category, double voxel_size,
+                                    int64_t before_utime,
+                                    const std::string& /*own_session*/) const {
+    return ask(voxels, category, voxel_size, before_utime);
+  }
 };
 
 // Labelled frames, judged with the footprint evidence kernel (same tolerances as detection).

@@ -5,16 +5,37 @@
 namespace changemon {
 
 PriorViewAnswer ViewHistoryPriorViews::ask(const std::vector<Eigen::Vector3f>& voxels,
-                                           const std::string& category, double /*voxel_size*/,
+                                           const std::string& category, double voxel_size,
                                            int64_t before_utime) const {
+  return askForNew(voxels, category, voxel_size, before_utime, "");
+}
+
+PriorViewAnswer ViewHistoryPriorViews::askForNew(const std::vector<Eigen::Vector3f>& voxels,
+                                                 const std::string& category, double /*voxel_size*/,
+                                                 int64_t before_utime,
+                                                 const std::string& own_session) const {
   PriorViewAnswer a;
   a.votes.assign(voxels.size(), PriorVoxelVotes{});
   ViewQuery q;
   q.max_utime = before_utime - 1;
   q.category = category;
+  // With `own_session`: every vote of the other sessions, and only the "empty" votes of its own.
+  ViewQuery earlier = q, own = q;
+  earlier.exclude_session = own.only_session = own_session;
   size_t best = voxels.size();
   for (size_t i = 0; i < voxels.size(); ++i) {
-    ViewCounts c = history_.query(voxels[i].cast<double>(), q);
+    const Eigen::Vector3d p = voxels[i].cast<double>();
+    ViewCounts c = history_.query(p, own_session.empty() ? q : earlier);
+    if (!own_session.empty()) {
+      const ViewCounts o = history_.query(p, own);
+      if (c.empty + c.occupied > 0) {
+        c.empty += o.empty;
+        c.occupied += o.other_class;
+        c.other_class += o.other_class;
+      } else {
+        c = o;  // no earlier session saw it: its own session's views are all there is
+      }
+    }
     a.votes[i].empty = c.empty;
     a.votes[i].own_class = c.own_class;
     a.votes[i].other_class = c.other_class;

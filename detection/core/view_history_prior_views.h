@@ -2,6 +2,9 @@
 // The mapping's ViewHistory as PriorViews. A keyframe cell that saw through a voxel votes
 // `empty`; one with a surface at the voxel votes `own_class` or `other_class` when the cell's
 // pixels agreed on a class (a desk top where a phone now lies: other class), else `occupied`.
+// askForNew: at voxels an earlier session saw, the new instance's own session adds only its
+// `empty` and `other_class` votes (its keyframes before the confirmation saw the object itself,
+// and a thing's cells keep no class); where no earlier session saw it, all of its own.
 
 #include "detection/core/prior_views.h"
 #include "mapping/core/view_history.h"
@@ -13,6 +16,9 @@ class ViewHistoryPriorViews : public PriorViews {
   explicit ViewHistoryPriorViews(const ViewHistory& history) : history_(history) {}
   PriorViewAnswer ask(const std::vector<Eigen::Vector3f>& voxels, const std::string& category,
                       double voxel_size, int64_t before_utime) const override;
+  PriorViewAnswer askForNew(const std::vector<Eigen::Vector3f>& voxels, const std::string& category,
+                            double voxel_size, int64_t before_utime,
+                            const std::string& own_session) const override;
 
  private:
   const ViewHistory& history_;
