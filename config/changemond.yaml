@@ -26,6 +26,14 @@ mapping:
   max_range: 5.0
   # frames an instance must be seen in to be confirmed (frames, 1 .. 100000)
   min_frames: 5
+  # share of n_discard that confirms an instance (seen in min_frames frames) which the segmenter
+  # found in at least confirm_consistent_frames_share of the frames showing it: small objects
+  # collect few points, fragments are found in few of their frames (0 .. 1)
+  confirm_consistent_points_share: 0.7
+  # share of the frames showing an instance (its rendered footprint on labelled pixels of a frame
+  # with a segment of its class) in which a segment was associated with it, for confirmation with
+  # confirm_consistent_points_share of n_discard (0: off) (0 .. 1)
+  confirm_consistent_frames_share: 0.5
   # integrated frames after which a tentative instance no frame has seen again is forgotten
   # (spurious detections, fragments), so a long-running map does not accumulate them
   # (frames, 1 .. 100000000)
@@ -36,6 +44,10 @@ mapping:
   # bleed onto the background behind an object: its depth is kept and its label dropped (0: off;
   # mapping/core/occlusion_edge.h) (px, 0 .. 16)
   label_edge_guard_px: 2
+  # a thing pixel with another segment of the same class within this many pixels (a mask bleeding
+  # onto the touching neighbour: books in a row) keeps its segment for association and evidence but
+  # casts no vote on its voxel's label (0: off; mapping/core/label_seam.h) (px, 0 .. 16)
+  label_seam_guard_px: 1
   # segments with fewer distinct voxels than this are not associated with an instance
   # (voxels, 1 .. 1000000)
   association_min_voxels: 3

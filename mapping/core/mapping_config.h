@@ -20,11 +20,15 @@ struct MappingConfig {
   double min_range = 0.1;    // m: depth below this is ignored
   double max_range = 5.0;    // m: depth beyond this is ignored
   int min_frames = 5;        // frames an instance must be seen in before it is confirmed
+  // ... or, found consistently, this share of n_discard (mapping/instances/instance_registry.h)
+  double confirm_consistent_points_share = 0.7;
+  double confirm_consistent_frames_share = 0.5;  // found in this share of the frames showing it
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
   // --- instance association (mapping/integration/labelled_map.h) ---
   int label_edge_guard_px = 2;     // thing labels bleeding this far over an occluding edge: dropped
+  int label_seam_guard_px = 1;     // thing pixels this near a same-class mask: no voxel label vote
   int association_min_voxels = 3;  // smaller segments are not associated (no instance)
   double association_min_overlap = 0.3;       // share of a segment on an instance to join it
   double association_fragment_overlap = 0.6;  // ... to join one another segment claimed
@@ -66,6 +70,16 @@ struct MappingConfig {
     v.field("max_range", max_range, "depth beyond this is ignored", "m", 0.0, 100.0);
     v.field("min_frames", min_frames, "frames an instance must be seen in to be confirmed",
             "frames", 1, 100000);
+    v.field("confirm_consistent_points_share", confirm_consistent_points_share,
+            "share of n_discard that confirms an instance (seen in min_frames frames) which the "
+            "segmenter found in at least confirm_consistent_frames_share of the frames showing "
+            "it: small objects collect few points, fragments are found in few of their frames",
+            "", 0.0, 1.0);
+    v.field("confirm_consistent_frames_share", confirm_consistent_frames_share,
+            "share of the frames showing an instance (its rendered footprint on labelled pixels "
+            "of a frame with a segment of its class) in which a segment was associated with it, "
+            "for confirmation with confirm_consistent_points_share of n_discard (0: off)",
+            "", 0.0, 1.0);
     v.field("tentative_max_idle_frames", tentative_max_idle_frames,
             "integrated frames after which a tentative instance no frame has seen again is "
             "forgotten (spurious detections, fragments), so a long-running map does not "
@@ -77,6 +91,12 @@ struct MappingConfig {
             "a thing pixel with a clearly nearer pixel of the same segment within this many "
             "pixels is mask bleed onto the background behind an object: its depth is kept and "
             "its label dropped (0: off; mapping/core/occlusion_edge.h)",
+            "px", 0, 16);
+    v.field("label_seam_guard_px", label_seam_guard_px,
+            "a thing pixel with another segment of the same class within this many pixels (a "
+            "mask bleeding onto the touching neighbour: books in a row) keeps its segment for "
+            "association and evidence but casts no vote on its voxel's label (0: off; "
+            "mapping/core/label_seam.h)",
             "px", 0, 16);
     v.field("association_min_voxels", association_min_voxels,
             "segments with fewer distinct voxels than this are not associated with an instance",

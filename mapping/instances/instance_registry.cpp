@@ -78,6 +78,10 @@ uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
     dst.equivalent_points += src.equivalent_points;
     dst.frames_seen += src.frames_seen;
     dst.last_frame_index = std::max(dst.last_frame_index, src.last_frame_index);
+    // Saturates at "unknown": a record restored from a version-1 file keeps the rule off.
+    dst.frames_in_view = int32_t(std::min<int64_t>(
+        kUnknownFramesInView, int64_t(dst.frames_in_view) + int64_t(src.frames_in_view)));
+    dst.last_view_frame_index = std::max(dst.last_view_frame_index, src.last_view_frame_index);
     if (src.first_seen_utime < dst.first_seen_utime) {
       dst.first_seen_utime = src.first_seen_utime;
       dst.first_session = src.first_session;
@@ -146,9 +150,20 @@ size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_
 }
 
 void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
-  if (r.state == InstanceState::kTentative && r.equivalent_points >= params_.n_discard &&
-      r.frames_seen >= params_.min_frames)
-    r.state = InstanceState::kPresent;
+  if (r.state != InstanceState::kTentative || r.frames_seen < params_.min_frames) return;
+  const bool enough_points = r.equivalent_points >= params_.n_discard;
+  const bool consistent =
+      params_.consistent_frames_share > 0 && r.frames_in_view != kUnknownFramesInView &&
+      r.equivalent_points >= params_.consistent_points_share * params_.n_discard &&
+      double(r.frames_seen) >= params_.consistent_frames_share * double(r.frames_in_view);
+  if (enough_points || consistent) r.state = InstanceState::kPresent;
+}
+
+void InstanceRegistry::recordInView(uint32_t id, int64_t frame_index) {
+  InstanceRecord* r = mutableRecord(id);
+  if (!r || frame_index == r->last_view_frame_index) return;
+  r->last_view_frame_index = frame_index;
+  if (r->frames_in_view < kUnknownFramesInView) ++r->frames_in_view;
 }
 
 void InstanceRegistry::recordObservation(uint32_t id, int64_t frame_index, int64_t points,
@@ -249,7 +264,8 @@ size_t InstanceRegistry::confirmedCount() const {
 
 namespace {
 constexpr char kTag[4] = {'C', 'M', 'I', 'R'};
-constexpr uint32_t kVersion = 1;
+// 2: frames_in_view and last_view_frame_index after last_frame_index.
+constexpr uint32_t kVersion = 2;
 }  // namespace
 
 void InstanceRegistry::writeTo(std::ostream& os) const {
@@ -270,6 +286,8 @@ void InstanceRegistry::writeTo(std::ostream& os) const {
     binio::put(os, r.equivalent_points);
     binio::put(os, r.frames_seen);
     binio::put(os, r.last_frame_index);
+    binio::put(os, r.frames_in_view);
+    binio::put(os, r.last_view_frame_index);
     binio::put(os, r.first_seen_utime);
     binio::put(os, r.last_seen_utime);
     binio::putString(os, r.first_session);
@@ -283,7 +301,7 @@ void InstanceRegistry::writeTo(std::ostream& os) const {
 }
 
 InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
-  binio::getHeader(is, kTag, kVersion, "instance registry");
+  const uint32_t version = binio::getHeader(is, kTag, kVersion, "instance registry");
   const double resolution = binio::get<double>(is, "registry resolution");
   if (!(resolution > 0 && resolution < 100))
     throw std::runtime_error("instance registry: implausible resolution");
@@ -320,6 +338,15 @@ InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
     r.equivalent_points = binio::get<double>(is, "equivalent points");
     r.frames_seen = binio::get<int32_t>(is, "frames_seen");
     r.last_frame_index = binio::get<int64_t>(is, "last frame index");
+    if (version >= 2) {
+      r.frames_in_view = binio::get<int32_t>(is, "frames_in_view");
+      if (r.frames_in_view < 0 || r.frames_in_view > kUnknownFramesInView)
+        throw std::runtime_error("instance registry: record " + std::to_string(r.id) +
+                                 " has a bad frames_in_view");
+      r.last_view_frame_index = binio::get<int64_t>(is, "last view frame index");
+    } else {
+      r.frames_in_view = kUnknownFramesInView;
+    }
     r.first_seen_utime = binio::get<int64_t>(is, "first_seen_utime");
     r.last_seen_utime = binio::get<int64_t>(is, "last_seen_utime");
     r.first_session = binio::getString(is, "first_session", 4096);

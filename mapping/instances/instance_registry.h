@@ -16,6 +16,16 @@
 // collects 10^2 to 10^3, and about half of what falls in its box (the box grown by a voxel
 // also holds the support under it; masks are eroded, missed or split). 100 points over at least
 // min_frames 5 frames still rejects the segmenter's one-frame spurious blobs.
+// Or, with less evidence, when the segmenter finds the object consistently where the map
+// expects it: at least consistent_points_share * n_discard points over min_frames frames, and
+// found (segment associated) in at least consistent_frames_share of the frames that showed it
+// (its rendered footprint on labelled pixels of a frame with a segment of its class, see
+// recordInView). A small object (a phone, a thin spine: a few points a frame, a quarter of its
+// pixels lost to eroded or missed masks) collects 50-100 points in a pass; the fragments that
+// collect as many (a split mask's piece, a neighbour's bleed) are found in a fifth of the
+// frames that show them, the rest of the time their pixels belong to their object's segment.
+// Defaults 0.7 and 0.5: on the benchmark's default scenes 0.5 and 0.3 found as many objects,
+// but on the heavy-noise scenes confirmed more fragments that later read as removed.
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -49,6 +59,9 @@ struct RegistryParams {
   double n_discard = 100;       // sample-equivalent points before confirmation (see above)
   int min_frames = 5;           // frames seen before confirmation
   uint32_t sample_size = 2000;  // reservoir capacity per instance
+  // Confirmation on consistent evidence (see above); consistent_frames_share 0 disables it.
+  double consistent_points_share = 0.7;
+  double consistent_frames_share = 0.5;
 };
 
 // Packs an octree key into one integer (hash-map key, sort key).
@@ -73,6 +86,10 @@ struct InstanceRecord {
   double equivalent_points = 0;  // points at the paper's 5000 samples per frame (confirmation)
   int32_t frames_seen = 0;
   int64_t last_frame_index = -1;  // integration counter of the last frame that saw it
+  // Frames whose labelled pixels showed its footprint (recordInView); kUnknownFramesInView for
+  // a record saved before this was counted (the consistent-evidence rule then stays off).
+  int32_t frames_in_view = 0;
+  int64_t last_view_frame_index = -1;
   int64_t first_seen_utime = 0, last_seen_utime = 0;
   std::string first_session, last_session;
   PointReservoir sample;
@@ -119,6 +136,10 @@ class InstanceRegistry {
   size_t footprintVoxels() const { return voxel_owner_.size(); }
 
   // --- observations ---
+  // The instance's footprint was in view on labelled pixels of a frame with a segment of its
+  // class (whether or not a segment was associated with it); each frame_index counts once.
+  void recordInView(uint32_t id, int64_t frame_index);
+  static constexpr int32_t kUnknownFramesInView = 1 << 30;
   // One frame's observation of an instance; frames_seen counts each frame_index once.
   void recordObservation(uint32_t id, int64_t frame_index, int64_t points, double equivalent_points,
                          int64_t utime, const std::string& session);

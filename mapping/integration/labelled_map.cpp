@@ -1,5 +1,6 @@
 #include "mapping/integration/labelled_map.h"
 
+#include "mapping/core/label_seam.h"
 #include "mapping/core/occlusion_edge.h"
 #include "mapping/integration/rendered_overlap.h"
 
@@ -28,6 +29,10 @@ uint64_t mix(uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
   return z ^ (z >> 31);
 }
+
+// Top bit of a point's 16-bit segment tag in codes_: the point lies on a same-class seam
+// (label_seam.h) and casts no vote on its voxel's label.
+constexpr uint16_t kNoLabelVote = 0x8000;
 
 // Inverse of the bit spreading in mortonCode().
 inline uint16_t compact3(uint64_t v) {
@@ -89,6 +94,8 @@ RegistryParams LabelledMap::registryParams(const MappingConfig& c) {
   p.n_discard = c.n_discard;
   p.min_frames = c.min_frames;
   p.sample_size = uint32_t(std::max(1, c.instance_sample_size));
+  p.consistent_points_share = c.confirm_consistent_points_share;
+  p.consistent_frames_share = c.confirm_consistent_frames_share;
   return p;
 }
 
@@ -183,6 +190,7 @@ void LabelledMap::backProject(const DecodedFrame& frame) {
   const bool has_labels = frame.segment_index.size() == size_t(w) * size_t(h);
   OcclusionEdgeParams guard;
   guard.radius_px = config_.label_edge_guard_px;
+  const int seam_px = config_.label_seam_guard_px;
   points_.clear();
   codes_.clear();
   points_.reserve(pixels_.size());
@@ -198,12 +206,17 @@ void LabelledMap::backProject(const DecodedFrame& frame) {
                  kz = std::floor(p.z() * inv_res) + 32768.0;
     if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
     int16_t s = has_labels ? frame.segment_index[i] : int16_t(-1);
+    if (s >= kNoLabelVote - 1) s = -1;  // the tag's top bit is the no-vote flag
     if (s >= 0 && guard.radius_px > 0 && frame.segments[size_t(s)].is_thing &&
         bleedsOverOcclusionEdge(frame.depth_m, frame.segment_index, w, h, u, v, guard))
       s = -1;
+    uint64_t tag = uint64_t(uint16_t(s + 1));
+    if (s >= 0 && seam_px > 0 && frame.segments[size_t(s)].is_thing &&
+        onSameClassSeam(frame.segment_index, frame.segments, w, h, u, v, seam_px))
+      tag |= kNoLabelVote;
     const octomap::OcTreeKey key(static_cast<uint16_t>(kx), static_cast<uint16_t>(ky),
                                  static_cast<uint16_t>(kz));
-    codes_.push_back((mortonCode(key) << 16) | uint64_t(uint16_t(s + 1)));
+    codes_.push_back((mortonCode(key) << 16) | tag);
     points_.push_back({p, s});
   }
 }
@@ -224,14 +237,18 @@ void LabelledMap::sortAndGroup(const DecodedFrame& frame) {
     int16_t best = -1;
     size_t best_count = 0;
     while (i < n && (codes_[i] >> 16) == morton) {
-      const uint16_t tag = uint16_t(codes_[i] & 0xFFFF);
+      const uint16_t code_tag = uint16_t(codes_[i] & 0xFFFF);
+      const bool votes = (code_tag & kNoLabelVote) == 0;
+      const uint16_t tag = code_tag & uint16_t(kNoLabelVote - 1);
       size_t j = i;
       while (j < n && codes_[j] == codes_[i]) ++j;
       if (tag > 0 && size_t(tag - 1) < n_seg) {
         const int16_t s = int16_t(tag - 1);
-        segment_voxels_[size_t(s)].push_back(voxel);
+        // A segment's seam points of this voxel sort after its other points: list it once.
+        auto& seg_vox = segment_voxels_[size_t(s)];
+        if (seg_vox.empty() || seg_vox.back() != voxel) seg_vox.push_back(voxel);
         segment_points_[size_t(s)] += int64_t(j - i);
-        if (j - i > best_count) {
+        if (votes && j - i > best_count) {
           best = s;
           best_count = j - i;
         }
@@ -372,6 +389,12 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
     renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_);
   else
     rendered_.clear();
+  // Every instance the frame shows on labelled pixels was in view, found or not: the
+  // registry's consistent-evidence confirmation compares the frames that found it with these.
+  for (size_t k = 0; k < rendered_.size(); ++k)
+    if ((k == 0 || rendered_[k].root != rendered_[k - 1].root) &&
+        rendered_[k].visible >= render_params_.min_hits)
+      registry_.recordInView(rendered_[k].root, frames_);
   auto seenElsewhere = [&](uint32_t segment, uint32_t root) {
     // rendered_ is ordered by root, then segment.
     auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,

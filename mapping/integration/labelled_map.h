@@ -10,6 +10,12 @@
 // majority segment and each segment's voxels; the octree is then updated in one descent that
 // reuses the shared path between consecutive voxels.
 //
+// A thing pixel on the seam between two same-class masks (label_seam.h: books in a row, one
+// mask bleeding onto the next) keeps its segment for association and the instance's counts
+// but casts no vote on its voxel's label: sampled sparsely, a seam voxel often holds one or
+// two points, and a bleeding neighbour's point then relabels it, frame after frame, until that
+// neighbour's instance covers the book beside it.
+//
 // Association, per monitored thing segment with at least association_min_voxels voxels
 // (largest first): up to association_max_samples of its voxels are checked against the
 // registry's footprint index within d_merge (one voxel ring at 2 cm); an instance of the same
@@ -30,7 +36,8 @@
 // segment only met a strip of it, typically a neighbour's instance that took over part of this
 // book while its mask was missed). The rendered overlap only matches and vetoes; it never
 // unions two instances (measured: unions on it merged neighbouring books more often than they
-// joined fragments).
+// joined fragments). Every instance the rendering shows on labelled pixels counts the frame as
+// one that showed it (InstanceRegistry::recordInView), for confirmation on consistent evidence.
 
 #include <Eigen/Core>
 #include <cstdint>

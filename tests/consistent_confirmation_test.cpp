@@ -1,0 +1,113 @@
+// Confirmation on consistent evidence (instance_registry.h): an instance with part of n_discard
+// is confirmed when the segmenter found it in enough of the frames that showed it, not when it
+// was found in few of them (a fragment whose pixels usually belong to its object's segment).
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "mapping/instances/instance_registry.h"
+
+namespace changemon {
+namespace {
+
+// The default rule (70 of 100 points, found in half the frames showing it) unless told.
+RegistryParams params(double frames_share = RegistryParams().consistent_frames_share) {
+  RegistryParams p;
+  p.n_discard = 100;
+  p.min_frames = 5;
+  p.consistent_frames_share = frames_share;
+  return p;
+}
+
+// An instance shown in `in_view` frames and found in the first `found` of them, 12 points
+// each time (a small object at n_sample 5000).
+uint32_t observe(InstanceRegistry* reg, int in_view, int found) {
+  const uint16_t cls = reg->categoryId("cell phone", true);
+  const uint32_t id = reg->createInstance(cls, 0, "t0");
+  for (int f = 0; f < in_view; ++f) {
+    reg->recordInView(id, f);
+    if (f < found) reg->recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  }
+  return id;
+}
+
+TEST(ConsistentConfirmation, FoundInMostFramesShowingItConfirmsWithHalfTheEvidence) {
+  InstanceRegistry reg(0.02, params());
+  const uint32_t id = observe(&reg, 8, 6);  // 72 points, 6 of 8 frames
+  EXPECT_TRUE(reg.instance(id)->confirmed());
+  EXPECT_EQ(reg.instance(id)->frames_in_view, 8);
+  EXPECT_EQ(reg.instance(id)->frames_seen, 6);
+}
+
+TEST(ConsistentConfirmation, FoundInFewFramesShowingItStaysTentative) {
+  InstanceRegistry reg(0.02, params());
+  const uint16_t cls = reg.categoryId("cell phone", true);
+  const uint32_t id = reg.createInstance(cls, 0, "t0");
+  // Shown in 30 frames first (its pixels held by its object's segment), then found in 6.
+  for (int f = 0; f < 30; ++f) reg.recordInView(id, f);
+  for (int f = 30; f < 36; ++f) {
+    reg.recordInView(id, f);
+    reg.recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  }
+  EXPECT_FALSE(reg.instance(id)->confirmed());  // 6 of 36 frames
+  // The full evidence still confirms it.
+  for (int f = 36; f < 40; ++f) reg.recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  EXPECT_TRUE(reg.instance(id)->confirmed());
+}
+
+TEST(ConsistentConfirmation, TooFewPointsOrFramesOrTheRuleOffStayTentative) {
+  {
+    InstanceRegistry reg(0.02, params());
+    const uint16_t cls = reg.categoryId("cup", true);
+    const uint32_t id = reg.createInstance(cls, 0, "t0");
+    for (int f = 0; f < 6; ++f) reg.recordObservation(id, f, 11, 11.0, f, "t0");  // 66 < 70
+    EXPECT_FALSE(reg.instance(id)->confirmed());
+  }
+  {
+    InstanceRegistry reg(0.02, params());
+    const uint32_t id = observe(&reg, 4, 4);  // 4 < min_frames
+    EXPECT_FALSE(reg.instance(id)->confirmed());
+  }
+  {
+    InstanceRegistry reg(0.02, params(0.0));
+    const uint32_t id = observe(&reg, 8, 6);
+    EXPECT_FALSE(reg.instance(id)->confirmed());
+  }
+}
+
+TEST(ConsistentConfirmation, InViewCountsEachFrameOnceAndAddsUpOnMerge) {
+  InstanceRegistry reg(0.02, params());
+  const uint16_t cls = reg.categoryId("book", true);
+  const uint32_t a = reg.createInstance(cls, 0, "t0");
+  const uint32_t b = reg.createInstance(cls, 0, "t0");
+  reg.recordInView(a, 1);
+  reg.recordInView(a, 1);
+  reg.recordInView(a, 2);
+  reg.recordInView(b, 3);
+  EXPECT_EQ(reg.instance(a)->frames_in_view, 2);
+  ASSERT_EQ(reg.merge(a, b, 10), a);
+  EXPECT_EQ(reg.instance(a)->frames_in_view, 3);
+}
+
+TEST(ConsistentConfirmation, FramesInViewSurviveASaveAndLoad) {
+  InstanceRegistry reg(0.02, params());
+  const uint32_t id = observe(&reg, 9, 3);
+  std::stringstream ss;
+  reg.writeTo(ss);
+  InstanceRegistry back = InstanceRegistry::readFrom(ss);
+  back.setParams(params());
+  ASSERT_NE(back.instance(id), nullptr);
+  EXPECT_EQ(back.instance(id)->frames_in_view, 9);
+  EXPECT_EQ(back.instance(id)->frames_seen, 3);
+  // It goes on counting where it left off: found in 3 more frames of 3 more shown, 6 of 12
+  // (72 points).
+  for (int f = 9; f < 12; ++f) {
+    back.recordInView(id, f);
+    back.recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  }
+  EXPECT_EQ(back.instance(id)->frames_in_view, 12);
+  EXPECT_TRUE(back.instance(id)->confirmed());
+}
+
+}  // namespace
+}  // namespace changemon
