@@ -109,5 +109,40 @@ TEST(ConsistentConfirmation, FramesInViewSurviveASaveAndLoad) {
   EXPECT_TRUE(back.instance(id)->confirmed());
 }
 
+TEST(ConsistentConfirmation, AVersion1RegistryLoadsWithTheRuleOff) {
+  // A version-2 file turned into the version-1 layout (no frames_in_view and
+  // last_view_frame_index after last_frame_index), as an older snapshot is.
+  InstanceRegistry reg(0.02, params());
+  const uint32_t id = observe(&reg, 8, 4);  // 48 points in 4 frames: tentative
+  for (int f = 0; f < 12345; ++f) reg.recordInView(id, 100 + f);
+  std::stringstream ss;
+  reg.writeTo(ss);
+  std::string bytes = ss.str();
+  const int32_t in_view = 12345 + 8;
+  const int64_t last_view = 100 + 12344;
+  std::string pattern(reinterpret_cast<const char*>(&in_view), 4);
+  pattern.append(reinterpret_cast<const char*>(&last_view), 8);
+  const size_t at = bytes.find(pattern);
+  ASSERT_NE(at, std::string::npos);
+  bytes.erase(at, pattern.size());
+  const uint32_t v1 = 1;
+  bytes.replace(4, 4, reinterpret_cast<const char*>(&v1), 4);
+  std::stringstream old_file(bytes);
+  InstanceRegistry back = InstanceRegistry::readFrom(old_file);
+  back.setParams(params());
+  ASSERT_NE(back.instance(id), nullptr);
+  EXPECT_EQ(back.instance(id)->frames_in_view, InstanceRegistry::kUnknownFramesInView);
+  EXPECT_EQ(back.instance(id)->frames_seen, 4);
+  // Found in 2 more frames, 72 points, 6 of 6 frames since: the rule stays off, it waits for
+  // n_discard.
+  for (int f = 20000; f < 20002; ++f) {
+    back.recordInView(id, f);
+    back.recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  }
+  EXPECT_FALSE(back.instance(id)->confirmed());
+  for (int f = 20002; f < 20005; ++f) back.recordObservation(id, f, 12, 12.0, 1000 * f, "t0");
+  EXPECT_TRUE(back.instance(id)->confirmed());  // 108 points
+}
+
 }  // namespace
 }  // namespace changemon
