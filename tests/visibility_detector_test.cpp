@@ -591,55 +591,36 @@ TEST(VisibilityDetector, ItsOwnPassSeeingTheNewObjectBeforeItWasConfirmedIsNoPri
     s.segment("cell phone", /*is_thing=*/true);
     s.paint(phone.u0, phone.u1, kV0, kV1, 1.5f, "cell phone");
   };
-  const auto added_after = [&](int desk_keyframes, int phone_keyframes_t1) {  // first seen in t1
+  // Two keyframes of t0 showing `earlier`, then four of the phone's own pass (t1, or t0 itself
+  // when `own_pass_is_t1` is false) showing the phone before it was confirmed; then the events
+  // of its confirmation frame and two more.
+  const auto events_after = [&](const std::function<void(SyntheticFrame&)>& earlier,
+                                bool own_pass_is_t1) {
     ViewHistory history;
     Session t0("t0", 1000000), t1("t1", 9000000);
-    for (int i = 0; i < desk_keyframes; ++i) history.addKeyframe(t0.frame({}, desk));
-    for (int i = 0; i < phone_keyframes_t1; ++i) history.addKeyframe(t1.frame({}, phone_on_desk));
+    Session& own = own_pass_is_t1 ? t1 : t0;
+    for (int i = 0; i < 2; ++i) history.addKeyframe(t0.frame({}, earlier));
+    for (int i = 0; i < 4; ++i) history.addKeyframe(own.frame({}, phone_on_desk));
     ViewHistoryPriorViews views(history);
     VisibilityDetector d(DetectionConfig{}, &views);
-    const DecodedFrame confirmed = t1.frame({phone});
+    const DecodedFrame confirmed = own.frame({phone});
     MonitoredInstance m = instanceOf(phone, confirmed.utime);
-    m.first_session = "t1";
+    m.first_session = own_pass_is_t1 ? "t1" : "t0";
     d.upsertInstance(m);
     auto events = d.processFrame(confirmed);
-    const auto more = run(d, t1, 2, {phone});
+    const auto more = run(d, own, 2, {phone});
     events.insert(events.end(), more.begin(), more.end());
     return events;
   };
-  const auto added = added_after(2, 4);
+  const auto added = events_after(desk, true);
   ASSERT_EQ(added.size(), 1u);
   EXPECT_EQ(added[0].kind, ChangeKind::kAdded);
   EXPECT_EQ(added[0].instance_id, 4);
   EXPECT_EQ(added[0].first_evidence_utime, 1000000);
-
   // The phone already on the desk in t0 (unknown class there then too): not added.
-  ViewHistory history;
-  Session t0("t0", 1000000), t1("t1", 9000000);
-  for (int i = 0; i < 2; ++i) history.addKeyframe(t0.frame({}, phone_on_desk));
-  for (int i = 0; i < 4; ++i) history.addKeyframe(t1.frame({}, phone_on_desk));
-  ViewHistoryPriorViews views(history);
-  VisibilityDetector d(DetectionConfig{}, &views);
-  const DecodedFrame confirmed = t1.frame({phone});
-  MonitoredInstance m1 = instanceOf(phone, confirmed.utime);
-  m1.first_session = "t1";
-  d.upsertInstance(m1);
-  EXPECT_TRUE(d.processFrame(confirmed).empty());
-  EXPECT_TRUE(run(d, t1, 2, {phone}).empty());
-
+  EXPECT_TRUE(events_after(phone_on_desk, true).empty());
   // First pass only: t0 saw the desk, then the phone before confirming it: not added.
-  ViewHistory first_pass;
-  Session f0("t0", 1000000);
-  for (int i = 0; i < 2; ++i) first_pass.addKeyframe(f0.frame({}, desk));
-  for (int i = 0; i < 4; ++i) first_pass.addKeyframe(f0.frame({}, phone_on_desk));
-  ViewHistoryPriorViews first_views(first_pass);
-  VisibilityDetector d0(DetectionConfig{}, &first_views);
-  MonitoredInstance m = instanceOf(phone, 0);  // first_session t0
-  const DecodedFrame confirmed0 = f0.frame({phone});
-  m.first_seen_utime = m.last_seen_utime = confirmed0.utime;
-  d0.upsertInstance(m);
-  EXPECT_TRUE(d0.processFrame(confirmed0).empty());
-  EXPECT_TRUE(run(d0, f0, 2, {phone}).empty());
+  EXPECT_TRUE(events_after(desk, false).empty());
 }
 
 TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {
