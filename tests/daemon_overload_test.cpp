@@ -481,6 +481,15 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
       std::printf("  born in the minute: #%lld %s %s (instance %lld)\n",
                   static_cast<long long>(e.event_seq), changeKindName(e.kind), e.category.c_str(),
                   static_cast<long long>(e.instance_id));
+  for (const auto& e : on_mapped)
+    if (e.kind == ChangeKind::kReturned)
+      std::printf(
+          "  RETURNED: #%lld %s (instance %lld), box centre (%.2f, %.2f, %.2f), support %.2f "
+          "of %d frames\n",
+          static_cast<long long>(e.event_seq), e.category.c_str(),
+          static_cast<long long>(e.instance_id), 0.5 * (e.bbox_min[0] + e.bbox_max[0]),
+          0.5 * (e.bbox_min[1] + e.bbox_max[1]), 0.5 * (e.bbox_min[2] + e.bbox_max[2]),
+          e.confidence, e.evidence_frames);
   for (const auto& noted : over.false_alarms)
     std::printf(
         "  false alarm: #%lld %s %s (instance %lld, object %d), box centre (%.2f, %.2f, %.2f): "

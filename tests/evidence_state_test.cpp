@@ -101,5 +101,34 @@ TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
   EXPECT_THROW(read(stateBytes(3, 0)), std::runtime_error);  // a version from the future
 }
 
+TEST(EvidenceState, AReturnNeedsSupportOverAsMuchOfTheFootprintAsARemoval) {
+  // A 40-voxel instance seen gone, then supported only at voxels 0-11 (a neighbour's strip it
+  // took in, seen from views that show nothing else): no return until min_coverage is seen.
+  InstanceEvidenceParams params;
+  constexpr int kVoxels = 40, kStrip = 12;
+  InstanceEvidenceState s(kVoxels, 0);
+  using V = VoxelEvidence;
+  FootprintEvidence gone;
+  gone.seen_through = kVoxels;
+  const std::vector<V> all_gone(kVoxels, V::kSeenThrough);
+  for (int i = 0; i < 5; ++i) s.update(gone, all_gone, 1000 + i, params);
+  ASSERT_TRUE(s.removalDecided(params));
+  std::vector<V> strip(kVoxels, V::kUnobserved);
+  for (int i = 0; i < kStrip; ++i) strip[i] = V::kSupport;
+  FootprintEvidence strip_seen;
+  strip_seen.support = kStrip;
+  for (int i = 0; i < 12; ++i)
+    EXPECT_EQ(s.update(strip_seen, strip, 2000 + i, params), FrameVerdict::kSupported);
+  EXPECT_LT(s.logOdds(), 0);
+  EXPECT_DOUBLE_EQ(s.supportCoverage(), 0.3);
+  EXPECT_FALSE(s.returnDecided(params));
+  // Then a view of the whole footprint, supported: it is back.
+  FootprintEvidence whole;
+  whole.support = kVoxels;
+  s.update(whole, std::vector<V>(kVoxels, V::kSupport), 3000, params);
+  EXPECT_DOUBLE_EQ(s.supportCoverage(), 1.0);
+  EXPECT_TRUE(s.returnDecided(params));
+}
+
 }  // namespace
 }  // namespace changemon

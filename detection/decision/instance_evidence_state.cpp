@@ -127,8 +127,12 @@ bool InstanceEvidenceState::removalDecided(const InstanceEvidenceParams& params)
          absent_.frames >= params.min_evidence_frames;
 }
 
+// A return is decided on as much of the footprint as a removal: a removed book's instance that
+// also took in a strip of a neighbour that stays sees that strip supported from views that show
+// only it, frame after frame over many revisits; that is no proof the book is back.
 bool InstanceEvidenceState::returnDecided(const InstanceEvidenceParams& params) const {
-  return log_odds_ < 0 && present_.frames >= params.min_evidence_frames;
+  return log_odds_ < 0 && present_.frames >= params.min_evidence_frames &&
+         supportCoverage() >= params.min_coverage;
 }
 
 }  // namespace changemon

@@ -108,7 +108,7 @@ class InstanceEvidenceState {
   // REMOVED: confident of absence, enough of the footprint observed, over enough frames.
   bool removalDecided(const InstanceEvidenceParams& params) const;
   // RETURNED (for a removed instance): more likely present than absent again, after at least
-  // min_evidence_frames supported frames in a row.
+  // min_evidence_frames supported frames in a row that observed min_coverage of the footprint.
   bool returnDecided(const InstanceEvidenceParams& params) const;
 
   // Everything above, so a restarted daemon goes on deciding where it stopped (binary, tagged
