@@ -516,11 +516,11 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   // the uninterrupted run's REMOVED instances can be compared by id. The minute integrates many
   // laps' worth of pass-2 frames, each lap thinned to a quarter or less: every part of the room
   // is seen more often than in the single uninterrupted pass, so its removals should be found;
-  // two may be missed. Which frames get through depends on the machine's load: a supported
-  // frame between the contradicted ones restarts the absent episode (a removed book's instance
-  // that took in a neighbour's strip gets those from views showing only the strip), so on a
-  // loaded machine one or two removals of books in rows were seen missed (issue 5's removed
-  // recall), never a false one.
+  // two may be missed. Which frames get through depends on the machine's load, and which frames
+  // come first decides two of them: the removed books either side of a thin one that stays
+  // (lab objects 61 and 63) share 2 cm voxels with it, and its segment then supports them.
+  // repeated_laps_test.cpp (ThinnedLapsTest) reproduces this without a daemon: seeded laps of a
+  // quarter of the frames miss one or both of those two, never decide a false one.
   const std::set<int64_t> ref_removed = removedInstances(reference);
   const std::set<int64_t> over_removed = removedInstances(on_mapped);
   std::vector<int64_t> missed;
