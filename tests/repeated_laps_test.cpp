@@ -162,10 +162,11 @@ TEST_F(ThinnedLapsTest, AQuarterOfEachLapDecidesNothingWrong) {
     std::string missed;
     for (int32_t id : removalsMissed(score))
       if (!missed_full.count(id)) missed += " " + std::to_string(id);
-    std::printf("seed %u: %d of %d removals found (one full lap: %d); missed that the full lap "
-                "found:%s\n",
-                seed, score.counts.removed_detected, score.counts.removed, found_full,
-                missed.empty() ? " none" : missed.c_str());
+    std::printf(
+        "seed %u: %d of %d removals found (one full lap: %d); missed that the full lap "
+        "found:%s\n",
+        seed, score.counts.removed_detected, score.counts.removed, found_full,
+        missed.empty() ? " none" : missed.c_str());
     for (const auto& noted : score.false_alarms)
       ADD_FAILURE() << "seed " << seed << ": false alarm " << changeKindName(noted.event.kind)
                     << " " << noted.event.category << " instance " << noted.event.instance_id
