@@ -158,5 +158,122 @@ TEST(ObservedPointCounter, APointBetweenTouchingBooksCountsForOneOfThem) {
   EXPECT_DOUBLE_EQ(books[1].observed_points, 2.0);
 }
 
+// Book a (x 0..0.04) is removed after pass t0; book b (x 0.05..0.10) stays. In pass t1 b's side,
+// seen where a stood, puts a column of voxels (x 0.02..0.04) into b's instance, inside a's box;
+// a's instance is not seen again and keeps its voxels, a column of b's among them.
+struct RemovedBookScan {
+  std::vector<MetricObject> objects;
+  std::vector<SessionSnapshot> snapshots;
+  RemovedBookScan() {
+    MetricObject a, b;
+    a.gt_id = 1;
+    b.gt_id = 2;
+    a.category = b.category = "book";
+    a.min = Eigen::Vector3d(0, 0, 0);
+    a.max = Eigen::Vector3d(0.04, 0.2, 0.2);
+    b.min = Eigen::Vector3d(0.05, 0, 0);
+    b.max = Eigen::Vector3d(0.10, 0.2, 0.2);
+    a.present_in = {"t0"};
+    b.present_in = {"t0", "t1"};
+    a.observed_in = {{"t0", 500}};
+    b.observed_in = {{"t0", 500}, {"t1", 500}};
+    a.observed_points = 500;
+    b.observed_points = 1000;
+    objects = {a, b};
+    MetricInstance ia, ib;
+    ia.id = 1;
+    ib.id = 2;
+    ia.category = ib.category = "book";
+    // a's instance took in a column of b's spine (x 0.04..0.06), as books in rows do.
+    ia.voxel_centers = voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.06, 0.2, 0.2));
+    ib.voxel_centers = voxels(Eigen::Vector3d(0.04, 0, 0), Eigen::Vector3d(0.10, 0.2, 0.2));
+    ia.last_session = ib.last_session = "t0";
+    snapshots.push_back({"t0", {ia, ib}});
+    // t1 does not see a's instance again (it keeps its old voxels); b's grows into a's box.
+    for (const auto& v : voxels(Eigen::Vector3d(0.02, 0, 0), Eigen::Vector3d(0.04, 0.2, 0.2)))
+      ib.voxel_centers.push_back(v);
+    ib.last_session = "t1";
+    snapshots.push_back({"t1", {ia, ib}});
+  }
+};
+
+TEST(SessionInstanceMetrics, ANeighboursSideSeenWhereARemovedBookStoodIsNoOverMerge) {
+  const RemovedBookScan scan;
+  InstanceMetricsParams p;
+  // The final map against both passes' objects at once: b's instance covers the removed book.
+  const InstanceMetrics whole =
+      computeInstanceMetrics(scan.objects, scan.snapshots[1].confirmed, p);
+  EXPECT_EQ(whole.instances_over_merged, 1);
+  // Per pass: a is scored in the map of t0, b in the map of t1 against t1's objects only, and
+  // a's instance, which t1 never saw, does not count there (else its column of b's spine would
+  // make b split).
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  EXPECT_EQ(m.objects_evaluated, 2);
+  EXPECT_EQ(m.instances_confirmed, 2);  // each scored once, where it was last seen
+  EXPECT_EQ(m.instances_over_merged, 0);
+  EXPECT_EQ(m.objects_split, 0);
+  EXPECT_EQ(m.objects_missed, 0);
+  EXPECT_NEAR(m.split_free_fraction, 1.0, 1e-12);
+  ASSERT_EQ(m.evaluated.size(), 2u);
+  EXPECT_EQ(m.evaluated[0].gt_id, 1);
+  EXPECT_EQ(m.evaluated[0].covering, (std::vector<int64_t>{1}));
+  EXPECT_EQ(m.evaluated[1].covering, (std::vector<int64_t>{2}));
+}
+
+TEST(SessionInstanceMetrics, AnObjectIsScoredInThePassThatLastObservedIt) {
+  RemovedBookScan scan;
+  // b stays, but pass t1 never observes it, and its instance is not seen in t1 either.
+  scan.objects[1].observed_in.erase("t1");
+  scan.snapshots[1].confirmed[1] = scan.snapshots[0].confirmed[1];
+  InstanceMetricsParams p;
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  EXPECT_EQ(m.objects_evaluated, 2);
+  EXPECT_EQ(m.objects_missed, 0);  // scored in t0's map, where its instance covers it
+  EXPECT_NEAR(m.split_free_fraction, 1.0, 1e-12);
+  // An object no pass of the scan observed is not evaluated.
+  scan.objects[1].observed_in.clear();
+  EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_evaluated, 1);
+}
+
+TEST(ObservedPointCounter, APointCountsOnlyForObjectsOfItsSession) {
+  RemovedBookScan scan;
+  for (auto& o : scan.objects) {
+    o.observed_points = 0;
+    o.observed_in.clear();
+  }
+  ObservedPointCounter counter(&scan.objects, 0.02);
+  // Inside book a, and within one voxel of b's box.
+  counter.add(Eigen::Vector3f(0.035f, 0.1f, 0.1f), 1.0, "t0");
+  EXPECT_DOUBLE_EQ(scan.objects[0].observed_in["t0"], 1.0);
+  // The same place in t1, after a was removed: b's side, not a.
+  counter.add(Eigen::Vector3f(0.035f, 0.1f, 0.1f), 1.0, "t1");
+  EXPECT_EQ(scan.objects[0].observed_in.count("t1"), 0u);
+  EXPECT_DOUBLE_EQ(scan.objects[1].observed_in["t1"], 1.0);
+  EXPECT_DOUBLE_EQ(scan.objects[0].observed_points, 1.0);
+  EXPECT_DOUBLE_EQ(scan.objects[1].observed_points, 1.0);
+}
+
+TEST(MetricObjects, AMovedObjectIsAtItsOldBoxBeforeTheMoveAndAtItsNewOneFromIt) {
+  GroundTruth gt;
+  GroundTruthObject o;
+  o.gt_id = 7;
+  o.category = "cup";
+  o.monitored = true;
+  o.present_in = {"t0", "t1", "t2"};
+  o.change = "moved";
+  o.moved_to_min = Eigen::Vector3d(1, 0, 0);
+  o.moved_to_max = Eigen::Vector3d(1.1, 0.1, 0.1);
+  o.moved_in = "t2";
+  gt.objects.push_back(o);
+  const std::vector<MetricObject> objects = metricObjects(gt);
+  ASSERT_EQ(objects.size(), 2u);
+  EXPECT_EQ(objects[0].present_in, (std::vector<std::string>{"t0", "t1"}));
+  EXPECT_EQ(objects[1].present_in, (std::vector<std::string>{"t2"}));
+  EXPECT_DOUBLE_EQ(objects[1].min.x(), 1.0);
+  // Without moved_in, the move happens in its second session.
+  gt.objects[0].moved_in.clear();
+  EXPECT_EQ(metricObjects(gt)[1].present_in, (std::vector<std::string>{"t1", "t2"}));
+}
+
 }  // namespace
 }  // namespace changemon

@@ -36,6 +36,21 @@ TEST(MapCli, MapsASimulatedScanScoresItAndContinuesFromState) {
     EXPECT_TRUE(j[key].IsDefined()) << key << " in " << scored.output;
   EXPECT_GT(j["objects_evaluated"].as<int>(), 0);
   EXPECT_GT(j["instances_confirmed"].as<int>(), 0);
+  EXPECT_EQ(j["scoring"].as<std::string>(), "per-pass");
+  // The final map against every pass's objects at once, as scored before per-pass scoring.
+  const auto whole = runCommand(bin + " map " + log +
+                                " --format lcmlog --set mapping.n_discard=100 --ground-truth " +
+                                gt + " --json --scoring whole-scan");
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+  const YAML::Node w = parseJson(whole.output);
+  EXPECT_EQ(w["scoring"].as<std::string>(), "whole-scan");
+  EXPECT_GT(w["objects_evaluated"].as<int>(), 0);
+  const auto bad_scoring =
+      runCommand(bin + " map " + log + " --format lcmlog --ground-truth " + gt + " --scoring x");
+  EXPECT_NE(bad_scoring.exit_code, 0);
+  EXPECT_NE(bad_scoring.output.find("--scoring must be per-pass or whole-scan, not 'x'"),
+            std::string::npos)
+      << bad_scoring.output;
 
   const std::string state = dir.path() + "/state";
   const auto first = runCommand(bin + " map " + log + " --format lcmlog --state " + state);

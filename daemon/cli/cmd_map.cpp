@@ -1,5 +1,6 @@
 // `changemon map SCAN --format arkit|frames|lcmlog [--state DIR] [--config FILE] [--set k=v]
-//  [--ground-truth gt.json [--json]]`: integrates a scan offline into the labelled map, prints
+//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan]]`: integrates a scan offline
+//  into the labelled map, prints
 // the instance table and the integration time per frame, optionally continues from and saves to
 // a state directory, and with ground truth prints how well the instances match the objects
 // (split-free fraction, over-merge fraction, median purity; see instance_metrics.h).
@@ -97,6 +98,7 @@ void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative
 int runMap(int argc, char** argv) {
   std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
   bool json = false, tentative = false, quiet = false, explain = false;
+  std::string scoring = "per-pass";
   ConfigOptions config_options;
   ArgParser args("changemon map",
                  "Integrates a scan offline into the labelled map and prints the instance table.");
@@ -118,8 +120,18 @@ int runMap(int argc, char** argv) {
             "instance (with the tentative instances on it) and each over-merged instance",
             &explain);
   args.flag("quiet", "no instance table", &quiet);
+  args.option("scoring", "per-pass|whole-scan",
+              "with --ground-truth: score each object in the map as it stood at the end of the "
+              "last pass it was in, against that pass's objects (per-pass, default), or the final "
+              "map against every pass's objects at once (whole-scan)",
+              &scoring);
   config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
+  if (scoring != "per-pass" && scoring != "whole-scan") {
+    std::fprintf(stderr, "changemon map: --scoring must be per-pass or whole-scan, not '%s'\n",
+                 scoring.c_str());
+    return 2;
+  }
   if (json && gt_path.empty()) {
     std::fprintf(stderr, "changemon map: --json needs --ground-truth\n");
     return 2;
@@ -157,6 +169,24 @@ int runMap(int argc, char** argv) {
       counter = std::make_unique<ObservedPointCounter>(&objects, config.mapping.resolution);
     }
 
+    // The map's instances for scoring: confirmed or not, with the last session that saw them.
+    const auto metricInstances = [&](bool confirmed) {
+      const InstanceRegistry& registry = map->registry();
+      std::vector<MetricInstance> out;
+      for (const auto& [id, rec] : registry.records()) {
+        if (rec.confirmed() != confirmed) continue;
+        MetricInstance mi;
+        mi.id = id;
+        mi.category = registry.category(rec.class_id).name;
+        mi.last_session = rec.last_session;
+        for (const auto& key : rec.footprint) mi.voxel_centers.push_back(registry.voxelCenter(key));
+        out.push_back(std::move(mi));
+      }
+      return out;
+    };
+    std::vector<SessionSnapshot> snapshots;  // the map at the end of each session
+    std::string session;
+
     FrameDecoder decoder;
     std::vector<int64_t> cpu_us, total_us, bp_us, dedup_us, assoc_us, tree_us, reg_us, views_us;
     int64_t merges = 0, read_errors = 0, last_utime = 0;
@@ -176,6 +206,10 @@ int runMap(int argc, char** argv) {
                      rejectReasonName(decoded.reason), decoded.detail.c_str());
         continue;
       }
+      if (counter && decoded.frame->session_id != session) {
+        if (!session.empty()) snapshots.push_back({session, metricInstances(true)});
+        session = decoded.frame->session_id;
+      }
       const int64_t cpu0 = threadCpuMicros();
       map->alignToMap(&*decoded.frame);
       const IntegrationResult r = map->integrate(*decoded.frame);
@@ -192,7 +226,10 @@ int runMap(int argc, char** argv) {
       views_us.push_back(r.timing.views_us);
       if (counter) {
         const double weight = 5000.0 / double(std::max<size_t>(1, map->lastPoints().size()));
-        for (const FramePoint& p : map->lastPoints()) counter->add(p.position, weight);
+        // Per pass: a point counts only for the objects of its frame's session.
+        const std::string& owner_session = scoring == "per-pass" ? session : std::string();
+        for (const FramePoint& p : map->lastPoints())
+          counter->add(p.position, weight, owner_session);
       }
     }
 
@@ -224,27 +261,24 @@ int runMap(int argc, char** argv) {
     }
 
     if (!gt_path.empty()) {
-      std::vector<MetricInstance> confirmed, unconfirmed;
-      for (const auto& [id, rec] : registry.records()) {
-        MetricInstance mi;
-        mi.id = id;
-        mi.category = registry.category(rec.class_id).name;
-        for (const auto& key : rec.footprint) mi.voxel_centers.push_back(registry.voxelCenter(key));
-        (rec.confirmed() ? confirmed : unconfirmed).push_back(std::move(mi));
-      }
+      if (!session.empty()) snapshots.push_back({session, metricInstances(true)});
       InstanceMetricsParams params;
       params.voxel = config.mapping.resolution;
-      const InstanceMetrics m = computeInstanceMetrics(objects, confirmed, params);
+      const std::vector<MetricInstance> unconfirmed = metricInstances(false);
+      const InstanceMetrics m =
+          scoring == "per-pass" ? computeSessionInstanceMetrics(objects, snapshots, params)
+                                : computeInstanceMetrics(objects, metricInstances(true), params);
       if (explain && !json)
         printExplanation(m, computeInstanceMetrics(objects, unconfirmed, params), registry);
       if (json) {
-        std::printf("%s\n", instanceMetricsJson(m).c_str());
+        std::printf("%s\n", instanceMetricsJson(m, false, scoring).c_str());
       } else {
         std::printf(
-            "ground truth: %d objects evaluated (>= %.0f observed points), %d confirmed "
-            "instances\n  split_free_fraction %.3f (%d split, %d missed)\n  over_merge_fraction "
+            "ground truth (%s scoring): %d objects evaluated (>= %.0f observed points), %d "
+            "confirmed instances\n  split_free_fraction %.3f (%d split, %d missed)\n  "
+            "over_merge_fraction "
             "%.3f (%d instances)\n  purity_median %.3f\n",
-            m.objects_evaluated, params.min_observed_points, m.instances_confirmed,
+            scoring.c_str(), m.objects_evaluated, params.min_observed_points, m.instances_confirmed,
             m.split_free_fraction, m.objects_split, m.objects_missed, m.over_merge_fraction,
             m.instances_over_merged, m.purity_median);
       }

@@ -9,13 +9,33 @@
 
 namespace changemon {
 
+bool MetricObject::presentIn(const std::string& session) const {
+  return present_in.empty() ||
+         std::find(present_in.begin(), present_in.end(), session) != present_in.end();
+}
+
 std::vector<MetricObject> metricObjects(const GroundTruth& gt) {
   std::vector<MetricObject> out;
   for (const auto& o : gt.objects) {
     if (!o.monitored) continue;
-    out.push_back({o.gt_id, o.category, o.bbox_min, o.bbox_max, 0});
-    if (o.moved_to_min && o.moved_to_max)
-      out.push_back({o.gt_id, o.category, *o.moved_to_min, *o.moved_to_max, 0});
+    MetricObject at{o.gt_id, o.category, o.bbox_min, o.bbox_max, 0, o.present_in, {}};
+    if (!(o.moved_to_min && o.moved_to_max)) {
+      out.push_back(std::move(at));
+      continue;
+    }
+    // Moved: at the old box before moved_in (default: the second session it is in), at the new
+    // one from then on.
+    const std::string moved_in =
+        !o.moved_in.empty() ? o.moved_in : (o.present_in.size() > 1 ? o.present_in[1] : "");
+    MetricObject to{o.gt_id, o.category, *o.moved_to_min, *o.moved_to_max, 0, {}, {}};
+    at.present_in.clear();
+    bool moved = false;
+    for (const std::string& session : o.present_in) {
+      moved = moved || session == moved_in;
+      (moved ? to : at).present_in.push_back(session);
+    }
+    out.push_back(std::move(at));
+    out.push_back(std::move(to));
   }
   return out;
 }
@@ -24,6 +44,12 @@ namespace {
 bool inside(const Eigen::Vector3d& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi,
             double grow) {
   return (p.array() >= lo.array() - grow).all() && (p.array() <= hi.array() + grow).all();
+}
+// Of sorted values; 0 when there are none.
+double median(const std::vector<double>& sorted) {
+  const size_t k = sorted.size();
+  if (k == 0) return 0.0;
+  return k % 2 ? sorted[k / 2] : 0.5 * (sorted[k / 2 - 1] + sorted[k / 2]);
 }
 double distanceToBox(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
                      const Eigen::Vector3d& hi) {
@@ -50,7 +76,8 @@ uint64_t ObservedPointCounter::cellOf(const Eigen::Vector3d& p) const {
   return c(p.x()) | (c(p.y()) << 21) | (c(p.z()) << 42);
 }
 
-void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight) {
+void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight,
+                               const std::string& session) {
   const Eigen::Vector3d p = pf.cast<double>();
   auto it = grid_.find(cellOf(p));
   if (it == grid_.end()) return;
@@ -61,7 +88,7 @@ void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight) {
   double owner_score = std::numeric_limits<double>::infinity();
   for (uint32_t i : it->second) {
     auto& o = (*objects_)[i];
-    if (!inside(p, o.min, o.max, grow_)) continue;
+    if (!inside(p, o.min, o.max, grow_) || (!session.empty() && !o.presentIn(session))) continue;
     const double outside = distanceToBox(p, o.min, o.max);
     const double depth = std::min((p - o.min).minCoeff(), (o.max - p).minCoeff());
     const double score = outside > 0 ? outside : -depth;
@@ -70,14 +97,17 @@ void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight) {
       owner = &o;
     }
   }
-  if (owner) owner->observed_points += weight;
+  if (!owner) return;
+  owner->observed_points += weight;
+  if (!session.empty()) owner->observed_in[session] += weight;
 }
 
 InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
                                        const std::vector<MetricInstance>& confirmed,
                                        const InstanceMetricsParams& params) {
   InstanceMetrics m;
-  m.instances_confirmed = int(confirmed.size());
+  m.instances_confirmed = int(std::count_if(confirmed.begin(), confirmed.end(),
+                                            [](const MetricInstance& i) { return i.evaluate; }));
   const double g = params.voxel;
   std::vector<int> covering(objects.size(), 0);
   std::vector<std::vector<int64_t>> covering_ids(objects.size());
@@ -168,6 +198,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
         dominant = o;
       }
     }
+    if (!inst.evaluate) continue;  // covers objects, is scored in another snapshot
     if (covers >= 2) {
       ++m.instances_over_merged;
       InstanceMetrics::MergedInstance merged{inst.id, {}, {}, int(n)};
@@ -189,7 +220,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   }
   int split_free = 0;
   for (size_t o = 0; o < objects.size(); ++o) {
-    if (objects[o].observed_points < params.min_observed_points) continue;
+    if (!objects[o].evaluate || objects[o].observed_points < params.min_observed_points) continue;
     ++m.objects_evaluated;
     m.evaluated.push_back({objects[o].gt_id, objects[o].category, objects[o].observed_points,
                            covering_ids[o], holders[o]});
@@ -200,17 +231,71 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   m.split_free_fraction = m.objects_evaluated ? double(split_free) / m.objects_evaluated : 0.0;
   m.over_merge_fraction =
       m.instances_confirmed ? double(m.instances_over_merged) / m.instances_confirmed : 0.0;
-  if (!purities.empty()) {
-    std::sort(purities.begin(), purities.end());
-    const size_t k = purities.size();
-    m.purity_median = k % 2 ? purities[k / 2] : 0.5 * (purities[k / 2 - 1] + purities[k / 2]);
-  }
+  std::sort(purities.begin(), purities.end());
+  m.purity_median = median(purities);
+  m.purities = std::move(purities);
   return m;
 }
 
-std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty) {
+InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& objects,
+                                              const std::vector<SessionSnapshot>& snapshots,
+                                              const InstanceMetricsParams& params) {
+  // Where each object and each instance is scored: the last snapshot of a session it is in (for
+  // an instance: that saw it; else the last one holding it, e.g. merged away later).
+  std::vector<int> object_at(objects.size(), -1);
+  for (size_t o = 0; o < objects.size(); ++o)
+    for (size_t k = 0; k < snapshots.size(); ++k) {
+      const auto seen = objects[o].observed_in.find(snapshots[k].session);
+      if (objects[o].presentIn(snapshots[k].session) && seen != objects[o].observed_in.end() &&
+          seen->second > 0)
+        object_at[o] = int(k);
+    }
+
+  // An instance is scored once, at the end of the last session that saw it.
+  std::map<int64_t, std::string> scored_in;
+  for (const SessionSnapshot& snapshot : snapshots)
+    for (const MetricInstance& i : snapshot.confirmed) scored_in[i.id] = i.last_session;
+
+  InstanceMetrics m;
+  int split_free = 0;
+  for (size_t k = 0; k < snapshots.size(); ++k) {
+    std::vector<MetricObject> present;
+    for (size_t o = 0; o < objects.size(); ++o)
+      if (objects[o].presentIn(snapshots[k].session)) {
+        present.push_back(objects[o]);
+        present.back().evaluate = objects[o].evaluate && object_at[o] == int(k);
+      }
+    // The instances this session saw: one it did not see says nothing about its objects (a
+    // removed book's instance, kept with its old voxels, is not its neighbour's).
+    std::vector<MetricInstance> instances;
+    for (const MetricInstance& i : snapshots[k].confirmed)
+      if (i.last_session == snapshots[k].session) {
+        instances.push_back(i);
+        instances.back().evaluate = scored_in[i.id] == snapshots[k].session;
+      }
+    InstanceMetrics part = computeInstanceMetrics(present, instances, params);
+    m.instances_confirmed += part.instances_confirmed;
+    m.objects_evaluated += part.objects_evaluated;
+    m.objects_split += part.objects_split;
+    m.objects_missed += part.objects_missed;
+    m.instances_over_merged += part.instances_over_merged;
+    split_free += part.objects_evaluated - part.objects_split - part.objects_missed;
+    m.evaluated.insert(m.evaluated.end(), part.evaluated.begin(), part.evaluated.end());
+    m.over_merged.insert(m.over_merged.end(), part.over_merged.begin(), part.over_merged.end());
+    m.purities.insert(m.purities.end(), part.purities.begin(), part.purities.end());
+  }
+  m.split_free_fraction = m.objects_evaluated ? double(split_free) / m.objects_evaluated : 0.0;
+  m.over_merge_fraction =
+      m.instances_confirmed ? double(m.instances_over_merged) / m.instances_confirmed : 0.0;
+  std::sort(m.purities.begin(), m.purities.end());
+  m.purity_median = median(m.purities);
+  return m;
+}
+
+std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std::string& scoring) {
   JsonWriter w(pretty);
   w.beginObject();
+  if (!scoring.empty()) w.field("scoring", scoring);
   w.field("split_free_fraction", m.split_free_fraction);
   w.field("over_merge_fraction", m.over_merge_fraction);
   w.field("purity_median", m.purity_median);

@@ -23,9 +23,11 @@
 // - purity of an instance: share of its voxels inside the box, grown by one voxel, of the object
 //   it has most voxels in (0 when it covers none); purity_median over confirmed instances.
 // A moved object is two objects here: its box before and its box after the move.
+// A scan of several sessions is scored per pass (computeSessionInstanceMetrics).
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -38,13 +40,20 @@ struct MetricObject {
   int32_t gt_id = 0;
   std::string category;
   Eigen::Vector3d min = Eigen::Vector3d::Zero(), max = Eigen::Vector3d::Zero();
-  double observed_points = 0;  // sample-equivalent, see above
+  double observed_points = 0;             // sample-equivalent, see above
+  std::vector<std::string> present_in{};  // sessions it is in the scene at this box (empty: all)
+  std::map<std::string, double> observed_in{};  // observed points per session (when counted so)
+  bool evaluate = true;  // false: competes for voxels, is not scored (computeInstanceMetrics)
+
+  bool presentIn(const std::string& session) const;
 };
 
 struct MetricInstance {
   int64_t id = 0;
   std::string category;
   std::vector<Eigen::Vector3d> voxel_centers;
+  std::string last_session{};  // the last session that saw it (per-pass scoring)
+  bool evaluate = true;        // false: covers objects, is not scored for over-merge or purity
 };
 
 struct InstanceMetricsParams {
@@ -86,9 +95,11 @@ struct InstanceMetrics {
   };
   std::vector<ObjectCoverage> evaluated;    // the evaluated objects, in ground-truth order
   std::vector<MergedInstance> over_merged;  // instances covering two or more objects
+  std::vector<double> purities;             // of the scored instances, sorted
 };
 
-// The monitored objects of a ground truth (moved ones twice), with zero observed points.
+// The monitored objects of a ground truth (moved ones twice: the old box in the sessions before
+// the move, the new one from it on), with zero observed points.
 std::vector<MetricObject> metricObjects(const GroundTruth& gt);
 
 // Counts integrated points as observed points of the objects they sample: a point inside
@@ -98,7 +109,9 @@ std::vector<MetricObject> metricObjects(const GroundTruth& gt);
 class ObservedPointCounter {
  public:
   ObservedPointCounter(std::vector<MetricObject>* objects, double voxel);
-  void add(const Eigen::Vector3f& p, double weight = 1.0);
+  // `session`: the point's frame's; only objects present in it can own the point (a removed
+  // book's neighbour seen where it stood is not the removed book). Empty: every object.
+  void add(const Eigen::Vector3f& p, double weight = 1.0, const std::string& session = "");
 
  private:
   uint64_t cellOf(const Eigen::Vector3d& p) const;
@@ -112,8 +125,27 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
                                        const std::vector<MetricInstance>& confirmed,
                                        const InstanceMetricsParams& params);
 
+// The confirmed instances as the map stood at the end of one session of the scan.
+struct SessionSnapshot {
+  std::string session;
+  std::vector<MetricInstance> confirmed;
+};
+
+// Per-pass scoring of a scan of several sessions (snapshots in scan order): each object is
+// scored in the map as it stood at the end of the last session it was in, against the objects
+// of that session only; each instance (over-merge, purity) at the end of the last session that
+// saw it. Scoring the final map against every session's objects at once would count a
+// neighbour's side, seen where a removed book stood (inside its box grown by a voxel), as the
+// neighbour's instance covering the removed book. Objects in no snapshot's session are not
+// evaluated.
+InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& objects,
+                                              const std::vector<SessionSnapshot>& snapshots,
+                                              const InstanceMetricsParams& params);
+
 // One JSON object with the keys split_free_fraction, over_merge_fraction, purity_median,
-// instances_confirmed, objects_evaluated (plus the counts behind them).
-std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty = false);
+// instances_confirmed, objects_evaluated (plus the counts behind them, and `scoring` when given:
+// how the scan was scored, "per-pass" or "whole-scan").
+std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty = false,
+                                const std::string& scoring = "");
 
 }  // namespace changemon
