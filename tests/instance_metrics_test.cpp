@@ -137,6 +137,15 @@ TEST(InstanceMetrics, ObservedPointsCountedInsideGrownBoxAndMovedObjectsTwice) {
   EXPECT_DOUBLE_EQ(objects[1].observed_points, 1.0);
   counter.add(Eigen::Vector3f(1.05f, 0.05f, 0.05f), 2.5);
   EXPECT_DOUBLE_EQ(objects[1].observed_points, 3.5);
+  // Its passes: the old box before moved_in (default: the second session it is in), the new
+  // one from then on.
+  gt.objects[0].present_in = {"t0", "t1", "t2"};
+  gt.objects[0].moved_in = "t2";
+  objects = metricObjects(gt);
+  EXPECT_EQ(objects[0].present_in, (std::vector<std::string>{"t0", "t1"}));
+  EXPECT_EQ(objects[1].present_in, (std::vector<std::string>{"t2"}));
+  gt.objects[0].moved_in.clear();
+  EXPECT_EQ(metricObjects(gt)[1].present_in, (std::vector<std::string>{"t1", "t2"}));
 }
 
 TEST(ObservedPointCounter, APointBetweenTouchingBooksCountsForOneOfThem) {
@@ -251,28 +260,6 @@ TEST(ObservedPointCounter, APointCountsOnlyForObjectsOfItsSession) {
   EXPECT_DOUBLE_EQ(scan.objects[1].observed_in["t1"], 1.0);
   EXPECT_DOUBLE_EQ(scan.objects[0].observed_points, 1.0);
   EXPECT_DOUBLE_EQ(scan.objects[1].observed_points, 1.0);
-}
-
-TEST(MetricObjects, AMovedObjectIsAtItsOldBoxBeforeTheMoveAndAtItsNewOneFromIt) {
-  GroundTruth gt;
-  GroundTruthObject o;
-  o.gt_id = 7;
-  o.category = "cup";
-  o.monitored = true;
-  o.present_in = {"t0", "t1", "t2"};
-  o.change = "moved";
-  o.moved_to_min = Eigen::Vector3d(1, 0, 0);
-  o.moved_to_max = Eigen::Vector3d(1.1, 0.1, 0.1);
-  o.moved_in = "t2";
-  gt.objects.push_back(o);
-  const std::vector<MetricObject> objects = metricObjects(gt);
-  ASSERT_EQ(objects.size(), 2u);
-  EXPECT_EQ(objects[0].present_in, (std::vector<std::string>{"t0", "t1"}));
-  EXPECT_EQ(objects[1].present_in, (std::vector<std::string>{"t2"}));
-  EXPECT_DOUBLE_EQ(objects[1].min.x(), 1.0);
-  // Without moved_in, the move happens in its second session.
-  gt.objects[0].moved_in.clear();
-  EXPECT_EQ(metricObjects(gt)[1].present_in, (std::vector<std::string>{"t1", "t2"}));
 }
 
 }  // namespace
