@@ -240,8 +240,8 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
 InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& objects,
                                               const std::vector<SessionSnapshot>& snapshots,
                                               const InstanceMetricsParams& params) {
-  // Where each object and each instance is scored: the last snapshot of a session it is in (for
-  // an instance: that saw it; else the last one holding it, e.g. merged away later).
+  // Each object is scored in the snapshot of the last session that observed it while it was
+  // there (none: not evaluated).
   std::vector<int> object_at(objects.size(), -1);
   for (size_t o = 0; o < objects.size(); ++o)
     for (size_t k = 0; k < snapshots.size(); ++k) {
