@@ -1,9 +1,9 @@
 // `changemon map SCAN --format arkit|frames|lcmlog [--state DIR] [--config FILE] [--set k=v]
-//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan]]`: integrates a scan offline
-//  into the labelled map, prints
-// the instance table and the integration time per frame, optionally continues from and saves to
-// a state directory, and with ground truth prints how well the instances match the objects
-// (split-free fraction, over-merge fraction, median purity; see instance_metrics.h).
+//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan]]`: integrates a scan
+// offline into the labelled map, prints the instance table and the integration time per frame,
+// optionally continues from and saves to a state directory, and with ground truth prints how
+// well the instances match the objects (split-free fraction, over-merge fraction, median
+// purity; see instance_metrics.h).
 
 #include <algorithm>
 #include <cmath>
@@ -184,8 +184,10 @@ int runMap(int argc, char** argv) {
       }
       return out;
     };
-    std::vector<SessionSnapshot> snapshots;  // the map at the end of each session
-    std::string session;
+    // Per-pass scoring: the map at the end of each pass, and the pass being integrated.
+    const bool per_pass = scoring == "per-pass";
+    std::vector<SessionSnapshot> snapshots;
+    std::string pass;
 
     FrameDecoder decoder;
     std::vector<int64_t> cpu_us, total_us, bp_us, dedup_us, assoc_us, tree_us, reg_us, views_us;
@@ -206,9 +208,9 @@ int runMap(int argc, char** argv) {
                      rejectReasonName(decoded.reason), decoded.detail.c_str());
         continue;
       }
-      if (counter && decoded.frame->session_id != session) {
-        if (!session.empty()) snapshots.push_back({session, metricInstances(true)});
-        session = decoded.frame->session_id;
+      if (counter && per_pass && decoded.frame->session_id != pass) {
+        if (!pass.empty()) snapshots.push_back({pass, metricInstances(true)});
+        pass = decoded.frame->session_id;
       }
       const int64_t cpu0 = threadCpuMicros();
       map->alignToMap(&*decoded.frame);
@@ -226,10 +228,8 @@ int runMap(int argc, char** argv) {
       views_us.push_back(r.timing.views_us);
       if (counter) {
         const double weight = 5000.0 / double(std::max<size_t>(1, map->lastPoints().size()));
-        // Per pass: a point counts only for the objects of its frame's session.
-        const std::string& owner_session = scoring == "per-pass" ? session : std::string();
-        for (const FramePoint& p : map->lastPoints())
-          counter->add(p.position, weight, owner_session);
+        // Per pass, a point counts only for the objects of its frame's pass ("": any object).
+        for (const FramePoint& p : map->lastPoints()) counter->add(p.position, weight, pass);
       }
     }
 
@@ -261,13 +261,13 @@ int runMap(int argc, char** argv) {
     }
 
     if (!gt_path.empty()) {
-      if (!session.empty()) snapshots.push_back({session, metricInstances(true)});
+      if (!pass.empty()) snapshots.push_back({pass, metricInstances(true)});
       InstanceMetricsParams params;
       params.voxel = config.mapping.resolution;
       const std::vector<MetricInstance> unconfirmed = metricInstances(false);
       const InstanceMetrics m =
-          scoring == "per-pass" ? computeSessionInstanceMetrics(objects, snapshots, params)
-                                : computeInstanceMetrics(objects, metricInstances(true), params);
+          per_pass ? computeSessionInstanceMetrics(objects, snapshots, params)
+                   : computeInstanceMetrics(objects, metricInstances(true), params);
       if (explain && !json)
         printExplanation(m, computeInstanceMetrics(objects, unconfirmed, params), registry);
       if (json) {
@@ -275,9 +275,8 @@ int runMap(int argc, char** argv) {
       } else {
         std::printf(
             "ground truth (%s scoring): %d objects evaluated (>= %.0f observed points), %d "
-            "confirmed instances\n  split_free_fraction %.3f (%d split, %d missed)\n  "
-            "over_merge_fraction "
-            "%.3f (%d instances)\n  purity_median %.3f\n",
+            "confirmed instances\n  split_free_fraction %.3f (%d split, %d missed)\n"
+            "  over_merge_fraction %.3f (%d instances)\n  purity_median %.3f\n",
             scoring.c_str(), m.objects_evaluated, params.min_observed_points, m.instances_confirmed,
             m.split_free_fraction, m.objects_split, m.objects_missed, m.over_merge_fraction,
             m.instances_over_merged, m.purity_median);
