@@ -244,6 +244,53 @@ TEST(SessionInstanceMetrics, AnObjectIsScoredInThePassThatLastObservedIt) {
   EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_evaluated, 1);
 }
 
+TEST(SessionInstanceMetrics, ARemovedBooksInstanceANeighbourJoinedLaterIsNoSplitOfTheNeighbour) {
+  RemovedBookScan scan;
+  // One segment of b joined a's instance in t1 (a side of b seen where a stood), so t1 saw it:
+  // its old voxels are where a was, plus the column it shares with b.
+  scan.snapshots[1].confirmed[0].last_session = "t1";
+  InstanceMetricsParams p;
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  // In t1 it is a's instance, not a second one on b; it is scored in t0, where a was.
+  EXPECT_EQ(m.objects_split, 0);
+  EXPECT_EQ(m.objects_missed, 0);
+  EXPECT_EQ(m.instances_confirmed, 2);
+  EXPECT_EQ(m.instances_over_merged, 0);
+  ASSERT_EQ(m.evaluated.size(), 2u);
+  EXPECT_EQ(m.evaluated[1].covering, (std::vector<int64_t>{2}));
+  // Once it holds enough of b that only b explains, it is b's second instance after all.
+  for (const auto& v : voxels(Eigen::Vector3d(0.06, 0, 0), Eigen::Vector3d(0.08, 0.2, 0.2)))
+    scan.snapshots[1].confirmed[0].voxel_centers.push_back(v);
+  const InstanceMetrics joined = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  EXPECT_EQ(joined.objects_split, 1);
+  ASSERT_EQ(joined.evaluated.size(), 2u);
+  EXPECT_EQ(joined.evaluated[1].covering, (std::vector<int64_t>{1, 2}));
+}
+
+TEST(SessionInstanceMetrics, ANewBookWhereARemovedOneStoodKeepsItsInstance) {
+  RemovedBookScan scan;
+  // c is put where a stood, in t1; t1's map has an instance on it.
+  MetricObject c = scan.objects[0];
+  c.gt_id = 3;
+  c.present_in = {"t1"};
+  c.observed_in = {{"t1", 500}};
+  scan.objects.push_back(c);
+  MetricInstance ic;
+  ic.id = 3;
+  ic.category = "book";
+  ic.voxel_centers = voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.04, 0.2, 0.2));
+  ic.last_session = "t1";
+  scan.snapshots[1].confirmed.push_back(ic);
+  // b's instance keeps to b (the fixture's t1 growth into a's box would now be c's).
+  scan.snapshots[1].confirmed[1].voxel_centers = scan.snapshots[0].confirmed[1].voxel_centers;
+  InstanceMetricsParams p;
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  ASSERT_EQ(m.evaluated.size(), 3u);
+  EXPECT_EQ(m.evaluated[2].gt_id, 3);
+  EXPECT_EQ(m.evaluated[2].covering, (std::vector<int64_t>{3}));
+  EXPECT_EQ(m.objects_missed, 0);
+}
+
 TEST(ObservedPointCounter, APointCountsOnlyForObjectsOfItsSession) {
   RemovedBookScan scan;
   for (auto& o : scan.objects) {

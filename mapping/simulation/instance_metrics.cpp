@@ -102,6 +102,62 @@ void ObservedPointCounter::add(const Eigen::Vector3f& pf, double weight,
   if (!session.empty()) owner->observed_in[session] += weight;
 }
 
+namespace {
+struct VoxelCandidates {
+  // Per voxel: the same-category objects whose box its cube intersects (a voxel straddling two
+  // touching books holds surface of either), else the nearest one within one voxel.
+  std::vector<std::vector<size_t>> candidates;
+  // Voxels outside every box (grown by half a voxel): the objects within one voxel, which is
+  // the purity's tolerance (depth noise in front of a spine recessed behind its neighbour's).
+  std::vector<std::vector<size_t>> near;
+  // The instance's own object: most unambiguous voxels (objects.size() when none). A
+  // straddling voxel counts for it when it is among the voxel's candidates, else for the
+  // candidate whose box holds the centre deepest, so only voxels the own object cannot explain
+  // make a second object covered.
+  size_t own = 0;
+};
+
+VoxelCandidates voxelCandidates(const MetricInstance& inst,
+                                const std::vector<MetricObject>& objects, double g) {
+  VoxelCandidates vc;
+  vc.candidates.resize(inst.voxel_centers.size());
+  vc.near.resize(inst.voxel_centers.size());
+  std::map<size_t, int> unambiguous;  // object index -> voxels with it as only candidate
+  for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
+    const Eigen::Vector3d& c = inst.voxel_centers[v];
+    size_t nearest = objects.size();
+    double nearest_d = std::numeric_limits<double>::max();
+    for (size_t o = 0; o < objects.size(); ++o) {
+      if (objects[o].category != inst.category) continue;
+      if (inside(c, objects[o].min, objects[o].max, 0.5 * g)) {
+        vc.candidates[v].push_back(o);
+      } else if (inside(c, objects[o].min, objects[o].max, g)) {
+        vc.near[v].push_back(o);
+        const double d = distanceToBox(c, objects[o].min, objects[o].max);
+        if (d < nearest_d) {
+          nearest_d = d;
+          nearest = o;
+        }
+      }
+    }
+    if (vc.candidates[v].empty() && nearest < objects.size()) {
+      vc.candidates[v].push_back(nearest);
+    } else {
+      vc.near[v].clear();
+    }
+    if (vc.candidates[v].size() == 1) ++unambiguous[vc.candidates[v][0]];
+  }
+  vc.own = objects.size();
+  int own_count = 0;
+  for (const auto& [o, count] : unambiguous)
+    if (count > own_count) {
+      own_count = count;
+      vc.own = o;
+    }
+  return vc;
+}
+}  // namespace
+
 InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
                                        const std::vector<MetricInstance>& confirmed,
                                        const InstanceMetricsParams& params) {
@@ -114,48 +170,10 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
   std::vector<std::vector<InstanceMetrics::ObjectCoverage::Holder>> holders(objects.size());
   std::vector<double> purities;
   for (const auto& inst : confirmed) {
-    // Candidates of each voxel: the same-category objects whose box its cube intersects (a
-    // voxel straddling two touching books holds surface of either), else the nearest one
-    // within one voxel.
-    std::vector<std::vector<size_t>> candidates(inst.voxel_centers.size());
-    // Voxels outside every box (grown by half a voxel): the objects within one voxel, which is
-    // the purity's tolerance (depth noise in front of a spine recessed behind its neighbour's).
-    std::vector<std::vector<size_t>> near(inst.voxel_centers.size());
-    std::map<size_t, int> unambiguous;  // object index -> voxels with it as only candidate
-    for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
-      const Eigen::Vector3d& c = inst.voxel_centers[v];
-      size_t nearest = objects.size();
-      double nearest_d = std::numeric_limits<double>::max();
-      for (size_t o = 0; o < objects.size(); ++o) {
-        if (objects[o].category != inst.category) continue;
-        if (inside(c, objects[o].min, objects[o].max, 0.5 * g)) {
-          candidates[v].push_back(o);
-        } else if (inside(c, objects[o].min, objects[o].max, g)) {
-          near[v].push_back(o);
-          const double d = distanceToBox(c, objects[o].min, objects[o].max);
-          if (d < nearest_d) {
-            nearest_d = d;
-            nearest = o;
-          }
-        }
-      }
-      if (candidates[v].empty() && nearest < objects.size()) {
-        candidates[v].push_back(nearest);
-      } else {
-        near[v].clear();
-      }
-      if (candidates[v].size() == 1) ++unambiguous[candidates[v][0]];
-    }
-    // The instance's own object: most unambiguous voxels. A straddling voxel counts for it when
-    // it is among the voxel's candidates, else for the candidate whose box holds the centre
-    // deepest, so only voxels the own object cannot explain make a second object covered.
-    size_t own = objects.size();
-    int own_count = 0;
-    for (const auto& [o, count] : unambiguous)
-      if (count > own_count) {
-        own_count = count;
-        own = o;
-      }
+    const VoxelCandidates vc = voxelCandidates(inst, objects, g);
+    const auto& candidates = vc.candidates;
+    const auto& near = vc.near;
+    const size_t own = vc.own;
     std::map<size_t, int> assigned;  // object index -> voxels
     for (size_t v = 0; v < candidates.size(); ++v) {
       const auto& cand = candidates[v];
@@ -251,29 +269,61 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
         object_at[o] = int(k);
     }
 
-  // An instance is scored once, at the end of the last session that saw it.
+  // The objects each snapshot is scored against: those of its session.
+  std::vector<std::vector<MetricObject>> present(snapshots.size());
+  // With, after them, the objects of earlier sessions that are not in it (a removed book, a
+  // moved one's old box), whose instances the map keeps with their old voxels.
+  std::vector<std::vector<MetricObject>> with_gone(snapshots.size());
+  for (size_t k = 0; k < snapshots.size(); ++k) {
+    for (size_t o = 0; o < objects.size(); ++o)
+      if (objects[o].presentIn(snapshots[k].session)) {
+        present[k].push_back(objects[o]);
+        present[k].back().evaluate = objects[o].evaluate && object_at[o] == int(k);
+      }
+    with_gone[k] = present[k];
+    for (const MetricObject& o : objects) {
+      bool earlier = false;
+      for (size_t j = 0; j < k && !earlier; ++j) earlier = o.presentIn(snapshots[j].session);
+      if (earlier && !o.presentIn(snapshots[k].session)) with_gone[k].push_back(o);
+    }
+  }
+  // The instances each snapshot scores: those its session saw (one it did not see says nothing
+  // about its objects), except the gone objects' own: an instance whose voxels lie where a
+  // gone object was, with fewer than cover_min_voxels that only present objects explain. A
+  // removed book's instance that one segment of its neighbour joined in the later pass is the
+  // removed book's, not a second instance on the neighbour (its column beside the neighbour's
+  // box would make it one). A new object where a gone one stood shares its voxels with the
+  // gone box, so its instance is not taken for the gone object's.
+  const auto takesPart = [&](const MetricInstance& i, size_t k) {
+    if (i.last_session != snapshots[k].session) return false;
+    const size_t n_present = present[k].size();
+    int only_gone = 0, only_present = 0;
+    for (const auto& cand : voxelCandidates(i, with_gone[k], params.voxel).candidates) {
+      if (cand.empty()) continue;
+      const bool gone = cand.front() >= n_present;  // candidates are in list order
+      if (gone)
+        only_gone += 1;
+      else
+        only_present += cand.back() < n_present ? 1 : 0;
+    }
+    return only_present >= params.cover_min_voxels || only_gone < params.cover_min_voxels;
+  };
+  // Each instance is scored once, at the end of the last session in which it takes part.
   std::map<int64_t, std::string> scored_in;
-  for (const SessionSnapshot& snapshot : snapshots)
-    for (const MetricInstance& i : snapshot.confirmed) scored_in[i.id] = i.last_session;
+  for (size_t k = 0; k < snapshots.size(); ++k)
+    for (const MetricInstance& i : snapshots[k].confirmed)
+      if (takesPart(i, k)) scored_in[i.id] = snapshots[k].session;
 
   InstanceMetrics m;
   int split_free = 0;
   for (size_t k = 0; k < snapshots.size(); ++k) {
-    std::vector<MetricObject> present;
-    for (size_t o = 0; o < objects.size(); ++o)
-      if (objects[o].presentIn(snapshots[k].session)) {
-        present.push_back(objects[o]);
-        present.back().evaluate = objects[o].evaluate && object_at[o] == int(k);
-      }
-    // The instances this session saw: one it did not see says nothing about its objects (a
-    // removed book's instance, kept with its old voxels, is not its neighbour's).
     std::vector<MetricInstance> instances;
     for (const MetricInstance& i : snapshots[k].confirmed)
-      if (i.last_session == snapshots[k].session) {
+      if (takesPart(i, k)) {
         instances.push_back(i);
         instances.back().evaluate = scored_in[i.id] == snapshots[k].session;
       }
-    InstanceMetrics part = computeInstanceMetrics(present, instances, params);
+    InstanceMetrics part = computeInstanceMetrics(present[k], instances, params);
     m.instances_confirmed += part.instances_confirmed;
     m.objects_evaluated += part.objects_evaluated;
     m.objects_split += part.objects_split;
