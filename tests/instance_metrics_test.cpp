@@ -244,6 +244,27 @@ TEST(SessionInstanceMetrics, AnObjectIsScoredInThePassThatLastObservedIt) {
   EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_evaluated, 1);
 }
 
+TEST(SessionInstanceMetrics, AnObjectIsScoredInTheLastPassThatObservedItEnough) {
+  RemovedBookScan scan;
+  // b stays; t1 glimpses it in 50 points and finds its instance in none of them.
+  scan.objects[1].observed_in["t1"] = 50;
+  scan.snapshots[1].confirmed[1] = scan.snapshots[0].confirmed[1];
+  InstanceMetricsParams p;
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  // Scored in t0's map (500 points), where its instance covers it, not missed in t1's.
+  EXPECT_EQ(m.objects_missed, 0);
+  ASSERT_EQ(m.evaluated.size(), 2u);
+  EXPECT_EQ(m.evaluated[1].covering, (std::vector<int64_t>{2}));
+  // Observed enough in t1 (200 points), it is scored there: t1's map has no instance on it.
+  scan.objects[1].observed_in["t1"] = 200;
+  EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_missed, 1);
+  // No pass observed it enough alone: the pass that observed it most.
+  scan.objects[1].observed_in = {{"t0", 150}, {"t1", 100}};
+  EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_missed, 0);
+  scan.objects[1].observed_in = {{"t0", 100}, {"t1", 150}};
+  EXPECT_EQ(computeSessionInstanceMetrics(scan.objects, scan.snapshots, p).objects_missed, 1);
+}
+
 TEST(SessionInstanceMetrics, ARemovedBooksInstanceANeighbourJoinedLaterIsNoSplitOfTheNeighbour) {
   RemovedBookScan scan;
   // One segment of b joined a's instance in t1 (a side of b seen where a stood), so t1 saw it:

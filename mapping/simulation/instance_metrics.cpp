@@ -258,16 +258,26 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
 InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& objects,
                                               const std::vector<SessionSnapshot>& snapshots,
                                               const InstanceMetricsParams& params) {
-  // Each object is scored in the snapshot of the last session that observed it while it was
-  // there (none: not evaluated).
+  // Each object is scored in the snapshot of the last session that observed it, while it was
+  // there, with at least min_observed_points; when no session did alone, of the session that
+  // observed it most (none observed it: not evaluated). A pass that glimpsed it in a few points
+  // could not have found its instance again.
   std::vector<int> object_at(objects.size(), -1);
-  for (size_t o = 0; o < objects.size(); ++o)
+  for (size_t o = 0; o < objects.size(); ++o) {
+    double most = 0;
     for (size_t k = 0; k < snapshots.size(); ++k) {
       const auto seen = objects[o].observed_in.find(snapshots[k].session);
-      if (objects[o].presentIn(snapshots[k].session) && seen != objects[o].observed_in.end() &&
-          seen->second > 0)
+      if (!objects[o].presentIn(snapshots[k].session) || seen == objects[o].observed_in.end() ||
+          seen->second <= 0)
+        continue;
+      const bool enough = seen->second >= params.min_observed_points;
+      const bool had_enough = object_at[o] >= 0 && most >= params.min_observed_points;
+      if (enough || (!had_enough && seen->second > most)) {
         object_at[o] = int(k);
+        most = std::max(most, seen->second);
+      }
     }
+  }
 
   // The objects each snapshot is scored against: those of its session.
   std::vector<std::vector<MetricObject>> present(snapshots.size());

@@ -132,15 +132,16 @@ struct SessionSnapshot {
 };
 
 // Per-pass scoring of a scan of several sessions (snapshots in scan order): each object is
-// scored in the map as it stood at the end of the last session it was in, against the objects
-// of that session only; each instance (over-merge, purity) at the end of the last session that
+// scored in the map as it stood at the end of the last session that observed it with at least
+// min_observed_points (none did alone: the one that observed it most), against the objects of
+// that session only; each instance (over-merge, purity) at the end of the last session that
 // saw it. Scoring the final map against every session's objects at once would count a
 // neighbour's side, seen where a removed book stood (inside its box grown by a voxel), as the
 // neighbour's instance covering the removed book. An instance a session saw whose voxels lie
 // where objects of earlier sessions were that are gone in it, with fewer than
 // cover_min_voxels that only its objects explain, is the gone object's and takes no part there
 // (a removed book's instance that one segment of its neighbour joined is no second instance
-// on the neighbour). Objects in no snapshot's session are not evaluated.
+// on the neighbour). Objects no snapshot's session observed are not evaluated.
 InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& objects,
                                               const std::vector<SessionSnapshot>& snapshots,
                                               const InstanceMetricsParams& params);
