@@ -312,6 +312,30 @@ TEST(SessionInstanceMetrics, ANewBookWhereARemovedOneStoodKeepsItsInstance) {
   EXPECT_EQ(m.objects_missed, 0);
 }
 
+TEST(SessionInstanceMetrics, EachEvaluatedObjectNamesItsIndexInTheObjectsScored) {
+  RemovedBookScan scan;
+  InstanceMetricsParams p;
+  // t1's map is scored against b alone: b is still object 1 of the objects given.
+  const InstanceMetrics in_order = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  ASSERT_EQ(in_order.evaluated.size(), 2u);
+  EXPECT_EQ(in_order.evaluated[0].object, 0u);
+  EXPECT_EQ(in_order.evaluated[1].object, 1u);
+  // b first: it is scored in t1, a in t0, so the evaluated list (in pass order) is a, b.
+  std::swap(scan.objects[0], scan.objects[1]);
+  const InstanceMetrics m = computeSessionInstanceMetrics(scan.objects, scan.snapshots, p);
+  ASSERT_EQ(m.evaluated.size(), 2u);
+  EXPECT_EQ(m.evaluated[0].gt_id, 1);
+  EXPECT_EQ(m.evaluated[0].object, 1u);
+  EXPECT_EQ(m.evaluated[1].gt_id, 2);
+  EXPECT_EQ(m.evaluated[1].object, 0u);
+  // Scored at once, the list is in the objects' order.
+  const InstanceMetrics whole =
+      computeInstanceMetrics(scan.objects, scan.snapshots[1].confirmed, p);
+  ASSERT_EQ(whole.evaluated.size(), 2u);
+  EXPECT_EQ(whole.evaluated[0].object, 0u);
+  EXPECT_EQ(whole.evaluated[1].object, 1u);
+}
+
 TEST(ObservedPointCounter, APointCountsOnlyForObjectsOfItsSession) {
   RemovedBookScan scan;
   for (auto& o : scan.objects) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -69,10 +70,15 @@ void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative
     }
     return s.empty() ? std::string("-") : s;
   };
-  for (size_t k = 0; k < m.evaluated.size(); ++k) {
-    const auto& o = m.evaluated[k];
+  // The tentative instances on each object, by its index in the objects scored (per pass, the
+  // evaluated objects are in pass order, not in the objects' order).
+  std::map<size_t, const std::vector<int64_t>*> tentative_on;
+  for (const auto& o : tentative.evaluated) tentative_on[o.object] = &o.covering;
+  const std::vector<int64_t> none;
+  for (const auto& o : m.evaluated) {
     if (o.covering.size() == 1) continue;
-    const auto& t = tentative.evaluated[k].covering;
+    const auto found = tentative_on.find(o.object);
+    const auto& t = found != tentative_on.end() ? *found->second : none;
     std::printf(
         "  object %d %-10s %6.0f pts: %s, confirmed [%s], tentative [%s] points/frames [%s]\n",
         o.gt_id, o.category.c_str(), o.observed_points, o.covering.empty() ? "missed" : "split",

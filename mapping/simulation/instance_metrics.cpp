@@ -241,7 +241,7 @@ InstanceMetrics computeInstanceMetrics(const std::vector<MetricObject>& objects,
     if (!objects[o].evaluate || objects[o].observed_points < params.min_observed_points) continue;
     ++m.objects_evaluated;
     m.evaluated.push_back({objects[o].gt_id, objects[o].category, objects[o].observed_points,
-                           covering_ids[o], holders[o]});
+                           covering_ids[o], holders[o], o});
     if (covering[o] == 1) ++split_free;
     if (covering[o] == 0) ++m.objects_missed;
     if (covering[o] >= 2) ++m.objects_split;
@@ -281,6 +281,7 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
 
   // The objects each snapshot is scored against: those of its session.
   std::vector<std::vector<MetricObject>> present(snapshots.size());
+  std::vector<std::vector<size_t>> present_index(snapshots.size());  // into `objects`
   // With, after them, the objects of earlier sessions that are not in it (a removed book, a
   // moved one's old box), whose instances the map keeps with their old voxels.
   std::vector<std::vector<MetricObject>> with_gone(snapshots.size());
@@ -289,6 +290,7 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
       if (objects[o].presentIn(snapshots[k].session)) {
         present[k].push_back(objects[o]);
         present[k].back().evaluate = objects[o].evaluate && object_at[o] == int(k);
+        present_index[k].push_back(o);
       }
     with_gone[k] = present[k];
     for (const MetricObject& o : objects) {
@@ -334,6 +336,7 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
         instances.back().evaluate = scored_in[i.id] == snapshots[k].session;
       }
     InstanceMetrics part = computeInstanceMetrics(present[k], instances, params);
+    for (auto& e : part.evaluated) e.object = present_index[k][e.object];
     m.instances_confirmed += part.instances_confirmed;
     m.objects_evaluated += part.objects_evaluated;
     m.objects_split += part.objects_split;

@@ -86,6 +86,9 @@ struct InstanceMetrics {
       int voxels = 0;     // all its voxels
     };
     std::vector<Holder> holders;
+    // Its index in the objects given to computeInstanceMetrics or computeSessionInstanceMetrics
+    // (a moved object is two of them with one gt_id), to look it up in another scoring.
+    size_t object = 0;
   };
   struct MergedInstance {
     int64_t id = 0;
