@@ -298,6 +298,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
       if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_) &&
           t.evidence.absentEpisode().frames >= needed) {
         t.decided = MonitoredState::kRemoved;
+        t.evidence.markRemoved();
         events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
         recheckAddedAround(t);
       }

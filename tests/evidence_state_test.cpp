@@ -1,5 +1,6 @@
 // The per-instance evidence state's record of where its absent episode was contradicted (state
-// version 2), and that a version-1 state (saved before it) still loads.
+// version 2) and where a removed instance must be seen again to return (version 3), and that
+// older states still load.
 #include "detection/decision/instance_evidence_state.h"
 
 #include <gtest/gtest.h>
@@ -20,6 +21,7 @@ void putEpisode(std::ostream& os, uint32_t version, uint64_t observed, uint64_t 
                 int32_t observed_voxels, int32_t frames) {
   binio::putVector(os, std::vector<uint64_t>{observed});
   if (version >= 2) binio::putVector(os, std::vector<uint64_t>{contradicted});
+  if (version >= 3) binio::putVector(os, std::vector<uint64_t>{0});  // supported bits
   binio::put<int32_t>(os, observed_voxels);
   binio::put<int32_t>(os, frames);
   binio::put<int64_t>(os, frames ? 5000 : 0);  // first utime
@@ -37,6 +39,7 @@ std::string stateBytes(uint32_t version, uint64_t absent_contradicted) {
   binio::put<int64_t>(os, 7);     // frames with evidence
   putEpisode(os, version, 0b111, absent_contradicted, 3, 2);
   putEpisode(os, version, 0, 0, 0, 0);
+  if (version >= 3) binio::putVector(os, std::vector<uint64_t>{});  // gone bits: none
   return os.str();
 }
 
@@ -83,10 +86,11 @@ TEST(EvidenceState, AVersionOneStateLoadsWithNoContradictedVoxels) {
   EXPECT_EQ(s.absentEpisode().observed_voxels, 3);
   EXPECT_EQ(s.absentEpisode().frames, 2);
   for (size_t i = 0; i < 10; ++i) EXPECT_FALSE(s.absentEpisode().contradictedAt(i)) << i;
-  // Written back as version 2, which reads the same.
+  // Written back as version 3, which reads the same.
   std::ostringstream os;
   s.writeTo(os);
-  EXPECT_EQ(os.str(), stateBytes(2, 0));
+  EXPECT_EQ(os.str(), stateBytes(3, 0));
+  EXPECT_EQ(read(stateBytes(2, 0)).absentEpisode().observed_voxels, 3);
 }
 
 TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
@@ -98,7 +102,7 @@ TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
     EXPECT_NE(std::string(e.what()).find("contradicted voxels not observed"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(read(stateBytes(3, 0)), std::runtime_error);  // a version from the future
+  EXPECT_THROW(read(stateBytes(4, 0)), std::runtime_error);  // a version from the future
 }
 
 TEST(EvidenceState, AReturnNeedsSupportOverAsMuchOfTheFootprintAsARemoval) {
@@ -128,6 +132,41 @@ TEST(EvidenceState, AReturnNeedsSupportOverAsMuchOfTheFootprintAsARemoval) {
   s.update(whole, std::vector<V>(kVoxels, V::kSupport), 3000, params);
   EXPECT_DOUBLE_EQ(s.supportCoverage(), 1.0);
   EXPECT_TRUE(s.returnDecided(params));
+}
+
+TEST(EvidenceState, AReturnIsSeenWhereTheObjectWasSeenGone) {
+  // A 40-voxel instance: voxels 0-19 a neighbour's strip it took in, 20-39 the book, which is
+  // seen gone. Then views that support the strip alone cover half the footprint, as much as a
+  // removal needs, but the book is not back until its own positions are seen.
+  InstanceEvidenceParams params;
+  constexpr int kVoxels = 40, kStrip = 20;
+  using V = VoxelEvidence;
+  InstanceEvidenceState s(kVoxels, 0);
+  std::vector<V> book_gone(kVoxels, V::kUnobserved);
+  for (int i = kStrip; i < kVoxels; ++i) book_gone[i] = V::kSeenThrough;
+  FootprintEvidence gone;
+  gone.seen_through = kVoxels - kStrip;
+  for (int i = 0; i < 5; ++i) s.update(gone, book_gone, 1000 + i, params);
+  ASSERT_TRUE(s.removalDecided(params));
+  s.markRemoved();
+  // Saved and restored with the daemon's snapshot in between.
+  std::ostringstream os;
+  s.writeTo(os);
+  InstanceEvidenceState back = read(os.str());
+  std::vector<V> strip(kVoxels, V::kUnobserved);
+  for (int i = 0; i < kStrip; ++i) strip[i] = V::kSupport;
+  FootprintEvidence strip_seen;
+  strip_seen.support = kStrip;
+  for (InstanceEvidenceState* t : {&s, &back}) {
+    for (int i = 0; i < 12; ++i) t->update(strip_seen, strip, 2000 + i, params);
+    EXPECT_LT(t->logOdds(), 0);
+    EXPECT_DOUBLE_EQ(t->supportCoverage(), 0.5);
+    EXPECT_FALSE(t->returnDecided(params));
+    FootprintEvidence whole;
+    whole.support = kVoxels;
+    t->update(whole, std::vector<V>(kVoxels, V::kSupport), 3000, params);
+    EXPECT_TRUE(t->returnDecided(params));
+  }
 }
 
 }  // namespace

@@ -10,8 +10,15 @@
 namespace changemon {
 namespace {
 constexpr char kEvidenceTag[4] = {'C', 'M', 'E', 'S'};
-// Version 2 adds each episode's contradicted_bits.
-constexpr uint32_t kEvidenceVersion = 2;
+// Version 2 adds each episode's contradicted_bits; version 3 its supported_bits and the
+// positions seen gone at the last REMOVED.
+constexpr uint32_t kEvidenceVersion = 3;
+
+int32_t popcount(const std::vector<uint64_t>& bits) {
+  int32_t n = 0;
+  for (uint64_t w : bits) n += __builtin_popcountll(w);
+  return n;
+}
 }  // namespace
 
 InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig& config) {
@@ -32,6 +39,7 @@ InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig&
 void EvidenceEpisode::reset(size_t footprint_size) {
   observed_bits.assign((footprint_size + 63) / 64, 0);
   contradicted_bits.assign(observed_bits.size(), 0);
+  supported_bits.assign(observed_bits.size(), 0);
   observed_voxels = 0;
   frames = 0;
   first_utime = 0;
@@ -54,6 +62,8 @@ void EvidenceEpisode::add(const std::vector<VoxelEvidence>& per_voxel, const Foo
     if ((v == VoxelEvidence::kSeenThrough || v == VoxelEvidence::kOtherClass) &&
         i / 64 < contradicted_bits.size())
       contradicted_bits[i / 64] |= bit;
+    if (v == VoxelEvidence::kSupport && i / 64 < supported_bits.size())
+      supported_bits[i / 64] |= bit;
   }
   if (frames == 0) first_utime = utime;
   ++frames;
@@ -70,6 +80,7 @@ void InstanceEvidenceState::resetFootprint(size_t footprint_size) {
   footprint_size_ = footprint_size;
   absent_.reset(footprint_size);
   present_.reset(footprint_size);
+  gone_bits_.clear();
 }
 
 FrameVerdict InstanceEvidenceState::update(const FootprintEvidence& e,
@@ -130,9 +141,18 @@ bool InstanceEvidenceState::removalDecided(const InstanceEvidenceParams& params)
 // A return is decided on as much of the footprint as a removal: a removed book's instance that
 // also took in a strip of a neighbour that stays sees that strip supported from views that show
 // only it, frame after frame over many revisits; that is no proof the book is back.
+// And it is decided where the object was seen gone: support only at positions that were never
+// seen gone (the neighbour's strip) says nothing about the book that stood beside it.
 bool InstanceEvidenceState::returnDecided(const InstanceEvidenceParams& params) const {
-  return log_odds_ < 0 && present_.frames >= params.min_evidence_frames &&
-         supportCoverage() >= params.min_coverage;
+  if (!(log_odds_ < 0 && present_.frames >= params.min_evidence_frames &&
+        supportCoverage() >= params.min_coverage))
+    return false;
+  const int32_t gone = popcount(gone_bits_);
+  if (gone == 0 || present_.supported_bits.size() != gone_bits_.size()) return true;
+  int32_t back = 0;
+  for (size_t w = 0; w < gone_bits_.size(); ++w)
+    back += __builtin_popcountll(gone_bits_[w] & present_.supported_bits[w]);
+  return back >= params.min_coverage * gone;
 }
 
 }  // namespace changemon
@@ -142,6 +162,7 @@ namespace changemon {
 void EvidenceEpisode::writeTo(std::ostream& os) const {
   binio::putVector(os, observed_bits);
   binio::putVector(os, contradicted_bits);
+  binio::putVector(os, supported_bits);
   binio::put(os, observed_voxels);
   binio::put(os, frames);
   binio::put(os, first_utime);
@@ -169,6 +190,18 @@ EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_siz
   } else {
     e.contradicted_bits.assign(e.observed_bits.size(), 0);  // unknown: the event box is the whole
   }
+  if (version >= 3) {
+    e.supported_bits = binio::getVector<uint64_t>(is, "evidence episode supported bits", 1u << 24);
+    if (e.supported_bits.size() != e.observed_bits.size())
+      throw std::runtime_error("evidence episode: " + std::to_string(e.supported_bits.size()) +
+                               " supported bit words for a footprint of " +
+                               std::to_string(footprint_size));
+    for (size_t w = 0; w < e.observed_bits.size(); ++w)
+      if (e.supported_bits[w] & ~e.observed_bits[w])
+        throw std::runtime_error("evidence episode: supported voxels not observed");
+  } else {
+    e.supported_bits.assign(e.observed_bits.size(), 0);
+  }
   e.observed_voxels = binio::get<int32_t>(is, "evidence episode observed voxels");
   e.frames = binio::get<int32_t>(is, "evidence episode frames");
   e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
@@ -190,6 +223,7 @@ void InstanceEvidenceState::writeTo(std::ostream& os) const {
   binio::put(os, frames_with_evidence_);
   absent_.writeTo(os);
   present_.writeTo(os);
+  binio::putVector(os, gone_bits_);
 }
 
 InstanceEvidenceState InstanceEvidenceState::readFrom(std::istream& is) {
@@ -205,6 +239,13 @@ InstanceEvidenceState InstanceEvidenceState::readFrom(std::istream& is) {
   s.frames_with_evidence_ = binio::get<int64_t>(is, "evidence frame count");
   s.absent_ = EvidenceEpisode::readFrom(is, s.footprint_size_, version);
   s.present_ = EvidenceEpisode::readFrom(is, s.footprint_size_, version);
+  if (version >= 3) {
+    s.gone_bits_ = binio::getVector<uint64_t>(is, "evidence gone bits", 1u << 24);
+    if (!s.gone_bits_.empty() && s.gone_bits_.size() != (s.footprint_size_ + 63) / 64)
+      throw std::runtime_error("evidence: " + std::to_string(s.gone_bits_.size()) +
+                               " gone bit words for a footprint of " +
+                               std::to_string(s.footprint_size_));
+  }
   return s;
 }
 

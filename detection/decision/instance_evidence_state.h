@@ -53,6 +53,8 @@ struct EvidenceEpisode {
   // episode (a subset of observed_bits): where the evidence says the object is gone, so a
   // REMOVED can be placed on that part of an instance that also took in a neighbour.
   std::vector<uint64_t> contradicted_bits;
+  // One bit per footprint voxel supported in some frame of the episode (version 3).
+  std::vector<uint64_t> supported_bits;
   int32_t observed_voxels = 0;  // bits set
   int32_t frames = 0;           // frames with evidence in the episode
   int64_t first_utime = 0;      // first of those frames (0 = none yet)
@@ -107,8 +109,12 @@ class InstanceEvidenceState {
 
   // REMOVED: confident of absence, enough of the footprint observed, over enough frames.
   bool removalDecided(const InstanceEvidenceParams& params) const;
+  // The REMOVED was reported: the positions seen gone in the absent episode are where a return
+  // must be seen (returnDecided).
+  void markRemoved() { gone_bits_ = absent_.contradicted_bits; }
   // RETURNED (for a removed instance): more likely present than absent again, after at least
-  // min_evidence_frames supported frames in a row that observed min_coverage of the footprint.
+  // min_evidence_frames supported frames in a row that observed min_coverage of the footprint
+  // and supported min_coverage of the positions seen gone when it was removed.
   bool returnDecided(const InstanceEvidenceParams& params) const;
 
   // Everything above, so a restarted daemon goes on deciding where it stopped (binary, tagged
@@ -123,6 +129,9 @@ class InstanceEvidenceState {
   int64_t frames_with_evidence_ = 0;
   EvidenceEpisode absent_;   // since the last supported frame
   EvidenceEpisode present_;  // supported frames since the last contradicting frame
+  // Positions seen gone when the instance was last REMOVED (markRemoved; empty: unknown, as
+  // in a state saved before version 3 or after a new footprint).
+  std::vector<uint64_t> gone_bits_;
 };
 
 }  // namespace changemon
