@@ -177,31 +177,22 @@ EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_siz
   if (e.observed_bits.size() != (footprint_size + 63) / 64)
     throw std::runtime_error("evidence episode: " + std::to_string(e.observed_bits.size()) +
                              " bit words for a footprint of " + std::to_string(footprint_size));
-  if (version >= 2) {
-    e.contradicted_bits =
-        binio::getVector<uint64_t>(is, "evidence episode contradicted bits", 1u << 24);
-    if (e.contradicted_bits.size() != e.observed_bits.size())
-      throw std::runtime_error("evidence episode: " + std::to_string(e.contradicted_bits.size()) +
-                               " contradicted bit words for a footprint of " +
-                               std::to_string(footprint_size));
-    for (size_t w = 0; w < e.observed_bits.size(); ++w)
-      if (e.contradicted_bits[w] & ~e.observed_bits[w])
-        throw std::runtime_error("evidence episode: contradicted voxels not observed");
-  } else {
-    e.contradicted_bits.assign(e.observed_bits.size(), 0);  // unknown: the event box is the whole
-  }
-  if (version >= 3) {
-    e.supported_bits = binio::getVector<uint64_t>(is, "evidence episode supported bits", 1u << 24);
-    if (e.supported_bits.size() != e.observed_bits.size())
-      throw std::runtime_error("evidence episode: " + std::to_string(e.supported_bits.size()) +
-                               " supported bit words for a footprint of " +
-                               std::to_string(footprint_size));
-    for (size_t w = 0; w < e.observed_bits.size(); ++w)
-      if (e.supported_bits[w] & ~e.observed_bits[w])
-        throw std::runtime_error("evidence episode: supported voxels not observed");
-  } else {
-    e.supported_bits.assign(e.observed_bits.size(), 0);
-  }
+  // Per-voxel bits that mark a subset of the observed ones (version >= since; older: none).
+  const auto subsetOfObserved = [&](uint32_t since, const std::string& what) {
+    if (version < since) return std::vector<uint64_t>(e.observed_bits.size(), 0);
+    auto bits =
+        binio::getVector<uint64_t>(is, ("evidence episode " + what + " bits").c_str(), 1u << 24);
+    if (bits.size() != e.observed_bits.size())
+      throw std::runtime_error("evidence episode: " + std::to_string(bits.size()) + " " + what +
+                               " bit words for a footprint of " + std::to_string(footprint_size));
+    for (size_t w = 0; w < bits.size(); ++w)
+      if (bits[w] & ~e.observed_bits[w])
+        throw std::runtime_error("evidence episode: " + what + " voxels not observed");
+    return bits;
+  };
+  // Before version 2 the contradicted positions are unknown: the event box is the whole.
+  e.contradicted_bits = subsetOfObserved(2, "contradicted");
+  e.supported_bits = subsetOfObserved(3, "supported");
   e.observed_voxels = binio::get<int32_t>(is, "evidence episode observed voxels");
   e.frames = binio::get<int32_t>(is, "evidence episode frames");
   e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
