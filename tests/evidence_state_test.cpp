@@ -105,6 +105,37 @@ TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
   EXPECT_THROW(read(stateBytes(4, 0)), std::runtime_error);  // a version from the future
 }
 
+// Expects reading `bytes` to fail with a message containing `what`.
+void expectRejected(const std::string& bytes, const std::string& what) {
+  try {
+    read(bytes);
+    ADD_FAILURE() << "accepted; expected: " << what;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvidenceState, SupportedVoxelsTheEpisodeNeverObservedAndWrongGoneBitsAreRejected) {
+  // Version 3: the absent episode's supported bits name voxel 3, which it never observed.
+  std::string bytes = stateBytes(3, 0);
+  std::ostringstream supported;
+  binio::putVector(supported, std::vector<uint64_t>{0b1000});
+  std::ostringstream none;
+  binio::putVector(none, std::vector<uint64_t>{0});
+  const size_t at = bytes.find(none.str(), bytes.find(none.str()) + 1);  // after contradicted
+  ASSERT_NE(at, std::string::npos);
+  expectRejected(bytes.substr(0, at) + supported.str() + bytes.substr(at + none.str().size()),
+                 "supported voxels not observed");
+  // Gone bits of two words for a 10-voxel footprint.
+  std::ostringstream gone;
+  binio::putVector(gone, std::vector<uint64_t>{1, 1});
+  std::ostringstream empty;
+  binio::putVector(empty, std::vector<uint64_t>{});
+  ASSERT_EQ(bytes.substr(bytes.size() - empty.str().size()), empty.str());
+  expectRejected(bytes.substr(0, bytes.size() - empty.str().size()) + gone.str(),
+                 "gone bit words for a footprint of 10");
+}
+
 TEST(EvidenceState, AReturnNeedsSupportOverAsMuchOfTheFootprintAsARemoval) {
   // A 40-voxel instance seen gone, then supported only at voxels 0-11 (a neighbour's strip it
   // took in, seen from views that show nothing else): no return until min_coverage is seen.

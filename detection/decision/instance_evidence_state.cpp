@@ -198,9 +198,7 @@ EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_siz
   e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
   e.evidence_voxels = binio::get<int64_t>(is, "evidence episode evidence voxels");
   e.contradicted_voxels = binio::get<int64_t>(is, "evidence episode contradicted voxels");
-  int32_t bits = 0;
-  for (uint64_t w : e.observed_bits) bits += __builtin_popcountll(w);
-  if (bits != e.observed_voxels || e.frames < 0 || e.contradicted_voxels < 0 ||
+  if (popcount(e.observed_bits) != e.observed_voxels || e.frames < 0 || e.contradicted_voxels < 0 ||
       e.contradicted_voxels > e.evidence_voxels)
     throw std::runtime_error("evidence episode: inconsistent counts");
   return e;
