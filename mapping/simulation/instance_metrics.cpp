@@ -320,18 +320,24 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
     }
     return only_present >= params.cover_min_voxels || only_gone < params.cover_min_voxels;
   };
+  // Decided once per snapshot: takes_part[k][n] for snapshots[k].confirmed[n].
+  std::vector<std::vector<uint8_t>> takes_part(snapshots.size());
+  for (size_t k = 0; k < snapshots.size(); ++k)
+    for (const MetricInstance& i : snapshots[k].confirmed)
+      takes_part[k].push_back(takesPart(i, k) ? 1 : 0);
   // Each instance is scored once, at the end of the last session in which it takes part.
   std::map<int64_t, std::string> scored_in;
   for (size_t k = 0; k < snapshots.size(); ++k)
-    for (const MetricInstance& i : snapshots[k].confirmed)
-      if (takesPart(i, k)) scored_in[i.id] = snapshots[k].session;
+    for (size_t n = 0; n < snapshots[k].confirmed.size(); ++n)
+      if (takes_part[k][n]) scored_in[snapshots[k].confirmed[n].id] = snapshots[k].session;
 
   InstanceMetrics m;
   int split_free = 0;
   for (size_t k = 0; k < snapshots.size(); ++k) {
     std::vector<MetricInstance> instances;
-    for (const MetricInstance& i : snapshots[k].confirmed)
-      if (takesPart(i, k)) {
+    for (size_t n = 0; n < snapshots[k].confirmed.size(); ++n)
+      if (takes_part[k][n]) {
+        const MetricInstance& i = snapshots[k].confirmed[n];
         instances.push_back(i);
         instances.back().evaluate = scored_in[i.id] == snapshots[k].session;
       }
