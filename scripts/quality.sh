@@ -1,0 +1,92 @@
+#!/usr/bin/env bash
+# Measures mapping and change-detection quality on simulated scenes, the way the README's
+# figures were measured (so a fresh machine can repeat them; nothing here is part of CI).
+#
+#   scripts/quality.sh sets OUT                 writes OUT/bench (the fixed benchmark set, 11
+#                                               scenes), OUT/default (links to its 5 default-noise
+#                                               scenes) and OUT/val (10 validation scenes: other
+#                                               seeds, 2 per preset, 150 frames per pass)
+#   scripts/quality.sh map SET [--set K=V ...]  `changemon map --ground-truth --json` per scene,
+#                                               pooled over objects and instances
+#   scripts/quality.sh detect SET [--set K=V ...]
+#                                               `changemon compare --detector both` per scene,
+#                                               then `changemon eval` of each detector's events
+#
+# CHANGEMON (default build/daemon/changemon) picks the binary; WORK (default a temporary
+# directory) keeps the per-scene outputs of map and detect.
+set -euo pipefail
+here="$(cd "$(dirname "$0")/.." && pwd)"
+cm="${CHANGEMON:-$here/build/daemon/changemon}"
+[ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
+command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
+cmd="${1:-}"
+[ $# -ge 2 ] || { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+target="$2"
+shift 2
+work="${WORK:-$(mktemp -d)}"
+mkdir -p "$work"
+
+scenes() {  # the scene directories of a set, sorted
+  find -L "$1" -mindepth 2 -maxdepth 2 -name ground_truth.json -printf '%h\n' | sort
+}
+
+case "$cmd" in
+  sets)
+    mkdir -p "$target/default" "$target/val"
+    "$cm" sim --benchmark "$target/bench" >/dev/null
+    for s in "$target"/bench/*-default; do ln -sfn "../bench/$(basename "$s")" "$target/default/"; done
+    seed=201
+    for preset in office lab living_room dense_shelf random; do
+      for _ in 1 2; do
+        "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 150 \
+          --out "$target/val/$preset-s$seed" >/dev/null
+        seed=$((seed + 1))
+      done
+    done
+    echo "quality: wrote $target/bench, $target/default and $target/val"
+    ;;
+  map)
+    for d in $(scenes "$target"); do
+      "$cm" map "$d/scan.lcmlog" --format lcmlog --ground-truth "$d/ground_truth.json" --json \
+        --quiet "$@" >"$work/$(basename "$d").map.json"
+    done
+    # Pooled: split-free over objects, over-merge over instances; purity is a per-scene median,
+    # so the median of those and their range are printed.
+    jq -s -r '
+      (map(.objects_evaluated) | add) as $objs | (map(.instances_confirmed) | add) as $inst |
+      (map(.split_free_fraction * .objects_evaluated) | add / $objs) as $sf |
+      (map(.over_merge_fraction * .instances_confirmed) | add / $inst) as $om |
+      (map(.purity_median) | sort) as $p |
+      "split-free \($sf * 1000 | round / 1000)  over-merge \($om * 1000 | round / 1000)  " +
+      "purity median of scenes \($p[($p | length) / 2 | floor] * 1000 | round / 1000) " +
+      "(\($p[0] * 1000 | round / 1000)-\($p[-1] * 1000 | round / 1000))  objects \($objs)  " +
+      "instances \($inst)  split \(map(.objects_split) | add)  missed \(map(.objects_missed) | add)" +
+      "  over-merged \(map(.instances_over_merged) | add)"' "$work"/*.map.json
+    ;;
+  detect)
+    for d in $(scenes "$target"); do
+      s=$(basename "$d")
+      mkdir -p "$work/V/$s" "$work/K/$s"
+      ln -sfn "$d/ground_truth.json" "$work/V/$s/ground_truth.json"
+      ln -sfn "$d/ground_truth.json" "$work/K/$s/ground_truth.json"
+      "$cm" compare --scene "$d" --detector both --quiet --events-out "$work/V/$s/events.jsonl" \
+        --knn-events-out "$work/K/$s/events.jsonl" "$@" >"$work/$s.compare.txt"
+    done
+    for det in V K; do
+      "$cm" eval --ground-truth "$work/$det" --json >"$work/$det.eval.json"
+      jq -r --arg name "$([ $det = V ] && echo visibility || echo knn)" '
+        def r: if . == null then "-" else (. * 1000 | round / 1000 | tostring) end;
+        "\($name): removed \(.recall_removed_observed | r)  no-change \(.recall_no_change | r)  " +
+        "added \(.recall_added_observed | r)  precision removed \(.precision_removed | r)  " +
+        "added \(.precision_added | r)  REMOVED unobservable \(.false_alarms_unobservable)  " +
+        "RETURNED \(.returned_events)  latency \(.latency_frames_median | r) / " +
+        "\(.latency_frames_p90 | r)  (removed \(.recall_removed_by_visibility.observed.detected)/" +
+        "\(.recall_removed_by_visibility.observed.objects) observed)"' "$work/$det.eval.json"
+    done
+    ;;
+  *)
+    echo "quality: unknown command $cmd" >&2
+    exit 2
+    ;;
+esac
+echo "quality: outputs in $work" >&2
