@@ -50,18 +50,21 @@ case "$cmd" in
       "$cm" map "$d/scan.lcmlog" --format lcmlog --ground-truth "$d/ground_truth.json" --json \
         --quiet "$@" >"$work/$(basename "$d").map.json"
     done
-    # Pooled: split-free over objects, over-merge over instances; purity is a per-scene median,
-    # so the median of those and their range are printed.
+    # Pooled: split-free over objects, over-merge over instances, purity over the instances
+    # scored in all scenes (its range over the scenes' medians too).
     jq -s -r '
+      def r: . * 1000 | round / 1000;
       (map(.objects_evaluated) | add) as $objs | (map(.instances_confirmed) | add) as $inst |
       (map(.split_free_fraction * .objects_evaluated) | add / $objs) as $sf |
       (map(.over_merge_fraction * .instances_confirmed) | add / $inst) as $om |
+      (map(.purities) | add | sort) as $all | ($all | length) as $n |
+      (if $n % 2 == 1 then $all[($n - 1) / 2] else ($all[$n / 2 - 1] + $all[$n / 2]) / 2 end)
+        as $pm |
       (map(.purity_median) | sort) as $p |
-      "split-free \($sf * 1000 | round / 1000)  over-merge \($om * 1000 | round / 1000)  " +
-      "purity median of scenes \($p[($p | length) / 2 | floor] * 1000 | round / 1000) " +
-      "(\($p[0] * 1000 | round / 1000)-\($p[-1] * 1000 | round / 1000))  objects \($objs)  " +
-      "instances \($inst)  split \(map(.objects_split) | add)  missed \(map(.objects_missed) | add)" +
-      "  over-merged \(map(.instances_over_merged) | add)"' "$work"/*.map.json
+      "split-free \($sf | r)  over-merge \($om | r)  purity median \($pm | r) " +
+      "(scenes \($p[0] | r)-\($p[-1] | r))  objects \($objs)  instances \($inst)  " +
+      "split \(map(.objects_split) | add)  missed \(map(.objects_missed) | add)  " +
+      "over-merged \(map(.instances_over_merged) | add)"' "$work"/*.map.json
     ;;
   detect)
     for d in $(scenes "$target"); do

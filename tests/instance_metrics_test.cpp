@@ -55,6 +55,14 @@ TEST(InstanceMetrics, SplitOverMergeAndPurityByHand) {
   for (const char* k : {"split_free_fraction", "over_merge_fraction", "purity_median",
                         "instances_confirmed", "objects_evaluated"})
     EXPECT_TRUE(j[k].IsDefined()) << k;
+  // The purities behind the median, ascending: the cup's 0.5 first, then the pure books.
+  ASSERT_TRUE(j["purities"].IsSequence());
+  ASSERT_EQ(j["purities"].size(), m.purities.size());
+  EXPECT_EQ(m.purities.size(), 5u);
+  EXPECT_NEAR(j["purities"][0].as<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(j["purities"][4].as<double>(), 1.0, 1e-12);
+  for (size_t i = 1; i < m.purities.size(); ++i)
+    EXPECT_LE(j["purities"][i - 1].as<double>(), j["purities"][i].as<double>());
 }
 
 TEST(InstanceMetrics, AVoxelStraddlingTouchingBooksIsNoOverMerge) {

@@ -373,6 +373,9 @@ std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std
   w.field("objects_split", m.objects_split);
   w.field("objects_missed", m.objects_missed);
   w.field("instances_over_merged", m.instances_over_merged);
+  // Every scored instance's purity (ascending), so scores of several scenes pool exactly: the
+  // median of per-scene medians is not the median over all instances.
+  w.key("purities").array(m.purities);
   w.endObject();
   return w.str();
 }
