@@ -25,7 +25,7 @@ mapping:
   # depth beyond this is ignored (m, 0 .. 100)
   max_range: 5.0
   # frames an instance must be seen in to be confirmed (frames, 1 .. 100000)
-  min_frames: 5
+  min_frames: 6
   # share of n_discard that confirms an instance (seen in min_frames frames) which the segmenter
   # found in at least confirm_consistent_frames_share of the frames showing it: small objects
   # collect few points, fragments are found in few of their frames (0 .. 1)

@@ -19,7 +19,7 @@ struct MappingConfig {
   int min_confidence = 2;    // lowest ARKit confidence level kept (0 low, 1 medium, 2 high)
   double min_range = 0.1;    // m: depth below this is ignored
   double max_range = 5.0;    // m: depth beyond this is ignored
-  int min_frames = 5;        // frames an instance must be seen in before it is confirmed
+  int min_frames = 6;        // frames an instance must be seen in before it is confirmed
   // ... or, found consistently, this share of n_discard (mapping/instances/instance_registry.h)
   double confirm_consistent_points_share = 0.7;
   double confirm_consistent_frames_share = 0.5;  // found in this share of the frames showing it

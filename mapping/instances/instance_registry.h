@@ -15,7 +15,9 @@
 // where an object collects 10^4 sampled points; a 300-frame pass over a small object here
 // collects 10^2 to 10^3, and about half of what falls in its box (the box grown by a voxel
 // also holds the support under it; masks are eroded, missed or split). 100 points over at least
-// min_frames 5 frames still rejects the segmenter's one-frame spurious blobs.
+// min_frames 6 frames still rejects the segmenter's one-frame spurious blobs, and the fragments
+// a split or bled mask starts, which the segmenter repeats for a few frames at most (6 rather
+// than 5: 4 fewer split objects on the benchmark's default scenes, see the README).
 // Or, with less evidence, when the segmenter finds the object consistently where the map
 // expects it: at least consistent_points_share * n_discard points over min_frames frames, and
 // found (segment associated) in at least consistent_frames_share of the frames that showed it
@@ -57,7 +59,7 @@ struct CategoryInfo {
 
 struct RegistryParams {
   double n_discard = 100;       // sample-equivalent points before confirmation (see above)
-  int min_frames = 5;           // frames seen before confirmation
+  int min_frames = 6;           // frames seen before confirmation
   uint32_t sample_size = 2000;  // reservoir capacity per instance
   // Confirmation on consistent evidence (see above); consistent_frames_share 0 disables it.
   double consistent_points_share = 0.7;
