@@ -144,5 +144,23 @@ TEST(ConsistentConfirmation, AVersion1RegistryLoadsWithTheRuleOff) {
   EXPECT_TRUE(back.instance(id)->confirmed());  // 108 points
 }
 
+TEST(ConsistentConfirmation, ByDefaultAnInstanceSeenInFiveFramesIsAFragmentAndStaysTentative) {
+  // The default min_frames (6): a segment a split or bled mask starts is usually repeated for a
+  // few frames at most, so five frames with all the points needed still do not confirm it.
+  const RegistryParams defaults;
+  EXPECT_EQ(defaults.min_frames, 6);
+  InstanceRegistry reg(0.02, defaults);
+  const uint16_t cls = reg.categoryId("book", true);
+  const uint32_t id = reg.createInstance(cls, 0, "t0");
+  for (int f = 0; f < 5; ++f) {
+    reg.recordInView(id, f);
+    reg.recordObservation(id, f, 40, 40.0, 1000 * f, "t0");  // 200 points, twice n_discard
+  }
+  EXPECT_FALSE(reg.instance(id)->confirmed());
+  reg.recordInView(id, 5);
+  reg.recordObservation(id, 5, 40, 40.0, 5000, "t0");
+  EXPECT_TRUE(reg.instance(id)->confirmed());
+}
+
 }  // namespace
 }  // namespace changemon
