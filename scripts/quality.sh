@@ -46,6 +46,7 @@ case "$cmd" in
     echo "quality: wrote $target/bench, $target/default and $target/val"
     ;;
   map)
+    rm -f "$work"/*.map.json  # a reused WORK must not pool another set's scenes
     for d in $(scenes "$target"); do
       "$cm" map "$d/scan.lcmlog" --format lcmlog --ground-truth "$d/ground_truth.json" --json \
         --quiet "$@" >"$work/$(basename "$d").map.json"
@@ -67,6 +68,7 @@ case "$cmd" in
       "over-merged \(map(.instances_over_merged) | add)"' "$work"/*.map.json
     ;;
   detect)
+    rm -rf "$work/V" "$work/K"
     for d in $(scenes "$target"); do
       s=$(basename "$d")
       mkdir -p "$work/V/$s" "$work/K/$s"
