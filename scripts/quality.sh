@@ -23,8 +23,11 @@ cmd="${1:-}"
 [ $# -ge 2 ] || { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
-work="${WORK:-$(mktemp -d)}"
-mkdir -p "$work"
+if [ "$cmd" = map ] || [ "$cmd" = detect ]; then
+  work="${WORK:-$(mktemp -d)}"
+  mkdir -p "$work"
+  trap 'echo "quality: outputs in $work" >&2' EXIT
+fi
 
 scenes() {  # the scene directories of a set, sorted
   find -L "$1" -mindepth 2 -maxdepth 2 -name ground_truth.json -printf '%h\n' | sort
@@ -94,4 +97,3 @@ case "$cmd" in
     exit 2
     ;;
 esac
-echo "quality: outputs in $work" >&2
