@@ -69,10 +69,12 @@ mapping:
   # depth points per frame used to align a later pass (session) to the map built before it,
   # correcting the rig's relocalisation error (0: no registration) (points, 0 .. 100000)
   registration_points: 800
-  # first frames of a session that are each aligned (the correction converges) (frames, 0 .. 100000)
+  # first frames of a session after each of which the correction is solved again, over the points of
+  # all the session's frames so far (frames, 0 .. 100000)
   registration_full_frames: 20
-  # after those, one refinement every this many frames (0: none) (frames, 0 .. 1000000)
-  registration_every_frames: 0
+  # after those, one solve every this many frames, so the correction follows the pass around the
+  # room (0: fixed after the first frames) (frames, 0 .. 1000000)
+  registration_every_frames: 10
   # point pairs farther apart than this are outliers in the alignment (m, 0.005 .. 1)
   registration_max_distance: 0.05
   # votes at which a voxel's label saturates (contrary votes needed to relabel it)

@@ -62,7 +62,8 @@ void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<size_t>&
         << "cut " << cut;
     run(restored, cut, frames_->size(), &got);
     finish(restored, &got);
-    if (got != reference) {
+    EXPECT_EQ(got, reference) << "restored at frame " << cut;
+    if (got != reference) {  // where the runs part, for whoever has to find out why
       size_t i = 0;
       while (i < got.size() && i < reference.size() && got[i] == reference[i]) ++i;
       std::printf("cut %zu: %zu vs %zu events, first diff %zu\n got  %s\n want %s\n", cut,
@@ -75,7 +76,8 @@ void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<size_t>&
 
 TEST_F(PipelineSnapshotTest, RestoredMidScanDecidesLikeTheUninterruptedRun) {
   // In the first pass, at the session change, and three times while the second pass decides
-  // (after its first mapping.registration_full_frames = 20 frames, which are aligned one by one).
+  // (after its first mapping.registration_full_frames = 20 frames, while a solve every
+  // registration_every_frames still refines its correction).
   expectRestoredDecidesAlike({45, 90, 115, 120, 150});
 }
 

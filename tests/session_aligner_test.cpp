@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <sstream>
 
 #include "mapping/integration/labelled_map.h"
@@ -67,8 +68,29 @@ void mapFirstPass(LabelledMap* map) {
   }
 }
 
+// The first pass, then 10 frames of the second: its session is still being aligned.
+void mapFirstPassAndTenOfTheNext(LabelledMap* map) {
+  mapFirstPass(map);
+  for (int i = 0; i < 10; ++i) {
+    DecodedFrame f = frameOf(i, "t1", passError());
+    map->alignToMap(&f);
+    map->integrate(f);
+  }
+}
+
 double rotationDeg(const Eigen::Isometry3d& t) {
   return Eigen::AngleAxisd(t.linear()).angle() * 180 / M_PI;
+}
+
+// An alignment section that readState must refuse, with an error naming `why`.
+void rejects(const std::string& broken, const std::string& why) {
+  std::istringstream is(broken, std::ios::binary);
+  try {
+    SessionAligner::readState(is);
+    ADD_FAILURE() << "accepted a section that should fail with: " << why;
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+  }
 }
 
 TEST(SessionAligner, CorrectsALaterPassToTheMap) {
@@ -92,8 +114,110 @@ TEST(SessionAligner, CorrectsALaterPassToTheMap) {
   EXPECT_LT(rotationDeg(residual), 0.15);
   const Eigen::Isometry3d c = map.aligner().correction("rig", "t1");
   EXPECT_LT((c * error).translation().norm(), 0.005);
-  // After full_frames (20) aligned frames the rest of the session keeps the correction.
+  // By default the correction keeps following the pass (a solve every 10 frames).
+  EXPECT_FALSE(map.aligner().corrections().at("rig/t1").converged);
+}
+
+TEST(SessionAligner, WithoutPeriodicSolvesTheCorrectionIsFixedAfterTheFirstFrames) {
+  MappingConfig fixed = config();
+  fixed.registration_every_frames = 0;
+  LabelledMap map(fixed);
+  mapFirstPass(&map);
+  Eigen::Isometry3d after_first;
+  for (int i = 0; i < 30; ++i) {
+    DecodedFrame f = frameOf(i + 3, "t1", passError());
+    const AlignmentStep step = map.alignToMap(&f);
+    EXPECT_EQ(step.aligned, i < 20) << "frame " << i;
+    if (i == 19) after_first = map.aligner().correction("rig", "t1");
+    map.integrate(f);
+  }
   EXPECT_TRUE(map.aligner().corrections().at("rig/t1").converged);
+  EXPECT_TRUE(map.aligner().correction("rig", "t1").isApprox(after_first));
+}
+
+// A long room seen end to end, its world origin 4 m away (a rig's origin is wherever tracking
+// started), so a small rotation error moves the far end by centimetres.
+std::vector<Box> longRoom() {
+  std::vector<Box> boxes = {
+      {Eigen::Vector3d(0, 0, -0.1), Eigen::Vector3d(9, 3, 0), "floor", false},
+      {Eigen::Vector3d(0, 3, 0), Eigen::Vector3d(9, 3.1, 2.5), "wall", false},
+      {Eigen::Vector3d(-0.1, 0, 0), Eigen::Vector3d(0, 3, 2.5), "wall", false},
+      {Eigen::Vector3d(9, 0, 0), Eigen::Vector3d(9.1, 3, 2.5), "wall", false}};
+  for (int k = 0; k < 5; ++k) {  // a table with a box and a cup every 2 m along the wall
+    const double x = 0.6 + 2.0 * k;
+    boxes.push_back(
+        {Eigen::Vector3d(x, 2.0, 0), Eigen::Vector3d(x + 0.9, 2.8, 0.7), "table", false});
+    boxes.push_back({Eigen::Vector3d(x + 0.1, 2.2, 0.7),
+                     Eigen::Vector3d(x + 0.36, 2.5, 1.0 + 0.04 * k), "box"});
+    boxes.push_back({Eigen::Vector3d(x + 0.6, 2.1 + 0.1 * k, 0.7),
+                     Eigen::Vector3d(x + 0.7, 2.2 + 0.1 * k, 0.82), "cup"});
+  }
+  return boxes;
+}
+
+Eigen::Isometry3d towards(double x) {  // at x along the room, looking at the tables
+  return lookAt(Eigen::Vector3d(x - 0.6, 0.4, 1.5), Eigen::Vector3d(x + 0.4, 2.6, 0.5));
+}
+
+// The map's world frame: its origin 4 m from the room, and every face of the room on a voxel
+// centre (at 2 cm), so the map's surfaces are where the boxes are and the residual left is the
+// aligner's, not half a voxel of quantisation.
+Eigen::Isometry3d originShift() {
+  Eigen::Isometry3d o = Eigen::Isometry3d::Identity();
+  o.translation() = Eigen::Vector3d(-3.99, -3.99, 0.01);
+  return o;
+}
+
+Eigen::Vector3d seenAt(double x) {  // the point 1.5 m in front of the camera, in the map
+  return originShift() * towards(x) * Eigen::Vector3d(0, 0, 1.5);
+}
+
+DecodedFrame longRoomFrame(double x, int seq, const std::string& session,
+                           const Eigen::Isometry3d& error) {
+  DecodedFrame f = renderBoxes(longRoom(), towards(x), seq, 100000 * seq, session, 128, 96, 106.0,
+                               100 * seq + 1);
+  std::mt19937_64 rng{uint64_t(seq)};  // depth noise like a phone's: 1 % of the depth
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (float& d : f.depth_m)
+    if (d > 0) d = float(d * (1.0 + 0.01 * unit(rng)));
+  f.world_T_camera = error * originShift() * f.world_T_camera;
+  return f;
+}
+
+// The first frames of the pass see only the room's first table; the rest walk to the far end.
+// Every solve fits the points of all the pass's frames so far, so the correction gets better
+// as the pass covers more of the room, instead of following whichever frame was solved last.
+TEST(SessionAligner, ThePassIsSolvedOverAllItsFramesNotTheFirstOnesAlone) {
+  LabelledMap map(config());
+  for (int i = 0; i <= 45; ++i) {
+    DecodedFrame f = longRoomFrame(0.2 * i, i, "t0", Eigen::Isometry3d::Identity());
+    map.alignToMap(&f);
+    map.integrate(f);
+  }
+  Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
+  error.linear() = Eigen::AngleAxisd(0.6 * M_PI / 180, Eigen::Vector3d(0.2, 0.3, 1).normalized())
+                       .toRotationMatrix();
+  error.translation() = Eigen::Vector3d(0.01, -0.006, 0.004);
+  std::vector<double> far_errors;
+  for (int i = 0; i < 70; ++i) {
+    const double x = i < 20 ? 0.5 + 0.01 * i : 0.5 + 0.16 * (i - 20);  // 0.5 .. 8.3 m
+    DecodedFrame f = longRoomFrame(x, 100 + i, "t1", error);
+    map.alignToMap(&f);
+    const Eigen::Isometry3d truth = originShift() * towards(x);
+    const Eigen::Vector3d seen = seenAt(x);
+    if (x > 6.5) far_errors.push_back((f.world_T_camera * truth.inverse() * seen - seen).norm());
+    map.integrate(f);
+  }
+  ASSERT_FALSE(far_errors.empty());
+  EXPECT_GT((error * seenAt(8.0) - seenAt(8.0)).norm(), 0.04) << "uncorrected, the far end is off";
+  for (double e : far_errors) EXPECT_LT(e, 0.008);  // under half a voxel
+  // The correction itself converges to the pass's error as the pass covers the room: 0.04 deg
+  // and 2.5 mm left here. Solved over each frame's own points (the aligner before), it wanders:
+  // 0.22 deg and 4.9 mm at the end, because one frame with 1 % depth noise pins a rotation down
+  // only roughly.
+  const Eigen::Isometry3d left = map.aligner().correction("rig", "t1") * error;
+  EXPECT_LT(rotationDeg(left), 0.08);
+  EXPECT_LT(left.translation().norm(), 0.004);
 }
 
 TEST(SessionAligner, OffMeansThePoseIsLeftAlone) {
@@ -109,12 +233,7 @@ TEST(SessionAligner, OffMeansThePoseIsLeftAlone) {
 
 TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   LabelledMap map(config());
-  mapFirstPass(&map);
-  for (int i = 0; i < 10; ++i) {
-    DecodedFrame f = frameOf(i, "t1", passError());
-    map.alignToMap(&f);
-    map.integrate(f);
-  }
+  mapFirstPassAndTenOfTheNext(&map);
   const Eigen::Isometry3d c = map.aligner().correction("rig", "t1");
   ASSERT_GT(c.translation().norm(), 0.01);
   auto restored = restoreLabelledMap(config(), labelledMapSnapshot(map, StateMeta{}));
@@ -138,15 +257,6 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   const size_t pose_at = 4 + 4 + 4 + key_len + 8 + 1;
   const size_t reference_key_at = pose_at + 12 * sizeof(double) + 4;
   ASSERT_EQ(bytes.substr(reference_key_at, key_len), "rig/t1");
-  const auto rejects = [](std::string broken, const std::string& why) {
-    std::istringstream is(broken, std::ios::binary);
-    try {
-      SessionAligner::readState(is);
-      ADD_FAILURE() << "accepted a section that should fail with: " << why;
-    } catch (const std::runtime_error& e) {
-      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
-    }
-  };
   std::string stretched = bytes;
   const double two = 2.0;
   std::memcpy(&stretched[pose_at], &two, sizeof two);
@@ -154,6 +264,75 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   std::string orphan = bytes;
   orphan[reference_key_at + key_len - 1] = 'X';
   rejects(orphan, "unknown session");
+}
+
+// The session's points the solves fit stay bounded (thinned evenly) in a long pass, and a
+// snapshot carries them exactly: a restart's next solves give the same correction.
+TEST(SessionAligner, TheSessionsPointsStayBoundedAndARestartContinuesExactly) {
+  LabelledMap map(config());
+  mapFirstPass(&map);
+  std::unique_ptr<LabelledMap> restored;
+  for (int i = 0; i < 60; ++i) {
+    if (i == 25) restored = restoreLabelledMap(config(), labelledMapSnapshot(map, StateMeta{}));
+    DecodedFrame f = frameOf(i % 30, "t1", passError());
+    DecodedFrame g = f;
+    map.alignToMap(&f);
+    map.integrate(f);
+    if (restored) {
+      restored->alignToMap(&g);
+      EXPECT_EQ(g.world_T_camera.matrix(), f.world_T_camera.matrix()) << "frame " << i;
+      restored->integrate(g);
+    }
+  }
+  std::ostringstream os(std::ios::binary);
+  map.aligner().writeTo(os);
+  std::istringstream is(os.str(), std::ios::binary);
+  const SessionAligner::State state = SessionAligner::readState(is);
+  const size_t cap = SessionAlignerParams().max_session_points;
+  // About 1300 points a frame over 60 frames: thinned three times, to between half and all of
+  // the cap.
+  EXPECT_LE(state.session_points.size(), cap);
+  EXPECT_GT(state.session_points.size(), cap / 2);
+  EXPECT_GE(state.session_stride, 4);
+}
+
+TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoads) {
+  LabelledMap map(config());
+  mapFirstPassAndTenOfTheNext(&map);
+  std::ostringstream os(std::ios::binary);
+  map.aligner().writeTo(os);
+  const std::string bytes = os.str();
+  std::istringstream whole(bytes, std::ios::binary);
+  const size_t kept = SessionAligner::readState(whole).session_points.size();
+  ASSERT_GT(kept, 0u);
+  // The tail: stride (u32), count (u32), then the points (3 doubles and a u32 match each).
+  const size_t point_size = 3 * sizeof(double) + 4;
+  const size_t stride_at = bytes.size() - kept * point_size - 8;
+  std::string zero_stride = bytes;
+  std::memset(&zero_stride[stride_at], 0, 4);
+  rejects(zero_stride, "session stride 0");
+  std::string not_finite = bytes;
+  const double nan = std::nan("");
+  std::memcpy(&not_finite[bytes.size() - 4 - sizeof nan], &nan, sizeof nan);
+  rejects(not_finite, "session point not finite");
+  std::string bad_match = bytes;
+  const uint32_t beyond = 20000000;  // more than any reference holds
+  std::memcpy(&bad_match[bytes.size() - 4], &beyond, sizeof beyond);
+  rejects(bad_match, "session match 20000000 is not one of the");
+  rejects(bytes.substr(0, stride_at + 4), "alignment session size");
+  // Version 3 (before the session's points were kept): the same bytes without the tail.
+  std::string v3 = bytes.substr(0, stride_at);
+  const uint32_t three = 3;
+  std::memcpy(&v3[0], &three, sizeof three);
+  std::istringstream old(v3, std::ios::binary);
+  const SessionAligner::State state = SessionAligner::readState(old);
+  EXPECT_TRUE(state.session_points.empty());
+  EXPECT_EQ(state.sessions.at("rig/t1").frames, 10);
+  EXPECT_FALSE(state.reference_points.empty());
+  std::string v5 = bytes;
+  const uint32_t five = 5;
+  std::memcpy(&v5[0], &five, sizeof five);
+  rejects(v5, "alignment version 5 is not 3 to 4");
 }
 
 }  // namespace

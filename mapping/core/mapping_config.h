@@ -39,8 +39,8 @@ struct MappingConfig {
   int instance_sample_size = 2000;            // reservoir of points kept per instance (k-NN)
   // --- registration of later passes to the map (mapping/registration/session_aligner.h) ---
   int registration_points = 800;            // depth points per frame used (0: no registration)
-  int registration_full_frames = 20;        // first frames of a session aligned one by one
-  int registration_every_frames = 0;        // then one refinement every this many frames
+  int registration_full_frames = 20;        // first frames of a session: a solve after each
+  int registration_every_frames = 10;       // then one solve every this many frames (0: fixed)
   double registration_max_distance = 0.05;  // m: point pairs farther apart are outliers
   // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---
   int keyframe_capacity = 1500;             // keyframes kept (about 12 KB each at 256x192)
@@ -127,10 +127,13 @@ struct MappingConfig {
             "before it, correcting the rig's relocalisation error (0: no registration)",
             "points", 0, 100000);
     v.field("registration_full_frames", registration_full_frames,
-            "first frames of a session that are each aligned (the correction converges)", "frames",
-            0, 100000);
+            "first frames of a session after each of which the correction is solved again, over "
+            "the points of all the session's frames so far",
+            "frames", 0, 100000);
     v.field("registration_every_frames", registration_every_frames,
-            "after those, one refinement every this many frames (0: none)", "frames", 0, 1000000);
+            "after those, one solve every this many frames, so the correction follows the pass "
+            "around the room (0: fixed after the first frames)",
+            "frames", 0, 1000000);
     v.field("registration_max_distance", registration_max_distance,
             "point pairs farther apart than this are outliers in the alignment", "m", 0.005, 1.0);
     v.field("label_weight_cap", label_weight_cap,

@@ -89,8 +89,11 @@ Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
   return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
 }
 
-constexpr uint32_t kStateVersion = 3;
+constexpr uint32_t kStateVersion = 4;
+constexpr uint32_t kOldestReadableVersion = 3;  // before the session's points were kept
 constexpr uint32_t kMaxReferencePoints = 10000000;
+constexpr uint32_t kMaxSessionPoints = 10000000;
+constexpr uint32_t kMaxSessionStride = 1u << 20;
 
 void SessionAligner::writeTo(std::ostream& os) const {
   binio::put<uint32_t>(os, kStateVersion);
@@ -113,12 +116,23 @@ void SessionAligner::writeTo(std::ostream& os) const {
   if (points > 0)
     for (const Eigen::Vector3f& p : reference_->points)
       for (int k = 0; k < 3; ++k) binio::put<float>(os, p[k]);
+  // Version 4: the session's points, exactly (doubles), with their matches, so the next solve is
+  // the same.
+  const uint32_t kept = aligning && reference_ ? uint32_t(session_points_.size()) : 0u;
+  binio::put<uint32_t>(os, uint32_t(session_stride_));
+  binio::put<uint32_t>(os, kept);
+  if (kept > 0)
+    for (const SessionPoint& p : session_points_) {
+      for (int k = 0; k < 3; ++k) binio::put<double>(os, p.position[k]);
+      binio::put<uint32_t>(os, p.match);
+    }
 }
 
 SessionAligner::State SessionAligner::readState(std::istream& is) {
   const uint32_t version = binio::get<uint32_t>(is, "alignment version");
-  if (version != kStateVersion)
+  if (version < kOldestReadableVersion || version > kStateVersion)
     throw std::runtime_error("alignment version " + std::to_string(version) + " is not " +
+                             std::to_string(kOldestReadableVersion) + " to " +
                              std::to_string(kStateVersion));
   const uint32_t n = binio::get<uint32_t>(is, "alignment count");
   if (n > 1000000) throw std::runtime_error("alignment count " + std::to_string(n) + " too large");
@@ -151,6 +165,31 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
       p[k] = binio::get<float>(is, "alignment reference point");
       if (!std::isfinite(p[k])) throw std::runtime_error("alignment reference point not finite");
     }
+  if (version < 4) return state;  // a version-3 restart solves over the frames it sees from now
+  const uint32_t stride = binio::get<uint32_t>(is, "alignment session stride");
+  if (stride < 1 || stride > kMaxSessionStride)
+    throw std::runtime_error("alignment session stride " + std::to_string(stride) +
+                             " is not 1 to " + std::to_string(kMaxSessionStride));
+  state.session_stride = int(stride);
+  const uint32_t kept = binio::get<uint32_t>(is, "alignment session size");
+  if (kept > kMaxSessionPoints)
+    throw std::runtime_error("alignment session of " + std::to_string(kept) +
+                             " points is too large");
+  if (kept > 0 && state.reference_points.empty())
+    throw std::runtime_error("alignment session points without a reference");
+  state.session_points.resize(kept);
+  for (SessionPoint& p : state.session_points) {
+    for (int k = 0; k < 3; ++k) {
+      p.position[k] = binio::get<double>(is, "alignment session point");
+      if (!std::isfinite(p.position[k]))
+        throw std::runtime_error("alignment session point not finite");
+    }
+    p.match = binio::get<uint32_t>(is, "alignment session match");
+    if (p.match != SessionPoint::kNoMatch && p.match >= state.reference_points.size())
+      throw std::runtime_error("alignment session match " + std::to_string(p.match) +
+                               " is not one of the " +
+                               std::to_string(state.reference_points.size()) + " reference points");
+  }
   return state;
 }
 
@@ -160,6 +199,8 @@ void SessionAligner::restore(State state) {
   reference_.reset();
   current_ = std::move(state.reference_key);
   if (!state.reference_points.empty()) setReference(std::move(state.reference_points));
+  session_points_ = std::move(state.session_points);
+  session_stride_ = state.session_stride;
 }
 
 void SessionAligner::setReference(std::vector<Eigen::Vector3f> points) {
@@ -171,6 +212,8 @@ void SessionAligner::setReference(std::vector<Eigen::Vector3f> points) {
 void SessionAligner::startSession(const std::string& key, const LabelledOcTree& tree) {
   current_ = key;
   reference_.reset();
+  session_points_.clear();
+  session_stride_ = 1;
   const double res = tree.getResolution();
   std::vector<Eigen::Vector3f> centres;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -199,44 +242,75 @@ void SessionAligner::startSession(const std::string& key, const LabelledOcTree& 
   setReference(std::move(points));
 }
 
-AlignmentStep SessionAligner::refine(const DecodedFrame& frame, Eigen::Isometry3d* correction) {
-  AlignmentStep step;
-  // A regular pixel grid, about max_points valid depths.
+void SessionAligner::sampleFrame(const DecodedFrame& frame) {
+  // A regular pixel grid, about max_points valid depths, in the world frame of the rig's own
+  // (uncorrected) pose: the correction is what the solve estimates.
   const int w = frame.width(), h = frame.height();
   const double cells = double(w) * double(h) / double(std::max(1, params_.max_points));
   const int stride = std::max(1, int(std::floor(std::sqrt(cells))));
   const bool has_conf = frame.confidence.size() == frame.depth_m.size();
-  source_.clear();
+  samples_.clear();
   for (int v = stride / 2; v < h; v += stride)
     for (int u = stride / 2; u < w; u += stride) {
       const size_t i = size_t(v) * size_t(w) + size_t(u);
       const double d = frame.depth_m[i];
       if (!(d >= params_.min_range && d <= params_.max_range)) continue;
       if (has_conf && frame.confidence[i] < params_.min_confidence) continue;
-      source_.push_back(pixelToCamera(frame.camera, u, v, d));
+      samples_.push_back(frame.world_T_camera * pixelToCamera(frame.camera, u, v, d));
     }
-  if (int(source_.size()) < params_.min_pairs) return step;
+}
 
+void SessionAligner::remember(const std::vector<Eigen::Vector3d>& points) {
+  for (size_t i = 0; i < points.size(); i += size_t(session_stride_))
+    session_points_.push_back({points[i], SessionPoint::kNoMatch});
+  if (session_points_.size() <= params_.max_session_points) return;
+  // Full: keep every other point, and from now on take half as many of each frame, so every
+  // frame seen so far keeps about the same weight.
+  size_t kept = 0;
+  for (size_t i = 0; i < session_points_.size(); i += 2)
+    session_points_[kept++] = session_points_[i];
+  session_points_.resize(kept);
+  session_stride_ *= 2;
+}
+
+AlignmentStep SessionAligner::solve(std::vector<SessionPoint>* points, size_t offset,
+                                    Eigen::Isometry3d* correction) {
+  AlignmentStep step;
+  if (int(points->size()) < params_.min_pairs) return step;
+  // Looking a point up in the reference is what costs, so each solve looks up at most
+  // solve_points of them, evenly over the pass and a different share each time (offset); the
+  // others keep the reference point they were last matched to (a plane through it: a match a
+  // few millimetres stale is still the same surface, and the distance gate drops the rest). So
+  // every solve fits all the pass's points at the cost of aligning one frame, and none stalls
+  // the frame it runs on.
+  const size_t budget = std::max<size_t>(1, size_t(params_.solve_points));
+  const size_t stride = (points->size() + budget - 1) / budget;
+  const size_t first = offset % stride;
   const Eigen::Isometry3d before = *correction;
   Eigen::Isometry3d c = *correction;
   for (int iter = 0; iter < params_.iterations; ++iter) {
     const double max_d = iter == 0 ? params_.max_distance : 0.6 * params_.max_distance;
-    const Eigen::Isometry3d world_T_cam = c * frame.world_T_camera;
     Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
     int pairs = 0;
     double sum_r2 = 0;
-    for (const Eigen::Vector3d& pc : source_) {
-      const Eigen::Vector3d p = world_T_cam * pc;
-      const Eigen::Vector3f pf = p.cast<float>();
-      uint32_t idx;
-      float dist2;
-      if (reference_->index->knnSearch(pf.data(), 1, &idx, &dist2) != 1) continue;
-      if (dist2 > max_d * max_d) continue;
-      const Eigen::Vector3f* nf = reference_->normal(idx);
+    for (size_t k = 0; k < points->size(); ++k) {
+      SessionPoint& sp = (*points)[k];
+      const Eigen::Vector3d p = c * sp.position;
+      if (k % stride == first) {
+        const Eigen::Vector3f pf = p.cast<float>();
+        uint32_t idx;
+        float dist2;
+        sp.match = reference_->index->knnSearch(pf.data(), 1, &idx, &dist2) == 1
+                       ? idx
+                       : SessionPoint::kNoMatch;
+      }
+      if (sp.match == SessionPoint::kNoMatch) continue;
+      if ((p - reference_->points[sp.match].cast<double>()).squaredNorm() > max_d * max_d) continue;
+      const Eigen::Vector3f* nf = reference_->normal(sp.match);
       if (!nf) continue;
       const Eigen::Vector3d n = nf->cast<double>();
-      const double r = n.dot(p - reference_->centroids[idx].cast<double>());
+      const double r = n.dot(p - reference_->centroids[sp.match].cast<double>());
       const double weight = std::abs(r) <= kHuberDelta ? 1.0 : kHuberDelta / std::abs(r);
       Eigen::Matrix<double, 6, 1> j;
       j << p.cross(n), n;
@@ -282,15 +356,19 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   // a session still converging takes the (costly) rebuild; the others keep their correction.
   if (key != current_ && seen <= params_.full_frames) startSession(key, tree);
   Eigen::Isometry3d c = session.pose;
-  const bool due =
-      seen <= params_.full_frames || (params_.every_frames > 0 && seen % params_.every_frames == 0);
-  if (reference_ && key == current_ && due && !session.converged) {
-    step = refine(*frame, &c);
-    if (step.aligned) {
-      // Converged once `full_frames` frames were aligned and no refinement follows.
-      session.converged = seen >= params_.full_frames && params_.every_frames == 0;
-      session.pose = c;
+  if (reference_ && key == current_ && !session.converged) {
+    // Every frame adds its points, so the periodic solves see all of the room seen so far.
+    sampleFrame(*frame);
+    remember(samples_);
+    const bool due = seen <= params_.full_frames ||
+                     (params_.every_frames > 0 && seen % params_.every_frames == 0);
+    if (due) {
+      step = solve(&session_points_, size_t(seen), &c);
+      if (step.aligned) session.pose = c;
     }
+    // Without periodic solves the schedule ends after `full_frames`: the correction is fixed,
+    // and the reference and points are dropped from snapshots.
+    if (seen >= params_.full_frames && params_.every_frames == 0) session.converged = true;
   }
   frame->world_T_camera = c * frame->world_T_camera;
   return step;

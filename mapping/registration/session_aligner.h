@@ -6,17 +6,26 @@
 // is the width of a book on a shelf. Integrated as is, a later pass labels the neighbour's
 // voxels and sees its own objects' surfaces a voxel off, so instances of touching objects
 // merge and still-present objects look moved. The aligner estimates one rigid correction per
-// (rig, session) with point-to-plane ICP of the frame's depth points against the occupied
-// voxels that existed when the session started (the reference is the earlier passes, never the
-// session itself), and applies it to every frame of the session:
+// (rig, session) with point-to-plane ICP of depth points against the occupied voxels that
+// existed when the session started (the reference is the earlier passes, never the session
+// itself), and applies it to every frame of the session:
 //   world_T_camera := correction * world_T_camera.
-// The first `full_frames` frames of a session are each aligned (the correction converges);
-// after that, optionally, one refinement every `every_frames` frames follows slow drift at a
-// bounded cost (off by default: a correction fixed once converged is what a restart restores
-// exactly, so replays after a crash give the same events).
-// A step that is implausibly large (beyond max_translation / max_rotation_deg in total) or
+// The relocalisation error is one rigid transform for the whole pass, so every solve fits points
+// of all the session's frames so far, not of the frame alone: the first frames see a corner of
+// the room, and a rotation fitted to a corner is off elsewhere by as much as it corrects there
+// (the demo scene, office seed 7, at 1.5 m in front of the camera, mean over the pass: 46 mm
+// uncorrected, 4 mm now, tests/bench/registration_bench; 23 mm with the aligner this replaced,
+// which solved each of the first 20 frames on its own points and then kept the correction).
+// Each of the first `full_frames` frames is followed by a solve; then one solve every
+// `every_frames` frames follows the pass around the room (0: the correction stays fixed after
+// `full_frames`). The points kept are thinned evenly over the frames (max_session_points), and
+// one solve uses at most solve_points of them, a different share each time, so a solve costs
+// what aligning one frame did and a long pass costs no more per frame than a short one.
+//
+// A correction that is implausibly large (beyond max_translation / max_rotation_deg in total) or
 // badly constrained (too few pairs) is not applied. Deterministic: a fixed pixel stride, no
-// randomness.
+// randomness; a snapshot holds the session's points with the reference, so a restart continues
+// exactly as an uninterrupted run.
 
 #include <Eigen/Geometry>
 #include <cstdint>
@@ -34,10 +43,10 @@ namespace changemon {
 
 struct SessionAlignerParams {
   bool enabled = true;
-  int max_points = 800;                     // depth points per frame used by ICP
-  int iterations = 4;                       // Gauss-Newton steps per aligned frame
-  int full_frames = 20;                     // first frames of a session aligned one by one
-  int every_frames = 30;                    // then one refinement every this many frames
+  int max_points = 800;                     // depth points sampled per frame
+  int iterations = 4;                       // Gauss-Newton steps per solve
+  int full_frames = 20;                     // first frames of a session: a solve after each
+  int every_frames = 10;                    // then one solve every this many (0: fixed)
   double max_distance = 0.05;               // m: point pairs farther apart are outliers
   double max_translation = 0.15;            // m: larger total corrections are refused
   double max_rotation_deg = 5.0;            // deg: larger total corrections are refused
@@ -45,6 +54,8 @@ struct SessionAlignerParams {
   size_t max_reference_points = 150000;     // occupied voxels kept as the reference (strided)
   double min_range = 0.1, max_range = 5.0;  // m: depth used
   int min_confidence = 2;                   // ARKit confidence used (when present)
+  size_t max_session_points = 8000;         // the session's points kept for the joint solve
+  int solve_points = 800;                   // of them matched again by one solve (its cost)
 };
 
 // What the aligner knows about one (rig, session): its correction and how many of its frames
@@ -53,6 +64,14 @@ struct SessionCorrection {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   int64_t frames = 0;
   bool converged = false;  // no further full-frame alignment needed
+};
+
+// A depth point of the session being aligned (in the rig's uncorrected world frame) and the
+// reference point it was last matched to.
+struct SessionPoint {
+  static constexpr uint32_t kNoMatch = 0xffffffffu;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  uint32_t match = kNoMatch;
 };
 
 struct AlignmentStep {
@@ -77,11 +96,14 @@ class SessionAligner {
 
   // Everything a restart needs to continue exactly as an uninterrupted run: the corrections and,
   // while a session is still being aligned, the reference it aligns to (the map as it was when
-  // the session started; the restored map already holds some of the session's own frames).
+  // the session started; the restored map already holds some of the session's own frames) and
+  // the session's points the solves fit.
   struct State {
     std::map<std::string, SessionCorrection> sessions;
     std::string reference_key;  // empty: no session being aligned
     std::vector<Eigen::Vector3f> reference_points;
+    std::vector<SessionPoint> session_points;  // version 4; a version-3 section has none
+    int session_stride = 1;
   };
   // As a snapshot section (versioned); readState throws std::runtime_error naming what is
   // broken.
@@ -94,13 +116,24 @@ class SessionAligner {
   static std::string keyOf(const DecodedFrame& frame);
   void startSession(const std::string& key, const LabelledOcTree& tree);
   void setReference(std::vector<Eigen::Vector3f> points);
-  AlignmentStep refine(const DecodedFrame& frame, Eigen::Isometry3d* correction);
+  void sampleFrame(const DecodedFrame& frame);                // fills samples_
+  void remember(const std::vector<Eigen::Vector3d>& points);  // into session_points_
+  // Point-to-plane ICP of the points against the reference, from *correction; at most
+  // solve_points of them (every k-th, from `offset` modulo k) are matched again, the others keep
+  // their last match.
+  AlignmentStep solve(std::vector<SessionPoint>* points, size_t offset,
+                      Eigen::Isometry3d* correction);
 
   SessionAlignerParams params_;
   std::map<std::string, SessionCorrection> sessions_;  // by "rig/session"
   std::string current_;                                // key the reference belongs to
   std::unique_ptr<Reference> reference_;
-  std::vector<Eigen::Vector3d> source_;  // scratch: the frame's points, camera frame
+  std::vector<Eigen::Vector3d> samples_;  // scratch: the frame's points, rig world frame
+  // The current session's points so far (rig world frame), thinned to max_session_points: each
+  // frame adds every session_stride_-th of its samples, and when full every other point goes
+  // and the stride doubles, so early and late frames keep equal weight.
+  std::vector<SessionPoint> session_points_;
+  int session_stride_ = 1;
 };
 
 }  // namespace changemon
