@@ -296,6 +296,31 @@ TEST(SessionAligner, TheSessionsPointsStayBoundedAndARestartContinuesExactly) {
   EXPECT_GE(state.session_stride, 4);
 }
 
+// In a pass of hours the kept points stay bounded and the thinning stride stops growing once a
+// frame gives a single point, so the snapshot stays readable however long the pass is.
+TEST(SessionAligner, AVeryLongPassKeepsAReadableBoundedState) {
+  LabelledMap map(config());
+  mapFirstPass(&map);
+  SessionAlignerParams params = LabelledMap::alignerParams(config());
+  params.max_session_points = 200;  // a long pass in a few hundred frames
+  SessionAligner aligner(params);
+  for (int i = 0; i < 300; ++i) {
+    DecodedFrame f = frameOf(i % 30, "t1", passError());
+    aligner.align(&f, map.tree());
+  }
+  std::ostringstream os(std::ios::binary);
+  aligner.writeTo(os);
+  std::istringstream is(os.str(), std::ios::binary);
+  const SessionAligner::State state = SessionAligner::readState(is);
+  EXPECT_LE(state.session_points.size(), 200u);
+  EXPECT_GT(state.session_points.size(), 50u);
+  EXPECT_GE(state.session_stride, params.max_points);
+  EXPECT_LT(state.session_stride, 2 * params.max_points);
+  const Eigen::Isometry3d left = aligner.correction("rig", "t1") * passError();
+  // Still correcting at the end (1.6 cm uncorrected; 200 points fit it more coarsely than 8000).
+  EXPECT_LT(left.translation().norm(), 0.01);
+}
+
 TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoads) {
   LabelledMap map(config());
   mapFirstPassAndTenOfTheNext(&map);

@@ -260,17 +260,19 @@ void SessionAligner::sampleFrame(const DecodedFrame& frame) {
     }
 }
 
-void SessionAligner::remember(const std::vector<Eigen::Vector3d>& points) {
-  for (size_t i = 0; i < points.size(); i += size_t(session_stride_))
+void SessionAligner::remember(const std::vector<Eigen::Vector3d>& points, size_t offset) {
+  const size_t stride = size_t(session_stride_);
+  for (size_t i = offset % stride; i < points.size(); i += stride)
     session_points_.push_back({points[i], SessionPoint::kNoMatch});
   if (session_points_.size() <= params_.max_session_points) return;
   // Full: keep every other point, and from now on take half as many of each frame, so every
-  // frame seen so far keeps about the same weight.
+  // frame seen so far keeps about the same weight. Once a frame gives a single point the stride
+  // stops growing: in a pass of hours the older frames then fade, half at each thinning.
   size_t kept = 0;
   for (size_t i = 0; i < session_points_.size(); i += 2)
     session_points_[kept++] = session_points_[i];
   session_points_.resize(kept);
-  session_stride_ *= 2;
+  if (session_stride_ < std::max(1, params_.max_points)) session_stride_ *= 2;
 }
 
 AlignmentStep SessionAligner::solve(std::vector<SessionPoint>* points, size_t offset,
@@ -359,7 +361,7 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   if (reference_ && key == current_ && !session.converged) {
     // Every frame adds its points, so the periodic solves see all of the room seen so far.
     sampleFrame(*frame);
-    remember(samples_);
+    remember(samples_, size_t(seen));
     const bool due = seen <= params_.full_frames ||
                      (params_.every_frames > 0 && seen % params_.every_frames == 0);
     if (due) {

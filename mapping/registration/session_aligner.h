@@ -116,8 +116,9 @@ class SessionAligner {
   static std::string keyOf(const DecodedFrame& frame);
   void startSession(const std::string& key, const LabelledOcTree& tree);
   void setReference(std::vector<Eigen::Vector3f> points);
-  void sampleFrame(const DecodedFrame& frame);                // fills samples_
-  void remember(const std::vector<Eigen::Vector3d>& points);  // into session_points_
+  void sampleFrame(const DecodedFrame& frame);  // fills samples_
+  // Into session_points_: every session_stride_-th of them, from `offset` modulo the stride.
+  void remember(const std::vector<Eigen::Vector3d>& points, size_t offset);
   // Point-to-plane ICP of the points against the reference, from *correction; at most
   // solve_points of them (every k-th, from `offset` modulo k) are matched again, the others keep
   // their last match.
