@@ -345,6 +345,15 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   std::memcpy(&bad_match[bytes.size() - 4], &beyond, sizeof beyond);
   rejects(bad_match, "session match 20000000 is not one of the");
   rejects(bytes.substr(0, stride_at + 4), "alignment session size");
+  std::string too_many = bytes;
+  const uint32_t many = 20000000;
+  std::memcpy(&too_many[stride_at + 4], &many, sizeof many);
+  rejects(too_many, "alignment session of 20000000 points is too large");
+  // Points but no reference: no sessions, no reference key or points, stride 1, one point.
+  std::string orphan(4 * 6 + point_size, '\0');
+  const uint32_t header[6] = {4, 0, 0, 0, 1, 1};  // version, sessions, key length, points, ...
+  std::memcpy(&orphan[0], header, sizeof header);
+  rejects(orphan, "alignment session points without a reference");
   // Version 3 (before the session's points were kept): the same bytes without the tail.
   std::string v3 = bytes.substr(0, stride_at);
   const uint32_t three = 3;

@@ -242,28 +242,26 @@ void SessionAligner::startSession(const std::string& key, const LabelledOcTree& 
   setReference(std::move(points));
 }
 
-void SessionAligner::sampleFrame(const DecodedFrame& frame) {
-  // A regular pixel grid, about max_points valid depths, in the world frame of the rig's own
-  // (uncorrected) pose: the correction is what the solve estimates.
+void SessionAligner::remember(const DecodedFrame& frame, size_t offset) {
+  // A regular pixel grid of about max_points valid depths, of which every session_stride_-th is
+  // kept, in the world frame of the rig's own (uncorrected) pose: the correction is what the
+  // solves estimate.
   const int w = frame.width(), h = frame.height();
   const double cells = double(w) * double(h) / double(std::max(1, params_.max_points));
-  const int stride = std::max(1, int(std::floor(std::sqrt(cells))));
+  const int grid = std::max(1, int(std::floor(std::sqrt(cells))));
   const bool has_conf = frame.confidence.size() == frame.depth_m.size();
-  samples_.clear();
-  for (int v = stride / 2; v < h; v += stride)
-    for (int u = stride / 2; u < w; u += stride) {
+  const size_t stride = size_t(session_stride_), first = offset % stride;
+  size_t valid = 0;
+  for (int v = grid / 2; v < h; v += grid)
+    for (int u = grid / 2; u < w; u += grid) {
       const size_t i = size_t(v) * size_t(w) + size_t(u);
       const double d = frame.depth_m[i];
       if (!(d >= params_.min_range && d <= params_.max_range)) continue;
       if (has_conf && frame.confidence[i] < params_.min_confidence) continue;
-      samples_.push_back(frame.world_T_camera * pixelToCamera(frame.camera, u, v, d));
+      if (valid++ % stride == first)
+        session_points_.push_back(
+            {frame.world_T_camera * pixelToCamera(frame.camera, u, v, d), SessionPoint::kNoMatch});
     }
-}
-
-void SessionAligner::remember(const std::vector<Eigen::Vector3d>& points, size_t offset) {
-  const size_t stride = size_t(session_stride_);
-  for (size_t i = offset % stride; i < points.size(); i += stride)
-    session_points_.push_back({points[i], SessionPoint::kNoMatch});
   if (session_points_.size() <= params_.max_session_points) return;
   // Full: keep every other point, and from now on take half as many of each frame, so every
   // frame seen so far keeps about the same weight. Once a frame gives a single point the stride
@@ -275,10 +273,9 @@ void SessionAligner::remember(const std::vector<Eigen::Vector3d>& points, size_t
   if (session_stride_ < std::max(1, params_.max_points)) session_stride_ *= 2;
 }
 
-AlignmentStep SessionAligner::solve(std::vector<SessionPoint>* points, size_t offset,
-                                    Eigen::Isometry3d* correction) {
+AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction) {
   AlignmentStep step;
-  if (int(points->size()) < params_.min_pairs) return step;
+  if (int(session_points_.size()) < params_.min_pairs) return step;
   // Looking a point up in the reference is what costs, so each solve looks up at most
   // solve_points of them, evenly over the pass and a different share each time (offset); the
   // others keep the reference point they were last matched to (a plane through it: a match a
@@ -286,7 +283,7 @@ AlignmentStep SessionAligner::solve(std::vector<SessionPoint>* points, size_t of
   // every solve fits all the pass's points at the cost of aligning one frame, and none stalls
   // the frame it runs on.
   const size_t budget = std::max<size_t>(1, size_t(params_.solve_points));
-  const size_t stride = (points->size() + budget - 1) / budget;
+  const size_t stride = (session_points_.size() + budget - 1) / budget;
   const size_t first = offset % stride;
   const Eigen::Isometry3d before = *correction;
   Eigen::Isometry3d c = *correction;
@@ -296,8 +293,8 @@ AlignmentStep SessionAligner::solve(std::vector<SessionPoint>* points, size_t of
     Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
     int pairs = 0;
     double sum_r2 = 0;
-    for (size_t k = 0; k < points->size(); ++k) {
-      SessionPoint& sp = (*points)[k];
+    for (size_t k = 0; k < session_points_.size(); ++k) {
+      SessionPoint& sp = session_points_[k];
       const Eigen::Vector3d p = c * sp.position;
       if (k % stride == first) {
         const Eigen::Vector3f pf = p.cast<float>();
@@ -360,12 +357,11 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   Eigen::Isometry3d c = session.pose;
   if (reference_ && key == current_ && !session.converged) {
     // Every frame adds its points, so the periodic solves see all of the room seen so far.
-    sampleFrame(*frame);
-    remember(samples_, size_t(seen));
+    remember(*frame, size_t(seen));
     const bool due = seen <= params_.full_frames ||
                      (params_.every_frames > 0 && seen % params_.every_frames == 0);
     if (due) {
-      step = solve(&session_points_, size_t(seen), &c);
+      step = solve(size_t(seen), &c);
       if (step.aligned) session.pose = c;
     }
     // Without periodic solves the schedule ends after `full_frames`: the correction is fixed,

@@ -63,7 +63,7 @@ struct SessionAlignerParams {
 struct SessionCorrection {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   int64_t frames = 0;
-  bool converged = false;  // no further full-frame alignment needed
+  bool converged = false;  // the correction is fixed: no further solves
 };
 
 // A depth point of the session being aligned (in the rig's uncorrected world frame) and the
@@ -116,20 +116,18 @@ class SessionAligner {
   static std::string keyOf(const DecodedFrame& frame);
   void startSession(const std::string& key, const LabelledOcTree& tree);
   void setReference(std::vector<Eigen::Vector3f> points);
-  void sampleFrame(const DecodedFrame& frame);  // fills samples_
-  // Into session_points_: every session_stride_-th of them, from `offset` modulo the stride.
-  void remember(const std::vector<Eigen::Vector3d>& points, size_t offset);
-  // Point-to-plane ICP of the points against the reference, from *correction; at most
+  // Adds the frame's depth points to session_points_: every session_stride_-th of a pixel grid,
+  // from `offset` modulo the stride.
+  void remember(const DecodedFrame& frame, size_t offset);
+  // Point-to-plane ICP of session_points_ against the reference, from *correction; at most
   // solve_points of them (every k-th, from `offset` modulo k) are matched again, the others keep
   // their last match.
-  AlignmentStep solve(std::vector<SessionPoint>* points, size_t offset,
-                      Eigen::Isometry3d* correction);
+  AlignmentStep solve(size_t offset, Eigen::Isometry3d* correction);
 
   SessionAlignerParams params_;
   std::map<std::string, SessionCorrection> sessions_;  // by "rig/session"
   std::string current_;                                // key the reference belongs to
   std::unique_ptr<Reference> reference_;
-  std::vector<Eigen::Vector3d> samples_;  // scratch: the frame's points, rig world frame
   // The current session's points so far (rig world frame), thinned to max_session_points: each
   // frame adds every session_stride_-th of its samples, and when full every other point goes
   // and the stride doubles, so early and late frames keep equal weight.
