@@ -54,6 +54,10 @@ void DetectionLoop::sync(uint32_t id) {
 }
 
 void DetectionLoop::dropMerged() {
+  // Records only go by a merge or a discard, which the registry counts: most frames have none.
+  const uint64_t erased = map_->registry().recordsErased();
+  if (erased == records_erased_seen_) return;
+  records_erased_seen_ = erased;
   const auto& records = map_->registry().records();
   for (auto it = synced_voxels_.begin(); it != synced_voxels_.end();) {
     if (records.count(it->first)) {
@@ -145,6 +149,7 @@ void DetectionLoop::readStateFrom(std::istream& is) {
   // The k-NN classifier starts empty: knn_session_ stays unset so that the next frame
   // refreshes its samples of every instance.
   synced_voxels_ = std::move(synced);
+  records_erased_seen_ = kNeverChecked;  // the next frame checks the restored ids
 }
 
 void DetectionLoop::writeKnnStateTo(std::ostream& os) const {

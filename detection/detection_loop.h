@@ -72,6 +72,9 @@ class DetectionLoop {
   std::unique_ptr<VisibilityDetector> visibility_;
   std::unique_ptr<KnnChangeClassifier> knn_;
   std::unordered_map<uint32_t, size_t> synced_voxels_;  // id -> footprint size at last sync
+  // InstanceRegistry::recordsErased() when dropMerged last looked for ids gone from the map.
+  static constexpr uint64_t kNeverChecked = ~uint64_t{0};
+  uint64_t records_erased_seen_ = kNeverChecked;
   std::string knn_session_;
 };
 

@@ -1,10 +1,12 @@
 #include "detection/visibility_detector.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <tuple>
 
 #include "detection/core/monitored_instance_io.h"
+#include "mapping/core/view_frustum.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -122,7 +124,14 @@ void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& ins
   t.info.surface_points.clear();  // only the subsample is kept (and persisted)
   t.source_voxels = instance.voxels.size();
   t.evidence.resetFootprint(t.info.voxels.size());
-  t.added_recheck = t.added_pending;
+  view_index_.set(t.info.id, t.info.bbox);
+  t.added_recheck = false;
+  if (t.added_pending) markAddedRecheck(t);
+}
+
+void VisibilityDetector::markAddedRecheck(Tracked& t) {
+  t.added_recheck = true;
+  added_due_.insert(t.info.id);
 }
 
 void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
@@ -146,7 +155,11 @@ void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
   }
 }
 
-void VisibilityDetector::eraseInstance(int64_t id) { tracked_.erase(id); }
+void VisibilityDetector::eraseInstance(int64_t id) {
+  tracked_.erase(id);
+  view_index_.erase(id);
+  added_due_.erase(id);
+}
 
 void VisibilityDetector::recheckAddedAround(const Tracked& removed) {
   // Its space now counts as empty for the new instances of other classes that overlap it: each
@@ -156,7 +169,7 @@ void VisibilityDetector::recheckAddedAround(const Tracked& removed) {
     if (!t.added_pending || t.info.category == removed.info.category ||
         t.info.first_seen_utime <= removed.info.first_seen_utime || !box.intersects(t.info.bbox))
       continue;
-    t.added_recheck = true;
+    markAddedRecheck(t);
     t.added_checks = std::min(t.added_checks, kMaxAddedChecks - 1);
   }
 }
@@ -275,14 +288,40 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     current_session_ = frame.session_id;
   }
   stats_ = FrameStats{};
+  stats_.tracked = static_cast<int32_t>(tracked_.size());
   EvidenceFrame ef(frame, evidence_params_, segment_instances, std::move(distinct));
-  for (auto& [id, t] : tracked_) {
-    ++stats_.tracked;
-    if (t.added_pending && t.added_recheck && t.added_checks < kMaxAddedChecks) {
+  // The instances whose box meets the view's bounds (no other can be in view), merged in id
+  // order with those due an ADDED check; a REMOVED below can flag more of the latter, and
+  // those with a larger id are still visited in this frame, as a scan of all would.
+  Eigen::AlignedBox3d region =
+      frustumBounds(frame.camera, frame.world_T_camera, evidence_params_.max_range);
+  if (!region.isEmpty()) {  // the positions' float arithmetic: a centimetre of slack
+    region.min() -= Eigen::Vector3d::Constant(0.01);
+    region.max() += Eigen::Vector3d::Constant(0.01);
+  }
+  view_index_.query(region, &in_view_);
+  stats_.near_view = static_cast<int32_t>(in_view_.size());
+  size_t next_in_view = 0;
+  int64_t last = std::numeric_limits<int64_t>::min();
+  for (;;) {
+    const auto due = added_due_.upper_bound(last);
+    const int64_t view_id = next_in_view < in_view_.size() ? in_view_[next_in_view]
+                                                           : std::numeric_limits<int64_t>::max();
+    const int64_t due_id = due != added_due_.end() ? *due : std::numeric_limits<int64_t>::max();
+    const int64_t id = std::min(view_id, due_id);
+    if (id == std::numeric_limits<int64_t>::max()) break;
+    last = id;
+    const bool may_be_in_view = id == view_id;
+    if (may_be_in_view) ++next_in_view;
+    auto found = tracked_.find(id);
+    if (found == tracked_.end()) continue;
+    Tracked& t = found->second;
+    if (added_due_.erase(id) && t.added_pending && t.added_recheck &&
+        t.added_checks < kMaxAddedChecks) {
       t.added_recheck = false;
       checkAdded(t, frame, &events);
     }
-    if (!ef.boxMayBeInView(t.info.bbox)) continue;
+    if (!may_be_in_view || !ef.boxMayBeInView(t.info.bbox)) continue;
     ++stats_.in_view;
     stats_.voxels_checked += static_cast<int64_t>(t.info.voxels.size());
     FootprintEvidence e = evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size,
@@ -407,6 +446,12 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
       throw std::runtime_error("visibility detector: instance listed twice");
   }
   tracked_ = std::move(tracked);
+  view_index_.clear();
+  added_due_.clear();
+  for (const auto& [id, t] : tracked_) {
+    view_index_.set(id, t.info.bbox);
+    if (t.added_recheck) added_due_.insert(id);
+  }
   current_session_ = std::move(session);
   session_start_utime_ = session_start;
 }

@@ -18,8 +18,11 @@
 //    laid where a bottle stood); such a REMOVED checks the new instances around it again.
 // The positions checked per instance ("footprint" below): its surface points inside voxels it
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
-// max_footprint_voxels of them. Cost per frame: a frustum test per tracked instance, then
-// bounded per-position work for the instances in view only.
+// max_footprint_voxels of them. Cost per frame: a grid of the tracked boxes
+// (mapping/core/box_grid_index.h) hands out the instances whose box meets the bounds of the
+// view out to evidence_max_range; each gets a frustum test, and those in view bounded
+// per-position work. Instances elsewhere in the map cost nothing, so the cost grows with the
+// instances around the view, not with the map.
 // Each event's box is the box of the central 90 % of the instance's voxel centres on each axis
 // (inside the map's box of the instance), so a few stray voxels far off do not move it off the
 // object. A REMOVED's box is that of the footprint positions its absent episode saw through or
@@ -32,6 +35,7 @@
 #include <map>
 #include <optional>
 #include <ostream>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -42,6 +46,7 @@
 #include "detection/decision/instance_evidence_state.h"
 #include "detection/detection_config.h"
 #include "detection/evidence/footprint_evidence.h"
+#include "mapping/core/box_grid_index.h"
 #include "mapping/core/frame.h"
 
 namespace changemon {
@@ -106,7 +111,8 @@ class VisibilityDetector {
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
 
-  // Checks every tracked instance in view of `frame`; returns the events it decided.
+  // Checks every tracked instance in view of `frame` (and runs the ADDED checks that are due);
+  // returns the events it decided.
   // `segment_instances`: per segment, the map instance it was associated with (see
   // evaluateFootprint); null when unknown.
   std::vector<ChangeEvent> processFrame(const DecodedFrame& frame,
@@ -119,7 +125,8 @@ class VisibilityDetector {
   // Per-frame cost counters of the last processFrame (for benchmarks and tests).
   struct FrameStats {
     int32_t tracked = 0;
-    int32_t in_view = 0;  // passed the frustum test
+    int32_t near_view = 0;  // box met the view's bounds (the grid's answer): the frame's work
+    int32_t in_view = 0;    // of those, passed the frustum test
     int64_t voxels_checked = 0;
   };
   const FrameStats& lastFrameStats() const { return stats_; }
@@ -158,6 +165,8 @@ class VisibilityDetector {
   void checkAdded(Tracked& t, const DecodedFrame& frame, std::vector<ChangeEvent>* events);
   // A REMOVED `removed`: the new instances of other classes overlapping it are checked again.
   void recheckAddedAround(const Tracked& removed);
+  // Flags `t` for an ADDED check on the next frame that visits it.
+  void markAddedRecheck(Tracked& t);
   ChangeEvent makeEvent(const Tracked& t, ChangeKind kind, const DecodedFrame& frame) const;
   MonitoredState stateOf(const Tracked& t) const;
 
@@ -166,6 +175,13 @@ class VisibilityDetector {
   InstanceEvidenceParams state_params_;
   const PriorViews* prior_views_;
   std::map<int64_t, Tracked> tracked_;
+  // What a frame visits, so its cost grows with the instances around the view, not with all
+  // of them: the tracked boxes in a grid (those that miss the view's bounds cannot be in view),
+  // and the ids flagged for an ADDED check (checked whether in view or not). Neither is saved:
+  // readStateFrom rebuilds them.
+  BoxGridIndex view_index_;
+  std::set<int64_t> added_due_;
+  std::vector<int64_t> in_view_;  // scratch
   std::string current_session_;
   int64_t session_start_utime_ = 0;
   FrameStats stats_;

@@ -106,6 +106,37 @@ TEST(RenderedOverlap, OccludedOrAbsentFootprintIsNotVisible) {
   EXPECT_TRUE(out.empty());
 }
 
+// The candidates LabelledMap hands over (the roots whose box meets the view's bounds) give the
+// same overlaps as rendering every record; a root far away is never among them.
+TEST(RenderedOverlap, CandidatesNearTheViewGiveTheSameOverlapsAsAllRecords) {
+  LabelledMap map(everyPixelConfig());
+  for (int i = 0; i < 3; ++i) map.integrate(frame({tableBox(), wall(), kBook}, i));
+  InstanceRegistry& reg = map.registry();
+  const uint32_t book = onlyBook(reg);
+  ASSERT_NE(book, 0u);
+  // A book instance 40 m away (another room of a long-running map).
+  const uint32_t far = reg.createInstance(uint16_t(reg.findCategory("book")), 0, "t0");
+  octomap::OcTreeKey key;
+  ASSERT_TRUE(reg.keyOf(Eigen::Vector3d(40, 0, 1), &key));
+  reg.assignVoxel(key, far);
+  const DecodedFrame f = frame({tableBox(), wall(), kBook}, 3);
+  std::vector<uint32_t> candidates;
+  reg.rootsNear(renderedOverlapRegion(f, RenderedOverlapParams{}), &candidates);
+  EXPECT_EQ(std::find(candidates.begin(), candidates.end(), far), candidates.end());
+  EXPECT_NE(std::find(candidates.begin(), candidates.end(), book), candidates.end());
+  std::vector<RenderedOverlap> all, near;
+  renderedOverlaps(f, reg, wantBooks(reg), RenderedOverlapParams{}, &all);
+  renderedOverlaps(f, reg, wantBooks(reg), RenderedOverlapParams{}, &near, &candidates);
+  ASSERT_FALSE(all.empty());
+  ASSERT_EQ(near.size(), all.size());
+  for (size_t i = 0; i < all.size(); ++i) {
+    EXPECT_EQ(near[i].root, all[i].root);
+    EXPECT_EQ(near[i].segment, all[i].segment);
+    EXPECT_EQ(near[i].hits, all[i].hits);
+    EXPECT_EQ(near[i].visible, all[i].visible);
+  }
+}
+
 // Sparse samples (a few dozen pixels per frame, as n_sample 5000 gives a small object across
 // the room): each frame's samples fall in other voxels of the book's face than the footprint
 // holds, so the voxel test alone misses the book and starts a new instance most frames.

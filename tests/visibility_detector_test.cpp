@@ -638,6 +638,25 @@ TEST(VisibilityDetector, FrustumCullingSkipsInstancesOutOfView) {
   EXPECT_EQ(d.lastFrameStats().tracked, 51);
   EXPECT_EQ(d.lastFrameStats().in_view, 1);
   EXPECT_EQ(d.lastFrameStats().voxels_checked, 15);
+  // 10 m and more to the side, beyond the view's bounds: the grid never hands them out, so a
+  // frame's work does not grow with them.
+  EXPECT_EQ(d.lastFrameStats().near_view, 1);
+
+  // A restored detector rebuilds its grid: the same instance is visited, the others are not.
+  std::stringstream state;
+  d.writeStateTo(state);
+  VisibilityDetector restored{DetectionConfig{}};
+  restored.readStateFrom(state);
+  run(restored, t0, 1, {kBookA});
+  EXPECT_EQ(restored.lastFrameStats().tracked, 51);
+  EXPECT_EQ(restored.lastFrameStats().near_view, 1);
+  EXPECT_EQ(restored.lastFrameStats().in_view, 1);
+  EXPECT_EQ(restored.lastFrameStats().voxels_checked, 15);
+  // A forgotten instance leaves the grid too.
+  restored.eraseInstance(kBookA.id);
+  run(restored, t0, 1, {kBookA});
+  EXPECT_EQ(restored.lastFrameStats().near_view, 0);
+  EXPECT_EQ(restored.lastFrameStats().voxels_checked, 0);
 }
 
 TEST(VisibilityDetector, FootprintSubsampleIsBoundedAndOrderIndependent) {

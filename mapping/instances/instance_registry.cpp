@@ -67,13 +67,16 @@ uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
   InstanceRecord& dst = records_.at(root);
   if (it != records_.end()) {
     InstanceRecord& src = it->second;
+    bool grew = false;
     for (const auto& key : src.footprint) {
       Slot& slot = voxel_owner_.at(packKey(key));
       slot.root = root;
       slot.pos = static_cast<uint32_t>(dst.footprint.size());
       dst.footprint.push_back(key);
-      dst.extendBounds(key);
+      grew |= dst.extendBounds(key);
     }
+    if (grew) index_stale_.push_back(root);
+    index_stale_.push_back(absorbed);
     dst.points_seen += src.points_seen;
     dst.equivalent_points += src.equivalent_points;
     dst.frames_seen += src.frames_seen;
@@ -93,6 +96,7 @@ uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
     dst.sample.merge(src.sample);
     if (dst.state == InstanceState::kTentative) dst.state = src.state;
     records_.erase(it);
+    ++records_erased_;
   }
   maybeConfirm(dst);
   return root;
@@ -130,7 +134,7 @@ void InstanceRegistry::assignVoxel(const octomap::OcTreeKey& key, uint32_t id) {
   if (rec == records_.end()) return;
   voxel_owner_[packed] = Slot{root, static_cast<uint32_t>(rec->second.footprint.size())};
   rec->second.footprint.push_back(key);
-  rec->second.extendBounds(key);
+  if (rec->second.extendBounds(key)) index_stale_.push_back(root);
 }
 
 size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_idle_frames) {
@@ -143,10 +147,43 @@ size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_
       continue;
     }
     for (const auto& key : r.footprint) voxel_owner_.erase(packKey(key));
+    index_stale_.push_back(it->first);
     it = records_.erase(it);
     ++discarded;
+    ++records_erased_;
   }
   return discarded;
+}
+
+Eigen::AlignedBox3d InstanceRegistry::keyBoundsBox(const InstanceRecord& r) const {
+  Eigen::AlignedBox3d box;
+  for (int a = 0; a < 3; ++a)
+    if (r.bounds_lo[a] > r.bounds_hi[a]) return box;
+  for (int a = 0; a < 3; ++a) {
+    box.min()[a] = (double(r.bounds_lo[a]) - 32768.0) * resolution_;
+    box.max()[a] = (double(r.bounds_hi[a]) + 1.0 - 32768.0) * resolution_;
+  }
+  return box;
+}
+
+void InstanceRegistry::syncIndex() {
+  if (index_stale_.empty()) return;
+  std::sort(index_stale_.begin(), index_stale_.end());
+  index_stale_.erase(std::unique(index_stale_.begin(), index_stale_.end()), index_stale_.end());
+  for (uint32_t id : index_stale_) {
+    auto it = records_.find(id);
+    if (it == records_.end())
+      index_.erase(id);
+    else
+      index_.set(id, keyBoundsBox(it->second));
+  }
+  index_stale_.clear();
+}
+
+void InstanceRegistry::rootsNear(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* roots) {
+  syncIndex();
+  index_.query(region, &index_ids_);
+  roots->assign(index_ids_.begin(), index_ids_.end());
 }
 
 void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
@@ -360,6 +397,7 @@ InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
       r.footprint.push_back(unpackKey(packed));
       r.extendBounds(r.footprint.back());
     }
+    reg.index_stale_.push_back(r.id);
     reg.records_[r.id] = std::move(r);
   }
   return reg;

@@ -46,6 +46,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "mapping/core/box_grid_index.h"
 #include "mapping/instances/instance_info.h"
 #include "mapping/instances/instance_union_find.h"
 #include "mapping/instances/point_reservoir.h"
@@ -97,11 +98,14 @@ struct InstanceRecord {
   PointReservoir sample;
 
   bool confirmed() const { return state != InstanceState::kTentative; }
-  void extendBounds(const octomap::OcTreeKey& k) {
+  // Returns whether the key box grew.
+  bool extendBounds(const octomap::OcTreeKey& k) {
+    bool grew = false;
     for (int a = 0; a < 3; ++a) {
-      if (k[a] < bounds_lo[a]) bounds_lo[a] = k[a];
-      if (k[a] > bounds_hi[a]) bounds_hi[a] = k[a];
+      if (k[a] < bounds_lo[a]) bounds_lo[a] = k[a], grew = true;
+      if (k[a] > bounds_hi[a]) bounds_hi[a] = k[a], grew = true;
     }
+    return grew;
   }
 };
 
@@ -155,6 +159,15 @@ class InstanceRegistry {
   // --- reading ---
   const InstanceRecord* instance(uint32_t id) const;  // resolves id to its root; null if none
   const std::map<uint32_t, InstanceRecord>& records() const { return records_; }  // by root id
+  // The roots whose key box (bounds_lo/hi, outer voxel faces) meets `region` (world, m),
+  // ascending: a grid index kept in step with the records, so a frame's culls cost the
+  // instances around its view, not all of them (mapping/core/box_grid_index.h).
+  void rootsNear(const Eigen::AlignedBox3d& region, std::vector<uint32_t>* roots);
+  // World box of a record's key box (empty for a record without voxels).
+  Eigen::AlignedBox3d keyBoundsBox(const InstanceRecord& r) const;
+  // Records erased so far (merged into another, or discarded): a reader holding ids checks
+  // its ids only when this changed.
+  uint64_t recordsErased() const { return records_erased_; }
   // Footprint box (outer voxel faces); false when the footprint is empty.
   bool bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const;
   Eigen::Vector3d voxelCenter(const octomap::OcTreeKey& key) const;
@@ -179,6 +192,9 @@ class InstanceRegistry {
     uint32_t pos = 0;  // index in the owner's footprint vector
   };
   void removeFromFootprint(uint64_t packed, const Slot& slot);
+  // The index follows the records lazily: ids whose key box grew or whose record went are
+  // noted here and brought up to date by the next rootsNear.
+  void syncIndex();
 
   double resolution_;
   RegistryParams params_;
@@ -186,6 +202,10 @@ class InstanceRegistry {
   InstanceUnionFind uf_;
   std::map<uint32_t, InstanceRecord> records_;
   std::unordered_map<uint64_t, Slot> voxel_owner_;  // packKey -> owner
+  BoxGridIndex index_;                              // roots by key box (not saved: rebuilt)
+  std::vector<uint32_t> index_stale_;               // roots to bring up to date in index_
+  std::vector<int64_t> index_ids_;                  // scratch of rootsNear
+  uint64_t records_erased_ = 0;
 };
 
 }  // namespace changemon

@@ -385,10 +385,14 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   std::vector<uint8_t> wanted_class(registry_.categoryCount(), 0);
   for (uint32_t s : order)
     if (segment_class_[s] < wanted_class.size()) wanted_class[segment_class_[s]] = 1;
-  if (!order.empty())
-    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_);
-  else
+  if (!order.empty()) {
+    // Only the instances around the view can show in it (a map of many rooms holds thousands).
+    registry_.rootsNear(renderedOverlapRegion(frame, render_params_), &render_candidates_);
+    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_,
+                     &render_candidates_);
+  } else {
     rendered_.clear();
+  }
   // Every instance the frame shows on labelled pixels was in view, found or not: the
   // registry's consistent-evidence confirmation compares the frames that found it with these.
   for (size_t k = 0; k < rendered_.size(); ++k)

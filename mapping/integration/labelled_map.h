@@ -158,6 +158,7 @@ class LabelledMap {
   std::vector<uint32_t> segment_owner_;
   std::vector<LabelChange> changes_;
   std::vector<RenderedOverlap> rendered_;
+  std::vector<uint32_t> render_candidates_;  // roots near the view (InstanceRegistry::rootsNear)
 };
 
 }  // namespace changemon

@@ -3,11 +3,26 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mapping/core/view_frustum.h"
+
 namespace changemon {
+
+Eigen::AlignedBox3d renderedOverlapRegion(const DecodedFrame& frame,
+                                          const RenderedOverlapParams& params) {
+  // A voxel counts as visible up to the depth max_range plus the tolerance there.
+  const double far_z =
+      params.max_range + params.depth_tolerance + params.depth_tolerance_rel * params.max_range;
+  Eigen::AlignedBox3d box = frustumBounds(frame.camera, frame.world_T_camera, far_z);
+  if (!box.isEmpty()) {  // the voxel centres' float arithmetic: a centimetre of slack
+    box.min() -= Eigen::Vector3d::Constant(0.01);
+    box.max() += Eigen::Vector3d::Constant(0.01);
+  }
+  return box;
+}
 
 void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registry,
                       const std::vector<uint8_t>& wanted_class, const RenderedOverlapParams& params,
-                      std::vector<RenderedOverlap>* out) {
+                      std::vector<RenderedOverlap>* out, const std::vector<uint32_t>* candidates) {
   out->clear();
   const int w = frame.width(), h = frame.height();
   const size_t n = size_t(w) * size_t(h);
@@ -23,9 +38,9 @@ void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registr
   const double res = registry.resolution();
   std::vector<std::pair<int16_t, int>> hits;  // (segment, hits) of one instance, few entries
 
-  for (const auto& [root, rec] : registry.records()) {
+  const auto visit = [&](uint32_t root, const InstanceRecord& rec) {
     if (rec.class_id >= wanted_class.size() || !wanted_class[rec.class_id] || rec.footprint.empty())
-      continue;
+      return;
     // Cull by the key box: every corner behind the near plane or beyond the far one, or all
     // (in front of the camera) off one side of the image.
     {
@@ -49,7 +64,7 @@ void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registr
         top = top && v < 0;
         bottom = bottom && v > float(h);
       }
-      if (all_near || all_far || (all_in_front && (left || right || top || bottom))) continue;
+      if (all_near || all_far || (all_in_front && (left || right || top || bottom))) return;
     }
     hits.clear();
     int visible = 0;
@@ -76,9 +91,17 @@ void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registr
       else
         ++it->second;
     }
-    if (visible == 0) continue;
+    if (visible == 0) return;
     std::sort(hits.begin(), hits.end());
     for (const auto& [s, count] : hits) out->push_back({root, s, count, visible});
+  };
+  if (!candidates) {
+    for (const auto& [root, rec] : registry.records()) visit(root, rec);
+    return;
+  }
+  for (uint32_t root : *candidates) {
+    auto it = registry.records().find(root);
+    if (it != registry.records().end()) visit(root, it->second);
   }
 }
 

@@ -51,9 +51,17 @@ struct RenderedOverlap {
 // For every instance whose class has wanted_class[class_id] != 0, one entry per segment (of any
 // class) holding at least one of its visible voxels, with the instance's visible count. Entries
 // ordered by root, then segment (deterministic); an instance none of whose visible voxels is
-// labelled has none.
+// labelled has none. `candidates`, when given: the only roots to consider, ascending (those
+// whose box meets renderedOverlapRegion(), from InstanceRegistry::rootsNear; the others
+// cannot be visible); null: every record.
 void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registry,
                       const std::vector<uint8_t>& wanted_class, const RenderedOverlapParams& params,
-                      std::vector<RenderedOverlap>* out);
+                      std::vector<RenderedOverlap>* out,
+                      const std::vector<uint32_t>* candidates = nullptr);
+
+// The world box holding every voxel renderedOverlaps can count as visible in `frame`: the
+// view out to max_range plus the depth tolerance there.
+Eigen::AlignedBox3d renderedOverlapRegion(const DecodedFrame& frame,
+                                          const RenderedOverlapParams& params);
 
 }  // namespace changemon
