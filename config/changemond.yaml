@@ -64,6 +64,12 @@ mapping:
   # join it when no instance matches along the ray and no other segment of the frame claimed it
   # (0 .. 1)
   association_fallback_overlap: 0.8
+  # share of each of two instances' visible surface in this frame (footprints rendered into the
+  # image, mapping/integration/rendered_overlap.h) lying in one segment for the two to be united,
+  # unless cannot-linked or one is claimed by a segment of its own: the part of a chair that got a
+  # second instance when seen from another side is too small a share of the chair's segment to
+  # bridge by voxels (0: off) (0 .. 1)
+  association_view_bridge_share: 0.8
   # segment voxels examined per segment and frame in the association (voxels, 1 .. 1000000)
   association_max_samples: 256
   # depth points per frame used to align a later pass (session) to the map built before it,

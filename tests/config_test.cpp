@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -81,7 +82,9 @@ class Mutator {
   template <class T>
   void field(const std::string&, T& v, const std::string&, const std::string&, double lo,
              double hi) {
-    double f = 0.1 + 0.013 * static_cast<double>(index_++);
+    // A different share of the range for each field, wrapping so that a config with many
+    // fields stays inside every range.
+    double f = 0.1 + std::fmod(0.013 * static_cast<double>(index_++), 0.8);
     T candidate = static_cast<T>(lo + (hi - lo) * f);
     if (candidate == v) candidate = static_cast<T>(v + 1 <= hi ? v + 1 : v - 1);
     v = candidate;

@@ -172,6 +172,46 @@ TEST(LabelledMap, BridgingSegmentUnionsTwoInstancesKeepingTheOldestId) {
   EXPECT_EQ(map.registry().instance(older)->frames_seen, 7);
 }
 
+TEST(LabelledMap, APartWithAnInstanceOfItsOwnJoinsWhenItsVisibleSurfaceLiesInTheWhole) {
+  // A long keyboard: first only its left end is seen (an instance of its own), then only the
+  // rest, then the whole. The end is 8 of 60 cm, too small a share of the whole keyboard's
+  // segment to bridge by voxels (association_bridge_overlap), but all of what the camera sees
+  // of it lies in that segment.
+  const Box end{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, -0.22, 0.73), "keyboard"};
+  const Box rest{Eigen::Vector3d(0, -0.2, 0.7), Eigen::Vector3d(0.15, 0.3, 0.73), "keyboard"};
+  const Box whole{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.3, 0.73), "keyboard"};
+  const auto keyboards = [&](double view_bridge_share, int* merges) {
+    MappingConfig c = everyPixelConfig();
+    c.association_view_bridge_share = view_bridge_share;
+    LabelledMap map(c);
+    int64_t t = 0;
+    for (int i = 0; i < 3; ++i, ++t)
+      map.integrate(
+          renderBoxes({tableBox(), end}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+    for (int i = 0; i < 3; ++i, ++t)
+      map.integrate(
+          renderBoxes({tableBox(), rest}, frontView(i), t, t * 1000, "t0", 128, 96, 106.0));
+    const auto before = rootsOfCategory(map.registry(), "keyboard");
+    EXPECT_EQ(before.size(), 2u);
+    *merges = 0;
+    for (int i = 0; i < 2; ++i, ++t)
+      *merges += map.integrate(renderBoxes({tableBox(), whole}, frontView(i), t, t * 1000, "t0",
+                                           128, 96, 106.0))
+                     .merges;
+    std::vector<uint32_t> after = rootsOfCategory(map.registry(), "keyboard");
+    if (after.size() == 1u) {
+      EXPECT_GT(purity(map.registry(), after[0], whole), 0.95);
+      EXPECT_EQ(after[0], before[0]);  // the oldest id stays
+    }
+    return after.size();
+  };
+  int merges = 0;
+  EXPECT_EQ(keyboards(0.0, &merges), 2u);  // off: the voxel bridge alone leaves two
+  EXPECT_EQ(merges, 0);
+  EXPECT_EQ(keyboards(MappingConfig().association_view_bridge_share, &merges), 1u);
+  EXPECT_EQ(merges, 1);
+}
+
 TEST(LabelledMap, TentativeUntilNDiscardAndMinFrames) {
   const Box laptop{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.2, 0.15, 0.72), "laptop"};
   MappingConfig c = everyPixelConfig();

@@ -30,13 +30,14 @@ struct MappingConfig {
   int label_edge_guard_px = 2;     // thing labels bleeding this far over an occluding edge: dropped
   int label_seam_guard_px = 1;     // thing pixels this near a same-class mask: no voxel label vote
   int association_min_voxels = 3;  // smaller segments are not associated (no instance)
-  double association_min_overlap = 0.3;       // share of a segment on an instance to join it
-  double association_fragment_overlap = 0.6;  // ... to join one another segment claimed
-  double association_bridge_overlap = 0.3;    // ... to unite a second instance with its own
-  double association_fallback_overlap = 0.8;  // ... beside it, when nothing matches on the ray
-  int association_max_samples = 256;          // segment voxels examined per segment and frame
-  int label_weight_cap = 16;                  // votes at which a voxel's label saturates
-  int instance_sample_size = 2000;            // reservoir of points kept per instance (k-NN)
+  double association_min_overlap = 0.3;        // share of a segment on an instance to join it
+  double association_fragment_overlap = 0.6;   // ... to join one another segment claimed
+  double association_bridge_overlap = 0.3;     // ... to unite a second instance with its own
+  double association_fallback_overlap = 0.8;   // ... beside it, when nothing matches on the ray
+  double association_view_bridge_share = 0.8;  // ... of two instances' views, to unite them
+  int association_max_samples = 256;           // segment voxels examined per segment and frame
+  int label_weight_cap = 16;                   // votes at which a voxel's label saturates
+  int instance_sample_size = 2000;             // reservoir of points kept per instance (k-NN)
   // --- registration of later passes to the map (mapping/registration/session_aligner.h) ---
   int registration_points = 800;            // depth points per frame used (0: no registration)
   int registration_full_frames = 20;        // first frames of a session: a solve after each
@@ -118,6 +119,13 @@ struct MappingConfig {
             "share of a segment's voxels next to an instance (one voxel in any direction) for "
             "the segment to join it when no instance matches along the ray and no other "
             "segment of the frame claimed it",
+            "", 0.0, 1.0);
+    v.field("association_view_bridge_share", association_view_bridge_share,
+            "share of each of two instances' visible surface in this frame (footprints rendered "
+            "into the image, mapping/integration/rendered_overlap.h) lying in one segment for "
+            "the two to be united, unless cannot-linked or one is claimed by a segment of its "
+            "own: the part of a chair that got a second instance when seen from another side is "
+            "too small a share of the chair's segment to bridge by voxels (0: off)",
             "", 0.0, 1.0);
     v.field("association_max_samples", association_max_samples,
             "segment voxels examined per segment and frame in the association", "voxels", 1,

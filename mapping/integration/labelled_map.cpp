@@ -494,6 +494,45 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       claimed.push_back(v.root);
     }
   }
+  // 4b. Two instances whose surfaces, as this frame shows them, both lie almost all in one
+  // segment are one object (the seat and the back of a chair that got an instance each when
+  // first seen from different sides: the back is too small a share of the chair's segment to
+  // bridge by voxels above, but all of what the camera sees of either lies in it). Both must be
+  // in view: a known book whose mask was missed shows on unlabelled pixels, not in the segment
+  // of the new book beside it, even when that segment took the known book's instance.
+  // A neighbour that is a different object shows in its own segment (it is then claimed) and
+  // is cannot-linked once the two were seen apart.
+  const auto viewShare = [&](uint32_t root, int16_t segment, int* visible) {
+    auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
+                               [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
+    *visible = it != rendered_.end() && it->root == root ? it->visible : 0;
+    for (; it != rendered_.end() && it->root == root; ++it)
+      if (it->segment == segment) return double(it->hits) / double(it->visible);
+    return 0.0;
+  };
+  if (config_.association_view_bridge_share > 0) {
+    for (const RenderedOverlap& r : rendered_) {
+      if (r.segment < 0 || size_t(r.segment) >= n_seg) continue;
+      const uint32_t mine = segment_instance_[size_t(r.segment)];
+      if (mine == 0 || fragment[size_t(r.segment)]) continue;
+      const uint32_t mine_root = registry_.find(mine), other = registry_.find(r.root);
+      if (other == mine_root || isClaimed(r.root) || isClaimed(other)) continue;
+      const InstanceRecord* rec = registry_.instance(other);
+      const double share = config_.association_view_bridge_share;
+      if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
+          r.visible < render_params_.veto_min_visible || r.hits < render_params_.min_hits ||
+          double(r.hits) < share * double(r.visible))
+        continue;
+      int mine_visible = 0;
+      if (viewShare(mine, r.segment, &mine_visible) < share ||
+          mine_visible < render_params_.veto_min_visible)
+        continue;
+      if (registry_.merge(mine_root, other, frame.utime) != 0) {
+        ++result->merges;
+        claimed.push_back(other);
+      }
+    }
+  }
   // 5. The rest are new objects; then every pair of this frame's instances is cannot-linked.
   std::vector<uint32_t> frame_roots;
   for (uint32_t s : order) {
