@@ -293,13 +293,10 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
   // The instances whose box meets the view's bounds (no other can be in view), merged in id
   // order with those due an ADDED check; a REMOVED below can flag more of the latter, and
   // those with a larger id are still visited in this frame, as a scan of all would.
-  Eigen::AlignedBox3d region =
-      frustumBounds(frame.camera, frame.world_T_camera, evidence_params_.max_range);
-  if (!region.isEmpty()) {  // the positions' float arithmetic: a centimetre of slack
-    region.min() -= Eigen::Vector3d::Constant(0.01);
-    region.max() += Eigen::Vector3d::Constant(0.01);
-  }
-  view_index_.query(region, &in_view_);
+  // A centimetre of slack for the positions' float arithmetic.
+  view_index_.query(
+      frustumBounds(frame.camera, frame.world_T_camera, evidence_params_.max_range, 0.01),
+      &in_view_);
   stats_.near_view = static_cast<int32_t>(in_view_.size());
   size_t next_in_view = 0;
   int64_t last = std::numeric_limits<int64_t>::min();

@@ -459,6 +459,25 @@ class ScriptedPriorViews : public PriorViews {
   double observed_, empty_;
 };
 
+// The ADDED check asks the prior views, not the frame: it runs on the next frame even when that
+// frame looks elsewhere (the grid hands out only instances around the view; the due checks are
+// visited besides them).
+TEST(VisibilityDetector, AddedIsCheckedOnTheNextFrameAlsoWhenItLooksElsewhere) {
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  FramePriorViews saw_empty;
+  for (int i = 0; i < 5; ++i) saw_empty.frames.push_back(t0.frame({}));
+  VisibilityDetector d(DetectionConfig{}, &saw_empty);
+  d.upsertInstance(instanceOf(kCup, 9000000));
+  DecodedFrame away = t1.frame({});
+  away.world_T_camera.linear() =
+      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const auto events = d.processFrame(away);
+  EXPECT_EQ(d.lastFrameStats().near_view, 0);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(events[0].instance_id, kCup.id);
+}
+
 TEST(VisibilityDetector, AddedWhenThePartEarlierViewsSawWasClearlyEmpty) {
   const auto added = [](double observed, double empty) {
     ScriptedPriorViews views(observed, empty);

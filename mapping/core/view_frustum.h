@@ -11,9 +11,10 @@
 
 namespace changemon {
 
-// The image size is the intrinsics' (as DecodedFrame::width()); an empty box when the
-// intrinsics are unusable.
+// The image size is the intrinsics' (as DecodedFrame::width()). `margin` grows the box on every
+// side (slack for positions computed in float). An empty box when the intrinsics are unusable.
 Eigen::AlignedBox3d frustumBounds(const CameraIntrinsics& camera,
-                                  const Eigen::Isometry3d& world_T_camera, double far_z);
+                                  const Eigen::Isometry3d& world_T_camera, double far_z,
+                                  double margin = 0.0);
 
 }  // namespace changemon

@@ -501,7 +501,8 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   // in view: a known book whose mask was missed shows on unlabelled pixels, not in the segment
   // of the new book beside it, even when that segment took the known book's instance.
   // A neighbour that is a different object shows in its own segment (it is then claimed) and
-  // is cannot-linked once the two were seen apart.
+  // is cannot-linked once the two were seen apart. Each needs as many visible voxels as the
+  // veto above asks for (veto_min_visible): a share of a handful says nothing.
   const auto viewShare = [&](uint32_t root, int16_t segment, int* visible) {
     auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
                                [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });

@@ -12,12 +12,8 @@ Eigen::AlignedBox3d renderedOverlapRegion(const DecodedFrame& frame,
   // A voxel counts as visible up to the depth max_range plus the tolerance there.
   const double far_z =
       params.max_range + params.depth_tolerance + params.depth_tolerance_rel * params.max_range;
-  Eigen::AlignedBox3d box = frustumBounds(frame.camera, frame.world_T_camera, far_z);
-  if (!box.isEmpty()) {  // the voxel centres' float arithmetic: a centimetre of slack
-    box.min() -= Eigen::Vector3d::Constant(0.01);
-    box.max() += Eigen::Vector3d::Constant(0.01);
-  }
-  return box;
+  // A centimetre of slack for the voxel centres' float arithmetic.
+  return frustumBounds(frame.camera, frame.world_T_camera, far_z, 0.01);
 }
 
 void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registry,
@@ -44,14 +40,12 @@ void renderedOverlaps(const DecodedFrame& frame, const InstanceRegistry& registr
     // Cull by the key box: every corner behind the near plane or beyond the far one, or all
     // (in front of the camera) off one side of the image.
     {
+      const Eigen::AlignedBox3d key_box = registry.keyBoundsBox(rec);
       bool all_near = true, all_far = true, all_in_front = true;
       bool left = true, right = true, top = true, bottom = true;
       for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3f p_world(
-            float(((c & 1) ? rec.bounds_hi[0] + 1 : rec.bounds_lo[0]) - 32768) * float(res),
-            float(((c & 2) ? rec.bounds_hi[1] + 1 : rec.bounds_lo[1]) - 32768) * float(res),
-            float(((c & 4) ? rec.bounds_hi[2] + 1 : rec.bounds_lo[2]) - 32768) * float(res));
-        const Eigen::Vector3f p = rt * p_world + tt;
+        const Eigen::Vector3f p =
+            rt * key_box.corner(Eigen::AlignedBox3d::CornerType(c)).cast<float>() + tt;
         all_near = all_near && p.z() < rmin;
         all_far = all_far && p.z() > rmax + tol0 + tol_rel * rmax;
         if (p.z() <= 1e-3f) {
