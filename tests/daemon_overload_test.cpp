@@ -64,8 +64,8 @@ constexpr double kRetuneS = 5;
 constexpr double kMinOverloadRatio = 3;
 // RSS: the early value is the peak of the first seconds of the minute: the map, the instances
 // and the queue are full by then, and a snapshot has been written (serialising the state takes a
-// transient of several times its 12 MB, which the allocator keeps); later peaks are compared
-// with it. Snapshots every 10 s: one falls in the early window, five more in the rest.
+// transient of about three times its 15 MB, handed back to the OS after each save); later peaks
+// are compared with it. Snapshots every 10 s: one falls in the early window, five more in the rest.
 constexpr double kRssEarlyS = 15;
 constexpr double kSnapshotPeriodS = 10;
 // The daemon's configuration for the offline runs and the live one: every pixel (n_sample 0)

@@ -1,6 +1,7 @@
 #include "daemon/service/change_daemon.h"
 
 #include <fcntl.h>
+#include <malloc.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -380,6 +381,10 @@ bool ChangeDaemon::saveSnapshot() {
   StateMeta meta;
   meta.last_event_seq = journal_.isOpen() ? journal_.lastEventSeq() : published_seq_;
   SaveResult r = store_->save(pipeline_->snapshot(meta));
+  // The snapshot's buffers (a few times the state's size) are free again; glibc keeps freed
+  // heap pages resident unless asked, and over weeks of saves interleaved with the map's own
+  // allocations that slack only grows. Hand the whole free pages back to the OS.
+  malloc_trim(0);
   if (!r.ok) {
     setStateError("snapshot: " + r.error);
     return false;

@@ -122,19 +122,40 @@ std::vector<int64_t> StateStore::generations() const {
 }
 
 std::string StateStore::encode(const StateSnapshot& snapshot) {
-  std::string payload;
-  putSection(payload, kMetaSection, encodeMeta(snapshot.meta));
+  return encodeWithGeneration(snapshot, snapshot.meta.generation);
+}
+
+// One buffer of the file's exact size, the payload written in place and its CRC patched into
+// the header afterwards: a snapshot of the map is tens of MB, and every extra copy (a stamped
+// snapshot, a payload string grown by doubling, then header + payload) was resident at once
+// while the daemon saved.
+std::string StateStore::encodeWithGeneration(const StateSnapshot& snapshot, int64_t generation) {
+  StateMeta meta = snapshot.meta;
+  meta.generation = generation;
+  const std::string meta_text = encodeMeta(meta);
+  auto sectionSize = [](const std::string& name, const std::string& data) {
+    return 4 + name.size() + 8 + data.size();
+  };
+  size_t payload_size = sectionSize(kMetaSection, meta_text);
   for (const auto& [name, data] : snapshot.sections) {
     if (name == kMetaSection) throw std::invalid_argument("state section name 'meta' is reserved");
-    putSection(payload, name, data);
+    payload_size += sectionSize(name, data);
   }
-  std::string out(kMagic, sizeof kMagic);
+  std::string out;
+  out.reserve(kHeaderSize + payload_size);
+  out.append(kMagic, sizeof kMagic);
   putU32(out, kFormatVersion);
   putU32(out, 0);
-  putU64(out, payload.size());
-  putU32(out, crc32c(payload));
-  putU32(out, crc32c(out.data(), out.size()));
-  out += payload;
+  putU64(out, payload_size);
+  out.append(kHeaderSize - out.size(), '\0');  // the two CRCs, patched below
+  putSection(out, kMetaSection, meta_text);
+  for (const auto& [name, data] : snapshot.sections) putSection(out, name, data);
+  const uint32_t payload_crc = crc32c(out.data() + kHeaderSize, payload_size);
+  std::string crcs;
+  putU32(crcs, payload_crc);
+  out.replace(24, 4, crcs);
+  putU32(crcs, crc32c(out.data(), 28));
+  out.replace(28, 4, crcs, 4, 4);
   return out;
 }
 
@@ -227,9 +248,7 @@ SaveResult StateStore::save(const StateSnapshot& snapshot) {
     result.generation = std::max(newest_on_disk, last_generation_) + 1;
     result.path = pathFor(result.generation);
 
-    StateSnapshot stamped = snapshot;
-    stamped.meta.generation = result.generation;
-    const std::string bytes = encode(stamped);
+    const std::string bytes = encodeWithGeneration(snapshot, result.generation);
     writeFileAtomic(result.path, bytes);
     last_generation_ = result.generation;
     result.bytes = bytes.size();
