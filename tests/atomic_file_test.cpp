@@ -34,6 +34,15 @@ TEST(AtomicFile, WritesNewFileWithExactBytes) {
   EXPECT_EQ(countTemporaries(dir.path()), 0);
 }
 
+TEST(AtomicFile, PiecesAreWrittenInOrderAsOneFile) {
+  test::TempDir dir;
+  const std::string big(300000, 'q');  // more than one write() may take at once
+  const std::string tail("\0end", 4);
+  writeFileAtomic(dir / "pieces.bin", std::vector<std::string_view>{"head:", "", big, tail});
+  EXPECT_EQ(readFileBytes(dir / "pieces.bin"), "head:" + big + tail);
+  EXPECT_EQ(countTemporaries(dir.path()), 0);
+}
+
 TEST(AtomicFile, ReplacesExistingFile) {
   test::TempDir dir;
   writeFileAtomic(dir / "f", std::string(10000, 'x'));

@@ -78,6 +78,9 @@ TEST(StateStore, RoundTripsSectionsAndMeta) {
   EXPECT_EQ(loaded.snapshot.meta.last_frame_utime, 1'700'000'000'000'007);
   EXPECT_EQ(loaded.snapshot.meta.config_fingerprint, "fp-7");
   EXPECT_EQ(loaded.snapshot.sections, s.sections);
+  // save() writes the file piece by piece; encode() assembles the same bytes in memory.
+  s.meta.generation = 1;
+  EXPECT_EQ(readFileBytes(saved.path), StateStore::encode(s));
 }
 
 TEST(StateStore, KeepsTheNewestTwoGenerationsAndDeletesOlderOnes) {

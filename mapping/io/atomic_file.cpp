@@ -48,11 +48,15 @@ void fsyncDirectory(const std::string& dir) {
 }
 
 void writeFileAtomic(const std::string& path, const std::string& bytes) {
+  writeFileAtomic(path, std::vector<std::string_view>{bytes});
+}
+
+void writeFileAtomic(const std::string& path, const std::vector<std::string_view>& pieces) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
   int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw FileError("create", tmp, errno);
   try {
-    writeAll(fd, bytes.data(), bytes.size(), tmp);
+    for (std::string_view piece : pieces) writeAll(fd, piece.data(), piece.size(), tmp);
     if (::fsync(fd) != 0) throw FileError("fsync", tmp, errno);
     if (::close(fd) != 0) {
       fd = -1;

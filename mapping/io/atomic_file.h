@@ -7,6 +7,8 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <vector>
 
 namespace changemon {
 
@@ -24,6 +26,9 @@ class FileError : public std::runtime_error {
 
 // Replaces `path` with `bytes` atomically and durably (see above). Throws FileError.
 void writeFileAtomic(const std::string& path, const std::string& bytes);
+// The same with the content given as pieces written one after the other, so that a file
+// assembled from large buffers (the state snapshot's sections) needs no copy of them all.
+void writeFileAtomic(const std::string& path, const std::vector<std::string_view>& pieces);
 
 // fsyncs a directory so that renames, creations and removals inside it survive a crash.
 // Throws FileError.

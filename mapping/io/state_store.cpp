@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
+#include <string_view>
 
 #include "mapping/io/atomic_file.h"
 #include "mapping/io/crc32c.h"
@@ -38,13 +39,6 @@ uint64_t getU64(const std::string& in, size_t at) {
   return v;
 }
 
-void putSection(std::string& out, const std::string& name, const std::string& data) {
-  putU32(out, static_cast<uint32_t>(name.size()));
-  out += name;
-  putU64(out, data.size());
-  out += data;
-}
-
 std::string encodeMeta(const StateMeta& m) {
   JsonWriter w;
   w.beginObject()
@@ -56,6 +50,59 @@ std::string encodeMeta(const StateMeta& m) {
       .endObject();
   return w.str();
 }
+
+// The file as pieces: the header, then per section its framing (name length, name, data
+// length) and a view of its data, which stays where the snapshot holds it. A snapshot of the map
+// is tens of MB; writing the pieces one after the other keeps no second copy of it resident
+// while the daemon saves (the payload's CRC runs over the pieces in order).
+class EncodedState {
+ public:
+  EncodedState(const StateSnapshot& snapshot, int64_t generation) {
+    StateMeta meta = snapshot.meta;
+    meta.generation = generation;
+    meta_text_ = encodeMeta(meta);
+    framing_.reserve(snapshot.sections.size() + 1);
+    pieces_.reserve(2 * snapshot.sections.size() + 3);
+    pieces_.emplace_back();  // the header, once the payload's CRC is known
+    addSection(kMetaSection, meta_text_);
+    for (const auto& [name, data] : snapshot.sections) {
+      if (name == kMetaSection)
+        throw std::invalid_argument("state section name 'meta' is reserved");
+      addSection(name, data);
+    }
+    uint32_t payload_crc = 0;
+    for (size_t i = 1; i < pieces_.size(); ++i)
+      payload_crc = crc32c(pieces_[i].data(), pieces_[i].size(), payload_crc);
+    header_.assign(kMagic, sizeof kMagic);
+    putU32(header_, StateStore::kFormatVersion);
+    putU32(header_, 0);
+    putU64(header_, payload_size_);
+    putU32(header_, payload_crc);
+    putU32(header_, crc32c(header_.data(), header_.size()));
+    pieces_[0] = header_;
+  }
+  EncodedState(const EncodedState&) = delete;  // pieces_ points into framing_ and header_
+  EncodedState& operator=(const EncodedState&) = delete;
+
+  const std::vector<std::string_view>& pieces() const { return pieces_; }
+  size_t size() const { return header_.size() + payload_size_; }
+
+ private:
+  void addSection(const std::string& name, const std::string& data) {
+    std::string& framing = framing_.emplace_back();
+    putU32(framing, static_cast<uint32_t>(name.size()));
+    framing += name;
+    putU64(framing, data.size());
+    pieces_.emplace_back(framing);
+    pieces_.emplace_back(data);
+    payload_size_ += framing.size() + data.size();
+  }
+
+  std::string header_, meta_text_;
+  std::vector<std::string> framing_;  // reserved up front: pieces_ holds views of its strings
+  std::vector<std::string_view> pieces_;
+  uint64_t payload_size_ = 0;
+};
 
 StateMeta decodeMeta(const std::string& text) {
   StateMeta m;
@@ -122,40 +169,10 @@ std::vector<int64_t> StateStore::generations() const {
 }
 
 std::string StateStore::encode(const StateSnapshot& snapshot) {
-  return encodeWithGeneration(snapshot, snapshot.meta.generation);
-}
-
-// One buffer of the file's exact size, the payload written in place and its CRC patched into
-// the header afterwards: a snapshot of the map is tens of MB, and every extra copy (a stamped
-// snapshot, a payload string grown by doubling, then header + payload) was resident at once
-// while the daemon saved.
-std::string StateStore::encodeWithGeneration(const StateSnapshot& snapshot, int64_t generation) {
-  StateMeta meta = snapshot.meta;
-  meta.generation = generation;
-  const std::string meta_text = encodeMeta(meta);
-  auto sectionSize = [](const std::string& name, const std::string& data) {
-    return 4 + name.size() + 8 + data.size();
-  };
-  size_t payload_size = sectionSize(kMetaSection, meta_text);
-  for (const auto& [name, data] : snapshot.sections) {
-    if (name == kMetaSection) throw std::invalid_argument("state section name 'meta' is reserved");
-    payload_size += sectionSize(name, data);
-  }
+  const EncodedState encoded(snapshot, snapshot.meta.generation);
   std::string out;
-  out.reserve(kHeaderSize + payload_size);
-  out.append(kMagic, sizeof kMagic);
-  putU32(out, kFormatVersion);
-  putU32(out, 0);
-  putU64(out, payload_size);
-  out.append(kHeaderSize - out.size(), '\0');  // the two CRCs, patched below
-  putSection(out, kMetaSection, meta_text);
-  for (const auto& [name, data] : snapshot.sections) putSection(out, name, data);
-  const uint32_t payload_crc = crc32c(out.data() + kHeaderSize, payload_size);
-  std::string crcs;
-  putU32(crcs, payload_crc);
-  out.replace(24, 4, crcs);
-  putU32(crcs, crc32c(out.data(), 28));
-  out.replace(28, 4, crcs, 4, 4);
+  out.reserve(encoded.size());
+  for (std::string_view piece : encoded.pieces()) out.append(piece);
   return out;
 }
 
@@ -248,10 +265,10 @@ SaveResult StateStore::save(const StateSnapshot& snapshot) {
     result.generation = std::max(newest_on_disk, last_generation_) + 1;
     result.path = pathFor(result.generation);
 
-    const std::string bytes = encodeWithGeneration(snapshot, result.generation);
-    writeFileAtomic(result.path, bytes);
+    const EncodedState encoded(snapshot, result.generation);
+    writeFileAtomic(result.path, encoded.pieces());
     last_generation_ = result.generation;
-    result.bytes = bytes.size();
+    result.bytes = encoded.size();
 
     // Only now that the new generation is durable may the oldest ones go.
     existing.insert(existing.begin(), result.generation);

@@ -86,7 +86,6 @@ class StateStore {
   static StateSnapshot decode(const std::string& bytes);
 
  private:
-  static std::string encodeWithGeneration(const StateSnapshot& snapshot, int64_t generation);
   void removeStaleTemporaries() const;
 
   std::string dir_;
