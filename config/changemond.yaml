@@ -64,6 +64,11 @@ mapping:
   # join it when no instance matches along the ray and no other segment of the frame claimed it
   # (0 .. 1)
   association_fallback_overlap: 0.8
+  # share of an unclaimed instance's visible surface in this frame (its footprint rendered into the
+  # image) lying in a segment without a match by voxels for the segment to take that instance
+  # (sparse samples that missed its voxels); below almost all, the mask of a neighbour takes an
+  # instance whose own object the segmenter missed in the frame (0 .. 1)
+  association_rendered_share: 0.8
   # share of each of two instances' visible surface in this frame (footprints rendered into the
   # image, mapping/integration/rendered_overlap.h) lying in one segment for the two to be united,
   # unless cannot-linked or one is claimed by a segment of its own: the part of a chair that got a

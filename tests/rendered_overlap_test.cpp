@@ -206,5 +206,38 @@ TEST(RenderedOverlap, SegmentMeetingOnlyAStripOfAVisibleInstanceDoesNotJoinIt) {
   EXPECT_LE(hi.y(), 0.02 + 0.02 + 1e-9);  // the known instance did not grow over b
 }
 
+// The rendered match (step 2c) needs almost all of an instance's view in the segment. Book a
+// (3 cm) got an instance that also took 6 cm of book b beside it, while b was not segmented. Now
+// a is missed and b (24 cm) is segmented: a quarter of b's voxels lie on that instance (too few
+// for a match by voxels), and two thirds of what the camera sees of the instance fall in b's
+// segment. That is b's strip, not a found again: with mapping.association_rendered_share at
+// its default b gets an instance of its own, and at 0.5 b takes a's (which then covers both).
+TEST(RenderedOverlap, SegmentHoldingMostButNotAlmostAllOfAnInstanceViewDoesNotTakeIt) {
+  const Box a_with_strip{Eigen::Vector3d(0, -0.03, 0.7), Eigen::Vector3d(0.15, 0.06, 0.92), "book"};
+  Box a_missed{Eigen::Vector3d(0, -0.03, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  a_missed.labelled = false;
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.24, 0.92), "book"};
+  for (const double share : {MappingConfig().association_rendered_share, 0.5}) {
+    MappingConfig c = everyPixelConfig();
+    c.association_rendered_share = share;
+    LabelledMap map(c);
+    for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), a_with_strip}, i));
+    const uint32_t known = onlyBook(map.registry());
+    ASSERT_NE(known, 0u);
+    int created = 0;
+    for (int i = 5; i < 10; ++i)
+      created += map.integrate(frame({tableBox(), wall(), a_missed, b}, i)).new_instances;
+    Eigen::Vector3d lo, hi;
+    ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
+    if (share > 0.5) {
+      EXPECT_EQ(created, 1) << "b is a new instance in its first frame, then found again";
+      EXPECT_LE(hi.y(), 0.06 + 0.02 + 1e-9) << "the known instance did not grow over b";
+    } else {
+      EXPECT_EQ(created, 0) << "at 0.5, b takes the known instance";
+      EXPECT_GT(hi.y(), 0.2) << "which then spreads over b";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace changemon

@@ -34,6 +34,7 @@ struct MappingConfig {
   double association_fragment_overlap = 0.6;   // ... to join one another segment claimed
   double association_bridge_overlap = 0.3;     // ... to unite a second instance with its own
   double association_fallback_overlap = 0.8;   // ... beside it, when nothing matches on the ray
+  double association_rendered_share = 0.8;     // of an instance's view in a segment, to join it
   double association_view_bridge_share = 0.8;  // ... of two instances' views, to unite them
   int association_max_samples = 256;           // segment voxels examined per segment and frame
   int label_weight_cap = 16;                   // votes at which a voxel's label saturates
@@ -119,6 +120,13 @@ struct MappingConfig {
             "share of a segment's voxels next to an instance (one voxel in any direction) for "
             "the segment to join it when no instance matches along the ray and no other "
             "segment of the frame claimed it",
+            "", 0.0, 1.0);
+    v.field("association_rendered_share", association_rendered_share,
+            "share of an unclaimed instance's visible surface in this frame (its footprint "
+            "rendered into the image) lying in a segment without a match by voxels for the "
+            "segment to take that instance (sparse samples that missed its voxels); below "
+            "almost all, the mask of a neighbour takes an instance whose own object the "
+            "segmenter missed in the frame",
             "", 0.0, 1.0);
     v.field("association_view_bridge_share", association_view_bridge_share,
             "share of each of two instances' visible surface in this frame (footprints rendered "

@@ -116,6 +116,7 @@ RenderedOverlapParams LabelledMap::renderedOverlapParams(const MappingConfig& c)
   RenderedOverlapParams p;
   p.min_range = c.min_range;
   p.max_range = c.max_range;
+  p.min_share = c.association_rendered_share;
   return p;
 }
 

@@ -30,10 +30,13 @@ struct RenderedOverlapParams {
   double depth_tolerance = 0.03;      // m
   double depth_tolerance_rel = 0.02;  // share of the depth added to it
   // The association (labelled_map.h, step 2c) takes an instance for a segment when at least
-  // min_hits of its visible voxels and min_share of them fall in the segment. Measured on the
-  // benchmark's default-noise scenes: 0.5 beat 0.35, 0.6 and 0.7; 3 hits beat 2 and 4.
+  // min_hits of its visible voxels and min_share of them fall in the segment
+  // (mapping.association_rendered_share). Measured with the view bridge on the default-noise,
+  // validation and all benchmark scenes: 0.8 beat 0.5 (the split-free and over-merge figures of
+  // all three sets, removed precision) and was about as good as 0.9 and 0.95 for the map but
+  // better for the detector; 3 hits beat 2 and 4 (measured earlier).
   int min_hits = 3;
-  double min_share = 0.5;
+  double min_share = 0.8;
   // ... and refuses a match by voxels (steps 2, 2b) or a union (step 4) with an instance with
   // at least veto_min_visible visible voxels of which less than veto_share fall in the segment.
   // Measured (default scenes): 0.2 beat 0.1, 0.15, 0.25, 0.3; 5, 10, 20 visible about equal.
