@@ -184,59 +184,59 @@ TEST(RenderedOverlap, NewBookBesideAMissedKnownOneGetsItsOwnInstance) {
   EXPECT_LE(hi.y(), 0.0 + 0.02 + 1e-9);
 }
 
-// Book a's instance took a 2 cm strip of book b in earlier frames (a's mask bled onto b, which
-// was not segmented). Now b is segmented and a is missed: over a third of b's voxels lie on
-// a's instance along the camera rays, but of what the camera sees of that instance only the
-// strip (about a tenth: a is 30 cm wide) falls in b's segment, so b must not join it.
-TEST(RenderedOverlap, SegmentMeetingOnlyAStripOfAVisibleInstanceDoesNotJoinIt) {
-  const Box a_with_strip{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.02, 0.92), "book"};
-  Box a_missed{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+// Book a's instance is built from frames where a's mask also covers a strip of book b beside it
+// (b is not segmented: a_with_strip is a and the strip); then the frames show b segmented and a
+// missed. What those frames did: the instances they created, and how far (y) the known
+// instance reaches.
+struct StripOutcome {
+  int created = 0;
+  double known_max_y = 0;
+};
+StripOutcome missedBookBesideItsStrip(const MappingConfig& config, const Box& a_with_strip,
+                                      const Box& b) {
+  Box a_missed = a_with_strip;
+  a_missed.max.y() = b.min.y();
   a_missed.labelled = false;
-  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.05, 0.92), "book"};
-  LabelledMap map(everyPixelConfig());
+  LabelledMap map(config);
   for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), a_with_strip}, i));
   const uint32_t known = onlyBook(map.registry());
-  ASSERT_NE(known, 0u);
-  int created = 0;
+  EXPECT_NE(known, 0u);
+  StripOutcome out;
   for (int i = 5; i < 10; ++i)
-    created += map.integrate(frame({tableBox(), wall(), a_missed, b}, i)).new_instances;
-  EXPECT_EQ(created, 1);  // b is a new instance in its first frame, then found again
+    out.created += map.integrate(frame({tableBox(), wall(), a_missed, b}, i)).new_instances;
   Eigen::Vector3d lo, hi;
-  ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
-  EXPECT_LE(hi.y(), 0.02 + 0.02 + 1e-9);  // the known instance did not grow over b
+  EXPECT_TRUE(map.registry().bbox(known, &lo, &hi));
+  out.known_max_y = hi.y();
+  return out;
+}
+
+// The strip is 2 cm: over a third of b's voxels lie on a's instance along the camera rays, but
+// of what the camera sees of that instance only the strip (about a tenth: a is 30 cm wide)
+// falls in b's segment, so b must not join it.
+TEST(RenderedOverlap, SegmentMeetingOnlyAStripOfAVisibleInstanceDoesNotJoinIt) {
+  const Box a_with_strip{Eigen::Vector3d(0, -0.3, 0.7), Eigen::Vector3d(0.15, 0.02, 0.92), "book"};
+  const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.05, 0.92), "book"};
+  const StripOutcome out = missedBookBesideItsStrip(everyPixelConfig(), a_with_strip, b);
+  EXPECT_EQ(out.created, 1);  // b is a new instance in its first frame, then found again
+  EXPECT_LE(out.known_max_y, 0.02 + 0.02 + 1e-9);  // the known instance did not grow over b
 }
 
 // The rendered match (step 2c) needs almost all of an instance's view in the segment. Book a
-// (3 cm) got an instance that also took 6 cm of book b beside it, while b was not segmented. Now
-// a is missed and b (24 cm) is segmented: a quarter of b's voxels lie on that instance (too few
-// for a match by voxels), and two thirds of what the camera sees of the instance fall in b's
+// is 3 cm and its strip of b 6 cm; b is 24 cm: a quarter of b's voxels lie on a's instance (too
+// few for a match by voxels), and two thirds of what the camera sees of the instance fall in b's
 // segment. That is b's strip, not a found again: with mapping.association_rendered_share at
 // its default b gets an instance of its own, and at 0.5 b takes a's (which then covers both).
 TEST(RenderedOverlap, SegmentHoldingMostButNotAlmostAllOfAnInstanceViewDoesNotTakeIt) {
   const Box a_with_strip{Eigen::Vector3d(0, -0.03, 0.7), Eigen::Vector3d(0.15, 0.06, 0.92), "book"};
-  Box a_missed{Eigen::Vector3d(0, -0.03, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
-  a_missed.labelled = false;
   const Box b{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.24, 0.92), "book"};
-  for (const double share : {MappingConfig().association_rendered_share, 0.5}) {
-    MappingConfig c = everyPixelConfig();
-    c.association_rendered_share = share;
-    LabelledMap map(c);
-    for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), a_with_strip}, i));
-    const uint32_t known = onlyBook(map.registry());
-    ASSERT_NE(known, 0u);
-    int created = 0;
-    for (int i = 5; i < 10; ++i)
-      created += map.integrate(frame({tableBox(), wall(), a_missed, b}, i)).new_instances;
-    Eigen::Vector3d lo, hi;
-    ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
-    if (share > 0.5) {
-      EXPECT_EQ(created, 1) << "b is a new instance in its first frame, then found again";
-      EXPECT_LE(hi.y(), 0.06 + 0.02 + 1e-9) << "the known instance did not grow over b";
-    } else {
-      EXPECT_EQ(created, 0) << "at 0.5, b takes the known instance";
-      EXPECT_GT(hi.y(), 0.2) << "which then spreads over b";
-    }
-  }
+  MappingConfig c = everyPixelConfig();
+  const StripOutcome strict = missedBookBesideItsStrip(c, a_with_strip, b);
+  EXPECT_EQ(strict.created, 1) << "b is a new instance in its first frame, then found again";
+  EXPECT_LE(strict.known_max_y, 0.06 + 0.02 + 1e-9) << "the known instance did not grow over b";
+  c.association_rendered_share = 0.5;
+  const StripOutcome lenient = missedBookBesideItsStrip(c, a_with_strip, b);
+  EXPECT_EQ(lenient.created, 0) << "at 0.5, b takes the known instance";
+  EXPECT_GT(lenient.known_max_y, 0.2) << "which then spreads over b";
 }
 
 }  // namespace
