@@ -239,5 +239,40 @@ TEST(RenderedOverlap, SegmentHoldingMostButNotAlmostAllOfAnInstanceViewDoesNotTa
   EXPECT_GT(lenient.known_max_y, 0.2) << "which then spreads over b";
 }
 
+// The matches by view (steps 2c and 4b) take only instances near the segment's own points. Here
+// a small book 40 cm in front of a known one (and beside it in the image) is segmented, and the
+// known book's pixels carry its depth but low confidence (mixed pixels, as at a depth edge) and
+// the near book's segment label: the near segment holds all of the known instance's view while
+// none of its points are within d_merge of it. It must get an instance of its own.
+TEST(RenderedOverlap, SegmentWhosePointsAreFarFromAnInstanceDoesNotTakeItByItsView) {
+  const Box near_book{Eigen::Vector3d(-0.45, 0.18, 0.7), Eigen::Vector3d(-0.4, 0.26, 0.85), "book"};
+  LabelledMap map(everyPixelConfig());
+  for (int i = 0; i < 5; ++i) map.integrate(frame({tableBox(), wall(), kBook}, i));
+  const uint32_t known = onlyBook(map.registry());
+  ASSERT_NE(known, 0u);
+  int created = 0;
+  for (int i = 5; i < 10; ++i) {
+    DecodedFrame f = frame({tableBox(), wall(), kBook, near_book}, i);
+    int near_segment = -1, far_segment = -1;
+    for (size_t p = 0; p < f.depth_m.size(); ++p) {
+      const int16_t s = f.segment_index[p];
+      if (s < 0 || f.segments[size_t(s)].category != "book") continue;
+      (f.depth_m[p] < 0.6f ? near_segment : far_segment) = s;
+    }
+    ASSERT_GE(near_segment, 0) << "the near book is in view";
+    ASSERT_GE(far_segment, 0) << "the known book is in view";
+    for (size_t p = 0; p < f.depth_m.size(); ++p)
+      if (f.segment_index[p] == far_segment) {
+        f.segment_index[p] = int16_t(near_segment);
+        f.confidence[p] = kConfidenceLow;
+      }
+    created += map.integrate(f).new_instances;
+  }
+  EXPECT_EQ(created, 1) << "the near book is a new instance in its first frame, then found again";
+  Eigen::Vector3d lo, hi;
+  ASSERT_TRUE(map.registry().bbox(known, &lo, &hi));
+  EXPECT_GE(lo.x(), kBook.min.x() - 0.02 - 1e-9) << "the known instance did not take the near book";
+}
+
 }  // namespace
 }  // namespace changemon

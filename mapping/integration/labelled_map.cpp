@@ -287,6 +287,28 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
     return segment_voxels_[a].size() > segment_voxels_[b].size();
   });
+  // Where each segment's points are, grown by d_merge: the matches by view below (steps 2c, 4b)
+  // take only instances there. A segment's pixels can show a far instance where its own points
+  // are not: a small mask on a chair's edge, whose mixed pixels carry the depth of the books on
+  // a shelf a metre behind, holds all of those books' few visible voxels in its pixels.
+  segment_reach_.assign(n_seg, Eigen::AlignedBox3d());
+  const double reach = std::max(config_.d_merge, config_.resolution);
+  for (uint32_t s : order) {
+    Eigen::AlignedBox3d& box = segment_reach_[s];
+    for (uint32_t v : segment_voxels_[s]) {
+      const octomap::OcTreeKey& key = voxels_[v].key;
+      const Eigen::Vector3d lo((double(key[0]) - 32768.0) * config_.resolution,
+                               (double(key[1]) - 32768.0) * config_.resolution,
+                               (double(key[2]) - 32768.0) * config_.resolution);
+      box.extend(lo);
+      box.extend(lo + Eigen::Vector3d::Constant(config_.resolution));
+    }
+    box.min() -= Eigen::Vector3d::Constant(reach);
+    box.max() += Eigen::Vector3d::Constant(reach);
+  }
+  const auto withinReach = [&](size_t segment, const InstanceRecord& rec) {
+    return segment_reach_[segment].intersects(registry_.keyBoundsBox(rec));
+  };
 
   // 1. Overlap of every segment with the map as it was before this frame. A segment voxel
   // counts for an instance when the instance owns a voxel within d_merge of it along the
@@ -451,7 +473,9 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
           isClaimed(r.root))
         continue;
       const InstanceRecord* rec = registry_.instance(r.root);
-      if (!rec || rec->class_id != segment_class_[size_t(r.segment)]) continue;
+      if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
+          !withinReach(size_t(r.segment), *rec))
+        continue;
       const double share = double(r.hits) / double(r.visible);
       if (r.hits >= render_params_.min_hits && share >= render_params_.min_share)
         render_votes.push_back({uint32_t(r.segment), r.root, r.hits, share});
@@ -522,8 +546,8 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       const InstanceRecord* rec = registry_.instance(other);
       const double share = config_.association_view_bridge_share;
       if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
-          r.visible < render_params_.veto_min_visible || r.hits < render_params_.min_hits ||
-          double(r.hits) < share * double(r.visible))
+          !withinReach(size_t(r.segment), *rec) || r.visible < render_params_.veto_min_visible ||
+          r.hits < render_params_.min_hits || double(r.hits) < share * double(r.visible))
         continue;
       int mine_visible = 0;
       if (viewShare(mine, r.segment, &mine_visible) < share ||

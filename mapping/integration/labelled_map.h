@@ -40,6 +40,7 @@
 // one that showed it (InstanceRegistry::recordInView), for confirmation on consistent evidence.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <istream>
 #include <memory>
@@ -151,6 +152,7 @@ class LabelledMap {
   std::vector<VoxelObservation> voxels_;
   std::vector<int16_t> voxel_segment_;                 // majority segment per unique voxel
   std::vector<std::vector<uint32_t>> segment_voxels_;  // unique voxel indices per segment
+  std::vector<Eigen::AlignedBox3d> segment_reach_;     // its voxels' box grown by d_merge
   std::vector<int64_t> segment_points_;
   std::vector<uint16_t> segment_class_;
   std::vector<uint8_t> segment_monitored_;  // monitored thing segments, sampled or not
