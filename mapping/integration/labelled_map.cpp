@@ -306,8 +306,12 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
     box.min() -= Eigen::Vector3d::Constant(reach);
     box.max() += Eigen::Vector3d::Constant(reach);
   }
-  const auto withinReach = [&](size_t segment, const InstanceRecord& rec) {
-    return segment_reach_[segment].intersects(registry_.keyBoundsBox(rec));
+  // The instance's exact box (from its footprint), not its grow-only key box: that one is
+  // rebuilt tighter on load, and a decision must not change with a restart.
+  const auto withinReach = [&](size_t segment, uint32_t root) {
+    Eigen::Vector3d lo, hi;
+    return registry_.bbox(root, &lo, &hi) &&
+           segment_reach_[segment].intersects(Eigen::AlignedBox3d(lo, hi));
   };
 
   // 1. Overlap of every segment with the map as it was before this frame. A segment voxel
@@ -473,11 +477,10 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
           isClaimed(r.root))
         continue;
       const InstanceRecord* rec = registry_.instance(r.root);
-      if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
-          !withinReach(size_t(r.segment), *rec))
-        continue;
+      if (!rec || rec->class_id != segment_class_[size_t(r.segment)]) continue;
       const double share = double(r.hits) / double(r.visible);
-      if (r.hits >= render_params_.min_hits && share >= render_params_.min_share)
+      if (r.hits >= render_params_.min_hits && share >= render_params_.min_share &&
+          withinReach(size_t(r.segment), r.root))
         render_votes.push_back({uint32_t(r.segment), r.root, r.hits, share});
     }
     std::sort(render_votes.begin(), render_votes.end(),
@@ -546,8 +549,8 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       const InstanceRecord* rec = registry_.instance(other);
       const double share = config_.association_view_bridge_share;
       if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
-          !withinReach(size_t(r.segment), *rec) || r.visible < render_params_.veto_min_visible ||
-          r.hits < render_params_.min_hits || double(r.hits) < share * double(r.visible))
+          r.visible < render_params_.veto_min_visible || r.hits < render_params_.min_hits ||
+          double(r.hits) < share * double(r.visible) || !withinReach(size_t(r.segment), other))
         continue;
       int mine_visible = 0;
       if (viewShare(mine, r.segment, &mine_visible) < share ||
