@@ -14,14 +14,11 @@ namespace {
 
 using test::Box;
 using test::everyPixelConfig;
-using test::lookAt;
 using test::renderBoxes;
 using test::tableBox;
 
 DecodedFrame frontFrame(const std::vector<Box>& boxes, int64_t t) {
-  const Eigen::Vector3d eye(-0.8, 0.05 * std::sin(t * 1.3), 1.0 + 0.03 * std::cos(t * 0.7));
-  return renderBoxes(boxes, lookAt(eye, Eigen::Vector3d(0, 0, 0.8)), t, t * 1000, "t0", 128, 96,
-                     106.0);
+  return renderBoxes(boxes, test::frontView(int(t)), t, t * 1000, "t0", 128, 96, 106.0);
 }
 
 TEST(DetectionLoop, AnInstanceAbsorbedByAMergeIsForgottenAlsoAfterARestore) {

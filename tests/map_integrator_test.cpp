@@ -11,15 +11,9 @@ namespace {
 
 using test::Box;
 using test::everyPixelConfig;
-using test::lookAt;
+using test::frontView;
 using test::renderBoxes;
 using test::tableBox;
-
-// Camera 0.8 m in front of the scene (at x = -0.8), jittered a little per frame.
-Eigen::Isometry3d frontView(int i, double target_y = 0.0) {
-  const Eigen::Vector3d eye(-0.8, 0.05 * std::sin(i * 1.3), 1.0 + 0.03 * std::cos(i * 0.7));
-  return lookAt(eye, Eigen::Vector3d(0, target_y, 0.8));
-}
 
 // Share of an instance's voxels whose centres lie inside the box grown by one voxel.
 double purity(const InstanceRegistry& reg, uint32_t id, const Box& b) {

@@ -292,19 +292,15 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   // are not: a small mask on a chair's edge, whose mixed pixels carry the depth of the books on
   // a shelf a metre behind, holds all of those books' few visible voxels in its pixels.
   segment_reach_.assign(n_seg, Eigen::AlignedBox3d());
-  const double reach = std::max(config_.d_merge, config_.resolution);
+  // Voxel centres grown by half a voxel (outer faces) plus the reach.
+  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(
+      0.5 * config_.resolution + std::max(config_.d_merge, config_.resolution));
   for (uint32_t s : order) {
     Eigen::AlignedBox3d& box = segment_reach_[s];
-    for (uint32_t v : segment_voxels_[s]) {
-      const octomap::OcTreeKey& key = voxels_[v].key;
-      const Eigen::Vector3d lo((double(key[0]) - 32768.0) * config_.resolution,
-                               (double(key[1]) - 32768.0) * config_.resolution,
-                               (double(key[2]) - 32768.0) * config_.resolution);
-      box.extend(lo);
-      box.extend(lo + Eigen::Vector3d::Constant(config_.resolution));
-    }
-    box.min() -= Eigen::Vector3d::Constant(reach);
-    box.max() += Eigen::Vector3d::Constant(reach);
+    for (uint32_t v : segment_voxels_[s]) box.extend(registry_.voxelCenter(voxels_[v].key));
+    if (box.isEmpty()) continue;
+    box.min() -= grow;
+    box.max() += grow;
   }
   // The instance's exact box (from its footprint), not its grow-only key box: that one is
   // rebuilt tighter on load, and a decision must not change with a restart.

@@ -52,6 +52,12 @@ inline Eigen::Isometry3d lookAt(const Eigen::Vector3d& eye, const Eigen::Vector3
   return t;
 }
 
+// Camera 0.8 m in front of the scene (at x = -0.8), jittered a little per frame.
+inline Eigen::Isometry3d frontView(int i, double target_y = 0.0) {
+  const Eigen::Vector3d eye(-0.8, 0.05 * std::sin(i * 1.3), 1.0 + 0.03 * std::cos(i * 0.7));
+  return lookAt(eye, Eigen::Vector3d(0, target_y, 0.8));
+}
+
 inline bool rayBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Box& b, double* t) {
   double t0 = 0, t1 = std::numeric_limits<double>::max();
   for (int a = 0; a < 3; ++a) {
