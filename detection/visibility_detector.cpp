@@ -216,8 +216,9 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   // Where the new instance stands, the earlier views may have seen another object that this
   // detector has since seen gone (a phone laid where a bottle stood, a book where the laptop
   // was): a surface there then was that object's, not this one's, so for this instance it is
-  // empty space like a table top (the map keeps no class for a thing's pixels, see
-  // view_history.h). Only objects of another class, mapped before this one, decided REMOVED.
+  // empty space like a table top. The keyframes' thing classes say so where the segmenter
+  // labelled that object (PriorVoxelVotes::other_thing); this covers the surfaces it left
+  // unlabelled. Only objects of another class, mapped before this one, decided REMOVED.
   std::vector<Eigen::AlignedBox3d> gone;
   for (const auto& [id, r] : tracked_) {
     if (id == t.info.id || r.decided != MonitoredState::kRemoved ||
@@ -237,7 +238,7 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   int32_t seen_empty = 0, seen_own = 0, observed = 0, seen_gone = 0;
   for (size_t i = 0; i < n && i < a.votes.size(); ++i) {
     const PriorVoxelVotes& v = a.votes[i];
-    const int32_t empty = v.empty + v.other_class, occupied = v.own_class + v.occupied;
+    const int32_t empty = seenEmpty(v), occupied = v.own_class + v.occupied;
     if (empty + occupied == 0) continue;
     ++observed;
     if (v.own_class > empty) ++seen_own;

@@ -126,7 +126,7 @@ TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {
   EXPECT_GT(h.bytes(), 10u * 2u * 16u * 12u * 2u);
 }
 
-TEST(ViewHistory, CellsKeepTheStuffClassTheirPixelsAgreeOn) {
+TEST(ViewHistory, CellsKeepTheClassTheirPixelsAgreeOnThingsApartFromStuff) {
   // Left half of the image a "table" (stuff) at 2 m, right half a "cup" (a thing) at 2 m.
   const Eigen::Vector3d eye(0, 0, 1);
   const std::vector<Box> boxes = {
@@ -143,10 +143,13 @@ TEST(ViewHistory, CellsKeepTheStuffClassTheirPixelsAgreeOn) {
   EXPECT_EQ(t.other_class, 1);  // the table was there, not a cup
   EXPECT_EQ(t.own_class, 0);
   EXPECT_EQ(h.query(on_table, as_table).own_class, 1);
-  // A thing's surface is occupied, class unknown: no proof either way.
+  // A thing's surface is counted apart from stuff: the cup's, or another thing's.
   const auto c = h.query(on_cup, as_table);
   EXPECT_EQ(c.occupied, 1);
   EXPECT_EQ(c.own_class + c.other_class, 0);
+  EXPECT_EQ(c.other_thing, 1);
+  EXPECT_EQ(h.query(on_cup, as_cup).own_thing, 1);
+  EXPECT_EQ(h.query(on_cup, as_cup).other_thing + t.own_thing + t.other_thing, 0);
   ViewQuery as_phone;  // a category the keyframes never saw: the table is another class
   as_phone.category = "cell phone";
   EXPECT_EQ(h.query(on_table, as_phone).other_class, 1);
@@ -160,6 +163,55 @@ TEST(ViewHistory, CellsKeepTheStuffClassTheirPixelsAgreeOn) {
   ViewHistory back = ViewHistory::readFrom(ss);
   EXPECT_EQ(back.query(on_table, as_cup).other_class, 1);
   EXPECT_EQ(back.query(on_table, as_table).own_class, 1);
+  EXPECT_EQ(back.query(on_cup, as_cup).own_thing, 1);
+  EXPECT_EQ(back.query(on_cup, as_table).other_thing, 1);
+}
+
+// The bytes of `h` as version 2 wrote them: no kind byte after each class name.
+std::string asVersion2(const ViewHistory& h, const std::vector<std::string>& sessions,
+                       const std::vector<std::string>& classes) {
+  std::stringstream ss;
+  h.writeTo(ss);
+  std::string bytes = ss.str();
+  bytes[4] = 2;  // the version, little-endian after the 4-byte tag
+  size_t at = 8 + 4;
+  for (const auto& s : sessions) at += 4 + s.size();
+  at += 4;
+  for (const auto& c : classes) {
+    at += 4 + c.size();
+    bytes.erase(at, 1);
+  }
+  return bytes;
+}
+
+TEST(ViewHistory, AVersion2HistoryLoadsWithItsClassesAsStuffAndABadKindIsNamed) {
+  const Eigen::Vector3d eye(0, 0, 1);
+  const std::vector<Box> boxes = {
+      {Eigen::Vector3d(2.0, 0.0, -5), Eigen::Vector3d(2.1, 5, 5), "table", false}};
+  ViewHistory h;
+  h.addKeyframe(renderBoxes(boxes, lookAt(eye, eye + Eigen::Vector3d(1, 0, 0)), 1, 1000, "t0"));
+  ASSERT_EQ(h.className(1), "table");
+  std::stringstream v2(asVersion2(h, {"t0"}, {"table"}));
+  ViewHistory back = ViewHistory::readFrom(v2);
+  ViewQuery as_cup;
+  as_cup.category = "cup";
+  const Eigen::Vector3d on_table(2.0, 0.4, 1.0);
+  EXPECT_EQ(back.query(on_table, as_cup).other_class, 1);
+  EXPECT_EQ(back.query(on_table, as_cup).other_thing, 0);
+  // A kind byte other than stuff (0) or thing (1) is named.
+  std::stringstream ss;
+  h.writeTo(ss);
+  std::string bytes = ss.str();
+  const size_t kind_at = 8 + 4 + (4 + 2) + 4 + (4 + 5);
+  ASSERT_EQ(bytes[kind_at], 0);
+  bytes[kind_at] = 7;
+  std::stringstream bad(bytes);
+  try {
+    ViewHistory::readFrom(bad);
+    FAIL() << "accepted class kind 7";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("class kind"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ViewHistory, UnlabelledFramesAndMixedCellsHaveNoClass) {

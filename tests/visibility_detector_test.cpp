@@ -504,8 +504,9 @@ TEST(VisibilityDetector, AddedWhenThePartEarlierViewsSawWasClearlyEmpty) {
 }
 
 TEST(VisibilityDetector, AddedWhereAnObjectOfAnotherClassWasRemoved) {
-  // Earlier views saw a surface at the cup's place of unknown class (a thing's pixels carry
-  // none): a bottle stood there. In t1 the bottle is gone and a phone lies there instead.
+  // Earlier views saw a surface of unknown class at the cup's place (the segmenter missed what
+  // stood there, or its cells mix classes): a bottle stood there. In t1 the bottle is gone and a
+  // phone lies there instead.
   const Object bottle{3, "bottle", kCup.x0, kCup.x1, kCup.u0, kCup.u1};
   const Object phone{9, "cell phone", kCup.x0, kCup.x1, kCup.u0, kCup.u1};
   const auto events_with = [&](const Object& newcomer, bool bottle_goes) {
@@ -580,7 +581,9 @@ TEST(VisibilityDetector, AddedOnASurfaceTheKeyframesSawAsAnotherClass) {
       history.addKeyframe(t0.frame({}, desk_where_the_phone_lies(prior_class)));
     ViewHistoryPriorViews views(history);
     VisibilityDetector d(DetectionConfig{}, &views);
-    d.upsertInstance(instanceOf(phone, 9000000));
+    MonitoredInstance m = instanceOf(phone, 9000000);
+    m.first_session = "t1";
+    d.upsertInstance(m);
     Session t1("t1", 9000000);
     return run(d, t1, 3, {phone});
   };
@@ -590,16 +593,52 @@ TEST(VisibilityDetector, AddedOnASurfaceTheKeyframesSawAsAnotherClass) {
   EXPECT_EQ(on_desk[0].instance_id, 4);
   EXPECT_EQ(on_desk[0].first_evidence_utime, 1000000);
   EXPECT_TRUE(added_after("cell phone").empty());  // the phone was already there
-  EXPECT_TRUE(added_after("book").empty());        // a thing there (or a wrong class): no evidence
   EXPECT_TRUE(added_after("").empty());            // a surface of unknown class: no evidence
+  // A book there in the earlier pass: another object stood where the phone lies now.
+  const auto on_book = added_after("book");
+  ASSERT_EQ(on_book.size(), 1u);
+  EXPECT_EQ(on_book[0].kind, ChangeKind::kAdded);
+}
+
+TEST(VisibilityDetector, AnotherThingClassCountsFromEarlierPassesNotFromItsOwn) {
+  // A cup stands where t0's keyframes saw a book (cells of the thing class "book"). No book
+  // instance was ever confirmed there, so no REMOVED made the space free: the earlier pass's
+  // labels alone say another object stood there, and the cup is ADDED. Keyframes of the cup's
+  // own pass that labelled it "book" (the segmenter's wrong class for this very cup) prove
+  // nothing: with no earlier pass, no ADDED.
+  const auto book_there = [&](SyntheticFrame& s) {
+    s.paint(kCup.u0 - 2, kCup.u1 + 2, kV0 - 2, kV1 + 2, 1.5f, "book");
+  };
+  const auto events_after = [&](bool book_in_earlier_pass) {
+    ViewHistory history;
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    Session& earlier = book_in_earlier_pass ? t0 : t1;
+    for (int i = 0; i < 3; ++i) history.addKeyframe(earlier.frame({}, book_there));
+    ViewHistoryPriorViews views(history);
+    VisibilityDetector d(DetectionConfig{}, &views);
+    const DecodedFrame confirmed = t1.frame({kCup});
+    MonitoredInstance m = instanceOf(kCup, confirmed.utime);
+    m.first_session = "t1";
+    d.upsertInstance(m);
+    auto events = d.processFrame(confirmed);
+    const auto more = run(d, t1, 2, {kCup});
+    events.insert(events.end(), more.begin(), more.end());
+    return events;
+  };
+  const auto replaced = events_after(true);
+  ASSERT_EQ(replaced.size(), 1u);
+  EXPECT_EQ(replaced[0].kind, ChangeKind::kAdded);
+  EXPECT_EQ(replaced[0].instance_id, kCup.id);
+  EXPECT_EQ(replaced[0].first_evidence_utime, 1000000);
+  EXPECT_TRUE(events_after(false).empty());
 }
 
 TEST(VisibilityDetector, ItsOwnPassSeeingTheNewObjectBeforeItWasConfirmedIsNoPriorOccupancy) {
   // t0's keyframes saw the desk where a phone now lies (empty of it); t1's first keyframes saw
-  // the phone itself before the map confirmed it (a thing's cells keep no class: a surface of
-  // unknown class there). Those are the object's own first views, not proof that it was there
-  // before: it is ADDED on t0's evidence. In its first pass, with no earlier pass to go by, the
-  // same unknown surface still counts against ADDED.
+  // the phone itself before the map confirmed it (a surface there, of the phone's class or, in
+  // the segmenter's slips, another). Those are the object's own first views, not proof that it was
+  // there before: it is ADDED on t0's evidence. In its first pass, with no earlier pass to go by,
+  // the same unknown surface still counts against ADDED.
   const Object phone{4, "cell phone", -0.30, -0.26, 38, 46};
   const auto desk = [&](SyntheticFrame& s) {
     s.segment("table", /*is_thing=*/false);

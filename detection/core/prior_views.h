@@ -16,10 +16,19 @@ namespace changemon {
 
 struct PriorVoxelVotes {
   int32_t empty = 0;        // views that saw through the voxel
-  int32_t other_class = 0;  // views with a surface there labelled another class
-  int32_t own_class = 0;    // views with a surface there labelled the instance's class
-  int32_t occupied = 0;     // views with a surface there, class unknown
+  int32_t other_class = 0;  // views with a surface there labelled another (stuff) class
+  // Views of an earlier session with a surface there labelled a thing of another class: another
+  // object stood there then (in the instance's own session that may be this very object under
+  // the segmenter's wrong class, so those views count as occupied).
+  int32_t other_thing = 0;
+  int32_t own_class = 0;  // views with a surface there labelled the instance's class
+  int32_t occupied = 0;   // views with a surface there, class unknown
 };
+
+// Views that saw the voxel empty of the instance: through it, or another object there.
+inline int32_t seenEmpty(const PriorVoxelVotes& v) {
+  return v.empty + v.other_class + v.other_thing;
+}
 
 struct PriorViewAnswer {
   std::vector<PriorVoxelVotes> votes;  // one per voxel asked about
@@ -36,9 +45,9 @@ class PriorViews {
                               int64_t before_utime) const = 0;
   // The same for a new instance first seen in session `own_session`: views of that session saw
   // the instance's own object before it was confirmed (too far, unsegmented, not yet enough
-  // frames) and keep no class for a thing's pixels, so only what they saw empty (seen through,
-  // or a surface of another class) counts from them; a surface of unknown class there counts
-  // from the earlier sessions only. Sources that cannot tell sessions apart answer ask().
+  // frames), so only what they saw empty (seen through, or a surface of another stuff class)
+  // counts from them; a surface of unknown class or of another thing class there counts from
+  // the earlier sessions only. Sources that cannot tell sessions apart answer ask().
   virtual PriorViewAnswer askForNew(const std::vector<Eigen::Vector3f>& voxels,
                                     const std::string& category, double voxel_size,
                                     int64_t before_utime,

@@ -33,17 +33,18 @@ PriorViewAnswer ViewHistoryPriorViews::askForNew(const std::vector<Eigen::Vector
         c.occupied += o.other_class;
         c.other_class += o.other_class;
       } else {
-        c = o;  // no earlier session saw it: its own session's views are all there is
+        c = o;              // no earlier session saw it: its own session's views are all there is
+        c.other_thing = 0;  // ... and another thing class there may be this object
       }
     }
-    a.votes[i].empty = c.empty;
-    a.votes[i].own_class = c.own_class;
-    a.votes[i].other_class = c.other_class;
-    a.votes[i].occupied = c.occupied - c.own_class - c.other_class;
+    PriorVoxelVotes& v = a.votes[i];
+    v.empty = c.empty;
+    v.own_class = c.own_class;
+    v.other_class = c.other_class;
+    v.other_thing = c.other_thing;
+    v.occupied = c.occupied - c.own_class - c.other_class - c.other_thing;
     a.views_with_evidence = std::max(a.views_with_evidence, c.empty + c.occupied);
-    const int32_t seen_empty = c.empty + c.other_class;  // through it, or another object there
-    if (seen_empty > 0 &&
-        (best == voxels.size() || seen_empty > a.votes[best].empty + a.votes[best].other_class))
+    if (seenEmpty(v) > 0 && (best == voxels.size() || seenEmpty(v) > seenEmpty(a.votes[best])))
       best = i;
   }
   if (best == voxels.size()) return a;
@@ -60,7 +61,7 @@ PriorViewAnswer ViewHistoryPriorViews::askForNew(const std::vector<Eigen::Vector
     ViewQuery prefix = q;
     prefix.max_utime = times[mid];
     const ViewCounts c = history_.query(p, prefix);
-    if (c.empty + c.other_class > 0)
+    if (c.empty + c.other_class + c.other_thing > 0)
       hi = mid;
     else
       lo = mid + 1;

@@ -28,11 +28,13 @@ constexpr size_t kMaxClasses = 254;
 const std::string kNoClass;
 }  // namespace
 
-uint8_t ViewHistory::classCode(const std::string& category) {
+uint8_t ViewHistory::classCode(const std::string& category, bool is_thing) {
+  // A category is stuff or a thing by the segmenter's class table, so the name is the key.
   const int found = findClassCode(category);
   if (found > 0) return uint8_t(found);
   if (classes_.size() >= kMaxClasses) return 0;
   classes_.push_back(category);
+  class_is_thing_.push_back(is_thing ? 1 : 0);
   return uint8_t(classes_.size());
 }
 
@@ -84,15 +86,15 @@ void ViewHistory::addKeyframe(const DecodedFrame& frame) {
   std::vector<float> lo(cells, std::numeric_limits<float>::max()), hi(cells, 0.f);
   std::vector<uint16_t> valid(cells, 0), total(cells, 0);
   const bool has_conf = frame.confidence.size() == frame.depth_m.size();
-  // Class codes of the frame's stuff segments, and per cell the first labelled code with its
-  // count (a cell is a few pixels: one running candidate plus the count of pixels that differ:
-  // a thing, unlabelled pixels or another stuff class).
+  // Class codes of the frame's segments, and per cell the first labelled code with its count
+  // (a cell is a few pixels: one running candidate plus the count of pixels that differ:
+  // unlabelled pixels or another class).
   const bool has_labels = frame.segment_index.size() == frame.depth_m.size();
   std::vector<uint8_t> segment_code(frame.segments.size(), 0);
   if (has_labels)
     for (size_t s = 0; s < frame.segments.size(); ++s)
-      if (!frame.segments[s].is_thing && !frame.segments[s].category.empty())
-        segment_code[s] = classCode(frame.segments[s].category);
+      if (!frame.segments[s].category.empty())
+        segment_code[s] = classCode(frame.segments[s].category, frame.segments[s].is_thing);
   std::vector<uint8_t> code(cells, 0);
   std::vector<uint16_t> agree(cells, 0), differ(cells, 0);
   const float rmin = float(params_.min_range), rmax = float(std::min(params_.max_range, 65.0));
@@ -223,10 +225,11 @@ ViewCounts ViewHistory::query(const Eigen::Vector3d& world_point, const ViewQuer
       ++counts.occupied;
       const uint8_t cc = idx < k.class_code.size() ? k.class_code[idx] : 0;
       if (own >= 0 && cc != 0) {
+        const bool thing = class_is_thing_[cc - 1] != 0;
         if (cc == own)
-          ++counts.own_class;
+          ++(thing ? counts.own_thing : counts.own_class);
         else
-          ++counts.other_class;
+          ++(thing ? counts.other_thing : counts.other_class);
       }
     } else
       ++counts.unobserved;  // the cell mixes a nearer and a farther surface around the point
@@ -246,12 +249,16 @@ constexpr char kTag[4] = {'C', 'M', 'V', 'H'};
 }
 
 void ViewHistory::writeTo(std::ostream& os) const {
-  // Version 2 adds the class table and each keyframe's class codes.
-  binio::putHeader(os, kTag, 2);
+  // Version 2 adds the class table and each keyframe's class codes, version 3 a thing flag per
+  // class (cells of version 2 name stuff classes only).
+  binio::putHeader(os, kTag, 3);
   binio::put<uint32_t>(os, static_cast<uint32_t>(sessions_.size()));
   for (const auto& s : sessions_) binio::putString(os, s);
   binio::put<uint32_t>(os, static_cast<uint32_t>(classes_.size()));
-  for (const auto& c : classes_) binio::putString(os, c);
+  for (size_t i = 0; i < classes_.size(); ++i) {
+    binio::putString(os, classes_[i]);
+    binio::put<uint8_t>(os, class_is_thing_[i]);
+  }
   binio::put<uint64_t>(os, keyframes_.size());
   for (const auto& k : keyframes_) {
     binio::put(os, k.utime);
@@ -281,7 +288,7 @@ void ViewHistory::writeTo(std::ostream& os) const {
 }
 
 ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
-  const uint32_t version = binio::getHeader(is, kTag, 2, "view history");
+  const uint32_t version = binio::getHeader(is, kTag, 3, "view history");
   ViewHistory h(params);
   const uint32_t n_sessions = binio::get<uint32_t>(is, "view history session count");
   if (n_sessions > 0xFFFF) throw std::runtime_error("view history: bad session count");
@@ -290,8 +297,12 @@ ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
   if (version >= 2) {
     const uint32_t n_classes = binio::get<uint32_t>(is, "view history class count");
     if (n_classes > kMaxClasses) throw std::runtime_error("view history: bad class count");
-    for (uint32_t i = 0; i < n_classes; ++i)
+    for (uint32_t i = 0; i < n_classes; ++i) {
       h.classes_.push_back(binio::getString(is, "view history class", 4096));
+      const uint8_t thing = version >= 3 ? binio::get<uint8_t>(is, "view history class kind") : 0;
+      if (thing > 1) throw std::runtime_error("view history: bad class kind");
+      h.class_is_thing_.push_back(thing);
+    }
   }
   const uint64_t n = binio::get<uint64_t>(is, "keyframe count");
   if (n > (1u << 24)) throw std::runtime_error("view history: implausible keyframe count");

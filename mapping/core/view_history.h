@@ -8,15 +8,16 @@
 // front (the cell's maximum depth before it), and unobserved otherwise (outside the image,
 // invalid or low-confidence depth, out of range, mixed cell).
 //
-// Each cell also keeps the stuff class (table, shelf, floor ...) its pixels were labelled with
-// when all of them agree (0 when the frame had no labels, or the cell holds a thing, unlabelled
-// pixels or two classes). A query naming a category then splits "seen occupied" into the
-// object's own class and another class: a desk top seen where a phone now lies is occupied in
-// depth alone, but it was the desk, so that space was empty of the phone (what ADDED needs for
-// flat objects, whose volume is within the depth tolerance of the surface they lie on). Only
-// stuff counts: a thing there before (or the segmenter's wrong class for this very object) is
-// no proof of empty space, and a small object the segmenter missed leaves unlabelled pixels,
-// so its cell has no class.
+// Each cell also keeps the class its pixels were labelled with when all of them agree (0 when
+// the frame had no labels, or the cell holds unlabelled pixels or two classes), and whether
+// that class is stuff (table, shelf, floor ...) or a thing (book, cup ...). A query naming a
+// category then splits "seen occupied" by class: a desk top seen where a phone now lies is
+// occupied in depth alone, but it was the desk, so that space was empty of the phone (what
+// ADDED needs for flat objects, whose volume is within the depth tolerance of the surface they
+// lie on). Things are counted apart from stuff (own_thing, other_thing), because a thing of
+// another class there is the segmenter's wrong class for this very object as often as another
+// object: the caller decides which views it trusts for that (detection/core/prior_views.h).
+// A small object the segmenter missed leaves unlabelled pixels, so its cell has no class.
 //
 // Keyframes are taken when the camera moved or turned enough since the last one, or every N
 // frames, or when the session changes. When full, a keyframe is evicted from the most crowded
@@ -52,8 +53,10 @@ struct ViewHistoryParams {
 struct ViewCounts {
   int empty = 0;        // keyframes that saw through the point
   int occupied = 0;     // keyframes that measured a surface at the point (any class)
-  int own_class = 0;    // ... of which the cell's class was the query's category
-  int other_class = 0;  // ... of which the cell's class was another one
+  int own_class = 0;    // ... of which the cell's stuff class was the query's category
+  int other_class = 0;  // ... of which the cell's stuff class was another one
+  int own_thing = 0;    // ... of which the cell's thing class was the query's category
+  int other_thing = 0;  // ... of which the cell's thing class was another one
   int occluded = 0;     // keyframes where something was clearly in front of it
   int unobserved = 0;   // keyframes that did not observe it (outside, invalid, mixed)
 };
@@ -110,14 +113,15 @@ class ViewHistory {
 
  private:
   uint16_t sessionIndex(const std::string& name);
-  uint8_t classCode(const std::string& category);        // 0 once the table is full
-  int findClassCode(const std::string& category) const;  // -1 if never seen
+  uint8_t classCode(const std::string& category, bool is_thing);  // 0 once the table is full
+  int findClassCode(const std::string& category) const;           // -1 if never seen
   void evictOne();
 
   ViewHistoryParams params_;
   std::vector<Keyframe> keyframes_;
   std::vector<std::string> sessions_;
-  std::vector<std::string> classes_;  // class code k > 0 is classes_[k - 1]; at most 254
+  std::vector<std::string> classes_;     // class code k > 0 is classes_[k - 1]; at most 254
+  std::vector<uint8_t> class_is_thing_;  // per classes_ entry: 1 for a thing class
   // Last keyframe's pose and the frames since, for the keyframe decision.
   bool have_last_ = false;
   Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
