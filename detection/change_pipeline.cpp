@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "mapping/io/map_state.h"
+#include "mapping/io/string_sink.h"
 
 namespace changemon {
 namespace {
@@ -131,13 +132,13 @@ StateSnapshot ChangePipeline::snapshot(StateMeta meta) const {
   meta.config_fingerprint = configFingerprint(mapping_config_);
   StateSnapshot snap = labelledMapSnapshot(*map_, meta);
   snap.sections[kRigClocksSection] = encodeRigClocks(decoder_.rigClocks());
-  std::ostringstream detection;
+  StringSink detection;
   loop_->writeStateTo(detection);
-  snap.sections[kDetectionSection] = detection.str();
+  snap.sections[kDetectionSection] = detection.take();
   if (loop_->knn()) {
-    std::ostringstream knn;
+    StringSink knn;
     loop_->writeKnnStateTo(knn);
-    snap.sections[kKnnSection] = knn.str();
+    snap.sections[kKnnSection] = knn.take();
   }
   return snap;
 }

@@ -5,6 +5,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "mapping/io/string_sink.h"
+
 namespace changemon {
 namespace {
 constexpr const char* kViewHistory = "view_history";
@@ -16,17 +18,17 @@ constexpr const char* kProgress = "map_progress";
 
 StateSnapshot mapStateSnapshot(const LabelledOcTree& tree, const InstanceRegistry& registry,
                                const StateMeta& meta,
-                               const std::map<std::string, std::string>& extra_sections) {
+                               std::map<std::string, std::string> extra_sections) {
   StateSnapshot snap;
   snap.meta = meta;
-  snap.sections = extra_sections;
-  std::ostringstream t(std::ios::binary);
+  snap.sections = std::move(extra_sections);
+  StringSink t;
   if (!tree.write(t)) throw std::runtime_error("octree serialization failed");
-  snap.sections[kTreeSection] = t.str();
-  std::ostringstream r(std::ios::binary);
+  snap.sections[kTreeSection] = t.take();
+  StringSink r;
   registry.writeTo(r);
   if (!r) throw std::runtime_error("instance registry serialization failed");
-  snap.sections[kRegistrySection] = r.str();
+  snap.sections[kRegistrySection] = r.take();
   return snap;
 }
 
@@ -63,14 +65,17 @@ MapState restoreMapState(const StateSnapshot& snapshot) {
 
 StateSnapshot labelledMapSnapshot(const LabelledMap& map, StateMeta meta) {
   meta.next_instance_id = map.registry().unionFind().nextId();
-  std::ostringstream v(std::ios::binary);
+  std::map<std::string, std::string> sections;
+  StringSink v;
   map.viewHistory().writeTo(v);
   if (!v) throw std::runtime_error("view history serialization failed");
-  std::ostringstream a(std::ios::binary);
+  sections[kViewHistory] = v.take();
+  StringSink a;
   map.aligner().writeTo(a);
-  const std::string progress = "frames_integrated " + std::to_string(map.framesIntegrated()) + "\n";
-  return mapStateSnapshot(map.tree(), map.registry(), meta,
-                          {{kViewHistory, v.str()}, {kAlignment, a.str()}, {kProgress, progress}});
+  if (!a) throw std::runtime_error("alignment serialization failed");
+  sections[kAlignment] = a.take();
+  sections[kProgress] = "frames_integrated " + std::to_string(map.framesIntegrated()) + "\n";
+  return mapStateSnapshot(map.tree(), map.registry(), meta, std::move(sections));
 }
 
 std::unique_ptr<LabelledMap> restoreLabelledMap(const MappingConfig& config,

@@ -29,10 +29,11 @@ struct MapState {
   std::map<std::string, std::string> extra_sections;
 };
 
-// Serializes the tree and registry into a snapshot (extra sections copied alongside).
+// Serializes the tree and registry into a snapshot, with the extra sections alongside (moved
+// in: a caller with sections to spare passes them with std::move).
 StateSnapshot mapStateSnapshot(const LabelledOcTree& tree, const InstanceRegistry& registry,
                                const StateMeta& meta,
-                               const std::map<std::string, std::string>& extra_sections = {});
+                               std::map<std::string, std::string> extra_sections = {});
 
 // Rebuilds tree and registry; throws std::runtime_error naming the missing or broken section.
 MapState restoreMapState(const StateSnapshot& snapshot);
