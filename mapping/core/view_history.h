@@ -15,8 +15,9 @@
 // occupied in depth alone, but it was the desk, so that space was empty of the phone (what
 // ADDED needs for flat objects, whose volume is within the depth tolerance of the surface they
 // lie on). Things are counted apart from stuff (own_thing, other_thing), because a thing of
-// another class there is the segmenter's wrong class for this very object as often as another
-// object: the caller decides which views it trusts for that (detection/core/prior_views.h).
+// another class there may be the segmenter's wrong class for this very object rather than
+// another object: the caller decides which views it trusts for that
+// (detection/core/prior_views.h).
 // A small object the segmenter missed leaves unlabelled pixels, so its cell has no class.
 //
 // Keyframes are taken when the camera moved or turned enough since the last one, or every N
