@@ -492,8 +492,11 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
       claimed.push_back(v.root);
     }
   }
-  // 3. A segment lying almost entirely on an instance another segment claimed is a piece of a
-  // split mask, not a second object: it joins that instance (and no cannot-link is added).
+  // 3. A segment lying almost entirely on an instance is a piece of a split mask, not a second
+  // object: it joins that instance (and no cannot-link is added). The instance is usually one
+  // another segment claimed; it may also be one the rendered veto kept from this segment in
+  // step 2 (the rest of its object showing elsewhere in the image), and requiring a claim
+  // measured worse (README, "Instances": fragments only onto claimed instances).
   std::vector<uint8_t> fragment(n_seg, 0);
   for (const Vote& v : votes) {
     if (segment_instance_[v.segment] != 0 || v.share < config_.association_fragment_overlap ||
