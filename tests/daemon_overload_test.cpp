@@ -64,7 +64,7 @@ constexpr double kRetuneS = 5;
 constexpr double kMinOverloadRatio = 3;
 // RSS: the early value is the peak of the first seconds of the minute: the map, the instances
 // and the queue are full by then, and a snapshot has been written (serialising the state takes a
-// transient of about three times its 15 MB, handed back to the OS after each save); later peaks
+// transient of about 1.3 times its 15 MB, handed back to the OS after each save); later peaks
 // are compared with it. Snapshots every 10 s: one falls in the early window, five more in the rest.
 constexpr double kRssEarlyS = 15;
 constexpr double kSnapshotPeriodS = 10;

@@ -202,6 +202,7 @@ TEST(ViewHistory, AVersion2HistoryLoadsWithItsClassesAsStuffAndABadKindIsNamed) 
   std::stringstream ss;
   h.writeTo(ss);
   std::string bytes = ss.str();
+  // Tag and version, session count, "t0", class count, "table": then its kind byte.
   const size_t kind_at = 8 + 4 + (4 + 2) + 4 + (4 + 5);
   ASSERT_EQ(bytes[kind_at], 0);
   bytes[kind_at] = 7;

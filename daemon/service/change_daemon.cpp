@@ -381,7 +381,7 @@ bool ChangeDaemon::saveSnapshot() {
   StateMeta meta;
   meta.last_event_seq = journal_.isOpen() ? journal_.lastEventSeq() : published_seq_;
   SaveResult r = store_->save(pipeline_->snapshot(meta));
-  // The snapshot's buffers (a few times the state's size) are free again; glibc keeps freed
+  // The snapshot's buffers (about 1.3 times the state's size) are free again; glibc keeps freed
   // heap pages resident unless asked, and over weeks of saves interleaved with the map's own
   // allocations that slack only grows. Hand the whole free pages back to the OS.
   malloc_trim(0);
