@@ -151,6 +151,20 @@ detection:
   # surface such as the desk where it now lies) before it is reported added; half, so that the
   # voxels where an object touches its support do not make it new (0 .. 1)
   added_min_empty_fraction: 0.5
+  # evidence positions (surface points) of the smallest part of a present instance, seen gone along
+  # the rays an earlier pass saw it present on, that is split off into an instance of its own and
+  # reported removed (a book taken from a row its instance also covers) (0: off)
+  # (positions, 0 .. 100000)
+  part_min_positions: 5
+  # frames of the pass that must see each position of such a part gone (frames, 1 .. 100000)
+  part_min_gone_frames: 2
+  # rays within this angle of a ray on which an earlier pass saw a position present look at the same
+  # side of it: only evidence along them compares the passes (deg, 1 .. 90)
+  part_max_angle_deg: 30.0
+  # a part is decided once its instance has been out of view this long (or the pass ended), on all
+  # the evidence of the visit: the rays that show it present after all often come later, from the
+  # side (s, 0 .. 3600)
+  part_decision_delay_s: 1.0
   # depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2 (0 .. 100)
   depth_noise_sigmas: 2.5
   # pose error between passes added to every depth tolerance (m, 0 .. 1)

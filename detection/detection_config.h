@@ -27,6 +27,11 @@ struct DetectionConfig {
   int min_frame_voxels = 4;           // observed voxels a frame needs to count as evidence
   int max_footprint_voxels = 256;     // footprint subsample per instance (bounds the work)
   double added_min_empty_fraction = 0.5;  // share of a new instance's footprint seen empty before
+  // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
+  int part_min_positions = 5;          // evidence positions of the smallest part split off (0: off)
+  int part_min_gone_frames = 2;        // frames that saw each of them gone
+  double part_max_angle_deg = 30;      // along rays this close to the earlier passes' support
+  double part_decision_delay_s = 1.0;  // decided this long after the last frame that saw it
   // --- visibility detector: sensor and registration tolerances ---
   double depth_noise_sigmas = 2.5;          // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
   double registration_tolerance = 0.015;    // m
@@ -86,6 +91,24 @@ struct DetectionConfig {
             "stuff surface such as the desk where it now lies) before it is reported added; half, "
             "so that the voxels where an object touches its support do not make it new",
             "", 0.0, 1.0);
+    v.field("part_min_positions", part_min_positions,
+            "evidence positions (surface points) of the smallest part of a present instance, seen "
+            "gone along the rays an earlier pass saw it present on, that is split off into an "
+            "instance of its own and reported removed (a book taken from a row its instance also "
+            "covers) (0: off)",
+            "positions", 0, 100000);
+    v.field("part_min_gone_frames", part_min_gone_frames,
+            "frames of the pass that must see each position of such a part gone", "frames", 1,
+            100000);
+    v.field("part_max_angle_deg", part_max_angle_deg,
+            "rays within this angle of a ray on which an earlier pass saw a position present look "
+            "at the same side of it: only evidence along them compares the passes",
+            "deg", 1.0, 90.0);
+    v.field("part_decision_delay_s", part_decision_delay_s,
+            "a part is decided once its instance has been out of view this long (or the pass "
+            "ended), on all the evidence of the visit: the rays that show it present after all "
+            "often come later, from the side",
+            "s", 0.0, 3600.0);
     v.field("depth_noise_sigmas", depth_noise_sigmas,
             "depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2", "", 0.0,
             100.0);

@@ -1,6 +1,7 @@
 #include "detection/detection_loop.h"
 
 #include <algorithm>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -80,6 +81,52 @@ void DetectionLoop::applyStates(const std::vector<ChangeEvent>& events) {
   }
 }
 
+void DetectionLoop::splitGoneParts(const std::vector<GonePart>& parts, const DecodedFrame& frame,
+                                   Events* out) {
+  InstanceRegistry& reg = map_->registry();
+  for (const GonePart& part : parts) {
+    const auto id = static_cast<uint32_t>(part.instance_id);
+    const InstanceRecord* r = reg.instance(id);
+    if (!r || r->id != id) continue;
+    // The voxels of the part's positions, and the instance's other voxels next to them but not
+    // to a voxel seen present (the detector checks a subsample: a large instance has voxels it
+    // never looked at).
+    std::set<uint64_t> gone, kept;
+    std::vector<octomap::OcTreeKey> keys;
+    octomap::OcTreeKey key;
+    // A voxel holding positions of both (the seam between two books) stays.
+    for (const Eigen::Vector3f& c : part.kept)
+      if (reg.keyOf(c.cast<double>(), &key)) kept.insert(packKey(key));
+    for (const Eigen::Vector3f& c : part.gone)
+      if (reg.keyOf(c.cast<double>(), &key) && !kept.count(packKey(key)) &&
+          gone.insert(packKey(key)).second)
+        keys.push_back(key);
+    const auto touches = [](const std::set<uint64_t>& set, const octomap::OcTreeKey& k) {
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const int x = k[0] + dx, y = k[1] + dy, z = k[2] + dz;
+            if (x < 0 || y < 0 || z < 0 || x > 65535 || y > 65535 || z > 65535) continue;
+            if (set.count(packKey(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)))))
+              return true;
+          }
+      return false;
+    };
+    for (const octomap::OcTreeKey& k : r->footprint)
+      if (!gone.count(packKey(k)) && !kept.count(packKey(k)) && touches(gone, k) &&
+          !touches(kept, k))
+        keys.push_back(k);
+    const uint32_t split = map_->splitInstance(id, keys);
+    if (split == 0) continue;
+    const MonitoredInstance part_instance = monitoredInstanceOf(reg, split);
+    const MonitoredInstance rest = monitoredInstanceOf(reg, id);
+    out->visibility.push_back(visibility_->splitOff(part, part_instance, rest, frame));
+    synced_voxels_[split] = part_instance.voxels.size();
+    synced_voxels_[id] = rest.voxels.size();
+    out->splits.push_back({id, split, frame.utime});
+  }
+}
+
 DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   Events out;
   const InstanceRegistry& reg = map_->registry();
@@ -94,6 +141,10 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
     out.visibility = visibility_->processFrame(
         frame, &map_->lastSegmentOwners(),
         [registry](uint32_t a, uint32_t b) { return registry->cannotLink(a, b); });
+    splitGoneParts(visibility_->goneParts(), frame, &out);
+    last_frame_.utime = frame.utime;
+    last_frame_.rig_id = frame.rig_id;
+    last_frame_.session_id = frame.session_id;
   }
   if (knn_) {
     // P_t(i) is the instance as it stands when a session starts: refresh every sample first.
@@ -111,6 +162,9 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
 
 DetectionLoop::Events DetectionLoop::finish() {
   Events out;
+  // The visits still going on end with the input: their parts are decided on what they saw,
+  // stamped with the last frame.
+  if (visibility_) splitGoneParts(visibility_->finishParts(), last_frame_, &out);
   if (knn_) out.knn = knn_->endSession();
   applyStates(config_.detector == "knn" ? out.knn : out.visibility);
   return out;

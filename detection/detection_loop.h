@@ -35,9 +35,16 @@ class DetectionLoop {
   // `map` must outlive the loop.
   DetectionLoop(const DetectionConfig& config, LabelledMap* map, Detectors which);
 
+  // A part of an instance split off into an instance of its own (VisibilityDetector::goneParts),
+  // whose REMOVED is among the visibility events.
+  struct Split {
+    int64_t from = 0, part = 0;
+    int64_t utime = 0;
+  };
   struct Events {
     std::vector<ChangeEvent> visibility;
     std::vector<ChangeEvent> knn;
+    std::vector<Split> splits;
   };
   // Call right after map->integrate(frame) for the same frame.
   Events afterIntegrate(const DecodedFrame& frame);
@@ -65,6 +72,9 @@ class DetectionLoop {
   void sync(uint32_t id);
   void dropMerged();
   void applyStates(const std::vector<ChangeEvent>& events);
+  // Splits the visibility detector's gone parts off their instances in the map; their REMOVED
+  // events are stamped with `frame`'s time, rig and session.
+  void splitGoneParts(const std::vector<GonePart>& parts, const DecodedFrame& frame, Events* out);
 
   DetectionConfig config_;
   LabelledMap* map_;
@@ -76,6 +86,7 @@ class DetectionLoop {
   static constexpr uint64_t kNeverChecked = ~uint64_t{0};
   uint64_t records_erased_seen_ = kNeverChecked;
   std::string knn_session_;
+  DecodedFrame last_frame_;  // time, rig and session of the last frame (for finish())
 };
 
 }  // namespace changemon

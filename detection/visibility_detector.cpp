@@ -1,6 +1,7 @@
 #include "detection/visibility_detector.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <tuple>
@@ -30,8 +31,9 @@ constexpr double kAddedMinObservedShare = 0.25;
 
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
-// the count of positions (surface points or voxels) each footprint subsample was drawn from.
-constexpr uint32_t kDetectorVersion = 3;
+// the count of positions (surface points or voxels) each footprint subsample was drawn from;
+// version 4 adds each instance's ray memory (RayChangeMemory).
+constexpr uint32_t kDetectorVersion = 4;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
@@ -114,7 +116,11 @@ VisibilityDetector::VisibilityDetector(const DetectionConfig& config, const Prio
     : config_(config),
       evidence_params_(FootprintEvidenceParams::fromConfig(config)),
       state_params_(InstanceEvidenceParams::fromConfig(config)),
-      prior_views_(prior_views) {}
+      prior_views_(prior_views) {
+  ray_params_.setMaxAngle(config.part_max_angle_deg);
+  ray_params_.min_gone_frames = config.part_min_gone_frames;
+  ray_params_.min_part_positions = config.part_min_positions;
+}
 
 void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& instance) {
   t.info = instance;
@@ -275,6 +281,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
     std::function<bool(uint32_t, uint32_t)> distinct) {
   std::vector<ChangeEvent> events;
+  gone_parts_.clear();
   if (frame.session_id != current_session_ || session_start_utime_ == 0) {
     if (frame.session_id != current_session_) {
       session_start_utime_ = frame.utime;
@@ -282,9 +289,15 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
       // still there an hour later (finding that out is this pass's job), so its evidence starts
       // from no less than the neutral prior instead of the lower clamp; within a pass the clamp
       // still keeps a moment's contradiction from removing what was just seen.
-      if (!current_session_.empty())
-        for (auto& [id, t] : tracked_)
+      if (!current_session_.empty()) {
+        // The last pass's parts are decided on all its evidence before its rays become the
+        // earlier passes' rays.
+        decideParts(std::numeric_limits<int64_t>::max());
+        for (auto& [id, t] : tracked_) {
           if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
+          t.rays.startPass();
+        }
+      }
     }
     current_session_ = frame.session_id;
   }
@@ -325,6 +338,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     FootprintEvidence e = evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size,
                                             &per_voxel_, static_cast<uint32_t>(t.info.id));
     FrameVerdict verdict = t.evidence.update(e, per_voxel_, frame.utime, state_params_);
+    bool rays_recorded = false;
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
     if (t.decided == MonitoredState::kPresent) {
       // Hysteresis: an instance seen back after a REMOVED (put back, or a false alarm that
@@ -339,17 +353,142 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
         events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
         recheckAddedAround(t);
       }
+    } else if (t.split_part) {
+      recordRays(t, frame);
+      if (t.rays.backAlongGoneRays(state_params_.min_evidence_frames) >=
+          state_params_.min_coverage * double(t.info.voxels.size())) {
+        t.decided = MonitoredState::kPresent;
+        t.split_part = false;
+        ++t.returns;
+        events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
+      }
+      rays_recorded = true;
     } else if (t.evidence.returnDecided(state_params_)) {
       t.decided = MonitoredState::kPresent;
       ++t.returns;
       events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
     }
+    if (!rays_recorded && t.decided == MonitoredState::kPresent && config_.part_min_positions > 0)
+      recordRays(t, frame);
     if (trace_.on_frame)
       trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
                        t.evidence.coverage(), t.evidence.absentEpisode().frames, t.supported_frames,
                        t.decided, &t.info.voxels, &per_voxel_});
   }
+  decideParts(frame.utime);
   return events;
+}
+
+void VisibilityDetector::decideParts(int64_t utime) {
+  const auto delay = static_cast<int64_t>(config_.part_decision_delay_s * 1e6);
+  for (auto it = part_due_.begin(); it != part_due_.end();) {
+    auto found = tracked_.find(*it);
+    if (found == tracked_.end() || found->second.decided != MonitoredState::kPresent) {
+      it = part_due_.erase(it);
+      continue;
+    }
+    Tracked& t = found->second;
+    if (utime != std::numeric_limits<int64_t>::max() && utime - t.last_ray_utime < delay) {
+      ++it;
+      continue;
+    }
+    it = part_due_.erase(it);
+    t.part_due = false;
+    // Neighbouring surface points of one part: within a voxel and a half (the subsample's
+    // spacing on a small object is about a voxel).
+    RayChangeParams params = ray_params_;
+    params.link_distance = 1.5 * t.info.voxel_size;
+    std::vector<RayChangeMemory::Key> part = t.rays.gonePart(params);
+    if (part.empty()) continue;
+    std::vector<RayChangeMemory::Key> kept;
+    for (const RayChangeMemory::Key& k : t.rays.presentNowKeys())
+      if (!std::binary_search(part.begin(), part.end(), k)) kept.push_back(k);
+    // The rest of the instance must be seen there, and be no smaller: a mostly gone instance is
+    // the whole-instance evidence's to decide.
+    if (kept.size() < part.size()) continue;
+    GonePart g;
+    g.instance_id = t.info.id;
+    for (const auto& k : part) g.gone.push_back(RayChangeMemory::positionOf(k));
+    for (const auto& k : kept) g.kept.push_back(RayChangeMemory::positionOf(k));
+    gone_parts_.push_back(std::move(g));
+  }
+}
+
+std::vector<GonePart> VisibilityDetector::finishParts() {
+  gone_parts_.clear();
+  decideParts(std::numeric_limits<int64_t>::max());
+  return gone_parts_;
+}
+
+void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
+  const Eigen::Vector3f eye = frame.world_T_camera.translation().cast<float>();
+  bool any = false;
+  for (size_t i = 0; i < t.info.voxels.size() && i < per_voxel_.size(); ++i) {
+    const VoxelEvidence e = per_voxel_[i];
+    if (e != VoxelEvidence::kSupport && e != VoxelEvidence::kSeenThrough &&
+        e != VoxelEvidence::kOtherClass)
+      continue;
+    const Eigen::Vector3f& p = t.info.voxels[i];
+    t.rays.record(RayChangeMemory::keyOf(p), (p - eye).normalized(), e == VoxelEvidence::kSupport,
+                  frame.utime, ray_params_);
+    any = true;
+  }
+  if (!any) return;
+  t.last_ray_utime = frame.utime;
+  if (t.decided != MonitoredState::kPresent) return;
+  // Only an instance an earlier pass saw has earlier rays to compare with. Its part is decided
+  // once this visit is over (decideParts): the rays that show a voxel present after all often
+  // come later in the visit, from the side.
+  if (t.info.first_session == current_session_ || t.part_due) return;
+  t.part_due = true;
+  part_due_.insert(t.info.id);
+}
+
+ChangeEvent VisibilityDetector::splitOff(const GonePart& part,
+                                         const MonitoredInstance& part_instance,
+                                         const MonitoredInstance& rest, const DecodedFrame& frame) {
+  Tracked& from = tracked_.at(part.instance_id);
+  std::vector<RayChangeMemory::Key> keys;
+  for (const Eigen::Vector3f& c : part.gone) keys.push_back(RayChangeMemory::keyOf(c));
+  std::sort(keys.begin(), keys.end());
+  const int32_t gone_frames = from.rays.minGoneFrames(keys);
+  const int64_t first_gone = from.rays.firstGoneUtime(keys);
+  const int64_t last_present = from.rays.lastPresentUtime(keys);
+  RayChangeMemory part_rays = from.rays.extract(keys);
+  // What stays keeps its evidence so far, on its new footprint.
+  const int64_t last_seen = from.evidence.lastSeenUtime();
+  adoptFootprint(from, rest);
+  from.info.last_seen_utime = std::max(last_seen, rest.last_seen_utime);
+
+  Tracked t;
+  const double log_odds =
+      std::min(state_params_.logodds_max, gone_frames * state_params_.logodds_seen_through);
+  t.added_pending = false;  // known since the earlier pass: never new
+  t.evidence = InstanceEvidenceState(0, last_present);
+  adoptFootprint(t, part_instance);
+  // Its evidence positions are the ones seen gone: a return must be seen where they were (the
+  // part's voxels also hold a sliver of the neighbour that stays).
+  t.info.voxels = footprintSubsample(part.gone, static_cast<size_t>(config_.max_footprint_voxels));
+  t.source_positions = part.gone.size();
+  t.evidence.resetFootprint(t.info.voxels.size());
+  t.evidence.startRemoved(log_odds);
+  t.decided = MonitoredState::kRemoved;
+  t.split_part = true;
+  t.rays = std::move(part_rays);
+  t.supported_frames = from.supported_frames;
+  Tracked& y = tracked_.insert_or_assign(part_instance.id, std::move(t)).first->second;
+  recheckAddedAround(y);
+
+  // Its own evidence: its positions are the ones seen gone, all observed, all contradicted
+  // (and none seen present along those rays); its box is where they lie.
+  ChangeEvent ev = makeEvent(y, ChangeKind::kRemoved, frame);
+  ev.confidence = static_cast<float>(1.0 / (1.0 + std::exp(-log_odds)));
+  ev.observed_fraction = 1.0f;
+  ev.contradicted_fraction = 1.0f;
+  ev.evidence_frames = gone_frames;
+  ev.last_seen_utime = last_present;
+  ev.first_evidence_utime = first_gone;
+  return ev;
 }
 
 MonitoredState VisibilityDetector::stateOf(const Tracked& t) const {
@@ -400,6 +539,10 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
     binio::put<uint8_t>(os, t.added_recheck);
     binio::put(os, t.added_checks);
     binio::put<uint8_t>(os, t.added);
+    t.rays.writeTo(os);
+    binio::put(os, t.last_ray_utime);
+    binio::put<uint8_t>(os, t.part_due);
+    binio::put<uint8_t>(os, t.split_part);
   }
 }
 
@@ -440,15 +583,23 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
     t.added_recheck = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
     t.added_checks = binio::get<int32_t>(is, "tracked instance added checks");
     t.added = binio::get<uint8_t>(is, "tracked instance added flags") != 0;
+    if (version >= 4) {
+      t.rays = RayChangeMemory::readFrom(is);
+      t.last_ray_utime = binio::get<int64_t>(is, "tracked instance last ray utime");
+      t.part_due = binio::get<uint8_t>(is, "tracked instance part flag") != 0;
+      t.split_part = binio::get<uint8_t>(is, "tracked instance part flag") != 0;
+    }
     if (!tracked.emplace(t.info.id, std::move(t)).second)
       throw std::runtime_error("visibility detector: instance listed twice");
   }
   tracked_ = std::move(tracked);
   view_index_.clear();
   added_due_.clear();
+  part_due_.clear();
   for (const auto& [id, t] : tracked_) {
     view_index_.set(id, t.info.bbox);
     if (t.added_recheck) added_due_.insert(id);
+    if (t.part_due) part_due_.insert(id);
   }
   current_session_ = std::move(session);
   session_start_utime_ = session_start;

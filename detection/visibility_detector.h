@@ -44,6 +44,7 @@
 #include "detection/core/monitored_instance.h"
 #include "detection/core/prior_views.h"
 #include "detection/decision/instance_evidence_state.h"
+#include "detection/decision/ray_change_memory.h"
 #include "detection/detection_config.h"
 #include "detection/evidence/footprint_evidence.h"
 #include "mapping/core/box_grid_index.h"
@@ -93,6 +94,15 @@ struct AddedCheckTrace {
   bool added = false;
 };
 
+// A part of a present instance that this pass saw gone along the rays an earlier pass saw it
+// present on (RayChangeMemory): the detection loop splits it off in the map and hands it back
+// (VisibilityDetector::splitOff), which reports it removed.
+struct GonePart {
+  int64_t instance_id = 0;
+  std::vector<Eigen::Vector3f> gone;  // its evidence positions seen gone
+  std::vector<Eigen::Vector3f> kept;  // the instance's positions this pass saw present
+};
+
 struct DetectorTrace {
   std::function<void(const InstanceFrameTrace&)> on_frame;
   std::function<void(const AddedCheckTrace&)> on_added_check;
@@ -118,6 +128,20 @@ class VisibilityDetector {
   std::vector<ChangeEvent> processFrame(const DecodedFrame& frame,
                                         const std::vector<uint32_t>* segment_instances = nullptr,
                                         std::function<bool(uint32_t, uint32_t)> distinct = nullptr);
+
+  // The parts the last processFrame found gone (at most one per instance). A part is decided
+  // when its instance's visit is over: part_decision_delay_s after the last frame that saw it,
+  // or when the next pass starts.
+  const std::vector<GonePart>& goneParts() const { return gone_parts_; }
+  // End of input: the parts of every visit not yet over are decided now.
+  std::vector<GonePart> finishParts();
+  // The map split `part` off its instance as `part_instance`, and `rest` is what remains of it:
+  // tracks the part as removed and the rest with its new footprint, and returns the part's
+  // REMOVED. Its evidence is the part's own: every voxel seen gone in `evidence_frames` frames
+  // or more along the earlier rays (confidence: the log-odds of absence after that many
+  // seen-through frames), and the box is where the part lies.
+  ChangeEvent splitOff(const GonePart& part, const MonitoredInstance& part_instance,
+                       const MonitoredInstance& rest, const DecodedFrame& frame);
 
   std::optional<InstanceDecisionStatus> status(int64_t id) const;
   std::vector<InstanceDecisionStatus> statuses() const;  // by id
@@ -158,7 +182,19 @@ class VisibilityDetector {
     bool added_recheck = false;    // footprint changed since the last ADDED check
     int32_t added_checks = 0;
     bool added = false;
+    RayChangeMemory rays;        // per footprint voxel, the rays that saw it present or gone
+    int64_t last_ray_utime = 0;  // last frame that gave ray evidence
+    bool part_due = false;       // a part check is due when this visit is over
+    // Split off its instance as a part seen gone (splitOff): it returns when seen present again
+    // along the rays that saw it gone, not on the whole-instance evidence (from the side, the
+    // neighbour that stays supports it).
+    bool split_part = false;
   };
+  // Folds the frame's per-voxel evidence on `t` into its ray memory, and notes a gone part.
+  void recordRays(Tracked& t, const DecodedFrame& frame);
+  // Checks the instances whose visit ended part_decision_delay_s before `utime` (all of them at
+  // int64 max) for a gone part, into gone_parts_.
+  void decideParts(int64_t utime);
 
   void adoptFootprint(Tracked& t, const MonitoredInstance& instance);
   // Checks prior views for free space where `t` now is; emits ADDED when they saw it empty.
@@ -187,6 +223,9 @@ class VisibilityDetector {
   FrameStats stats_;
   DetectorTrace trace_;
   std::vector<VoxelEvidence> per_voxel_;  // scratch
+  RayChangeParams ray_params_;
+  std::vector<GonePart> gone_parts_;  // found by the last processFrame
+  std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)
 };
 
 // The footprint subsample used by the detectors: all voxels when there are at most

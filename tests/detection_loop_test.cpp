@@ -55,5 +55,103 @@ TEST(DetectionLoop, AnInstanceAbsorbedByAMergeIsForgottenAlsoAfterARestore) {
   }
 }
 
+// A row of books the earlier pass saw as one (the segmenter's mask spanned them), and the later
+// pass without its left third: that part is split off into an instance of its own and reported
+// removed; what stays keeps the instance and stays present.
+TEST(DetectionLoop, ABookTakenFromARowItsInstanceAlsoCoveredIsSplitOffAndReportedRemoved) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box row{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  const Box stays{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  const Box taken{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, -0.05, 0.9), "book"};
+  for (bool at_end : {false, true}) {
+    LabelledMap map(everyPixelConfig());
+    DetectionConfig config;
+    // Decided 5 frames (5 ms here) after the row left the view, or at the end of input.
+    config.part_decision_delay_s = at_end ? 1.0 : 0.005;
+    DetectionLoop loop(config, &map, {true, false});
+    int64_t t = 0;
+    std::vector<ChangeEvent> events;
+    const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
+                          double target_y = 0) {
+      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 1000,
+                                         session, 128, 96, 106.0);
+      ++t;
+      map.integrate(f);
+      DetectionLoop::Events ev = loop.afterIntegrate(f);
+      events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
+    };
+    for (int i = 0; i < 8; ++i) step({tableBox(), wall, row}, "t0");
+    uint32_t id = 0;
+    for (const auto& [root, rec] : map.registry().records())
+      if (map.registry().category(rec.class_id).name == "book") id = root;
+    ASSERT_NE(id, 0u);
+    ASSERT_TRUE(events.empty());
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, stays}, "t1");
+    EXPECT_TRUE(events.empty()) << "decided only once the visit is over";
+    if (at_end) {
+      DetectionLoop::Events last = loop.finish();
+      events.insert(events.end(), last.visibility.begin(), last.visibility.end());
+      ASSERT_EQ(last.splits.size(), 1u);
+    } else {
+      for (int i = 0; i < 8; ++i) step({tableBox(), wall, stays}, "t1", 5.0);  // looks away
+    }
+    ASSERT_EQ(events.size(), 1u) << "at end " << at_end;
+    const ChangeEvent& e = events[0];
+    EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+    EXPECT_EQ(e.category, "book");
+    EXPECT_NE(e.instance_id, int64_t(id));
+    EXPECT_EQ(e.session_id, "t1");
+    EXPECT_GE(e.evidence_frames, 2);
+    EXPECT_GT(e.confidence, 0.85f);
+    EXPECT_FLOAT_EQ(e.contradicted_fraction, 1.0f);
+    EXPECT_EQ(e.last_seen_utime / 1000, 7) << "the last frame of t0 that saw it";
+    // Where the taken book was: left of y = -0.05, none of the books that stay.
+    EXPECT_GE(e.bbox_min[1], -0.16);
+    EXPECT_LE(e.bbox_max[1], -0.03);
+    // The map: the part is an instance of its own, removed, that can never join the row again.
+    const auto part = uint32_t(e.instance_id);
+    ASSERT_TRUE(map.registry().instance(part));
+    EXPECT_EQ(map.registry().instance(part)->state, InstanceState::kRemoved);
+    EXPECT_EQ(map.registry().instance(id)->state, InstanceState::kPresent);
+    EXPECT_TRUE(map.registry().cannotLink(id, part));
+    EXPECT_EQ(loop.visibility()->status(part)->state, MonitoredState::kRemoved);
+    EXPECT_EQ(loop.visibility()->status(id)->state, MonitoredState::kPresent);
+    // More frames of the row that stays: nothing else is decided.
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, stays}, "t1");
+    for (int i = 0; i < 8; ++i) step({tableBox(), wall, stays}, "t1", 5.0);
+    EXPECT_EQ(events.size(), 1u);
+    // The book put back in a later pass (its own mask now): the part is seen again where it was
+    // seen gone.
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, taken, stays}, "t2");
+    ASSERT_EQ(events.size(), 2u);
+    EXPECT_EQ(events[1].kind, ChangeKind::kReturned);
+    EXPECT_EQ(events[1].instance_id, int64_t(part));
+    EXPECT_EQ(loop.visibility()->status(part)->state, MonitoredState::kPresent);
+  }
+}
+
+// The same later pass seeing the whole row: no part is gone.
+TEST(DetectionLoop, ARowSeenWholeAgainIsNotSplit) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box row{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  LabelledMap map(everyPixelConfig());
+  DetectionLoop loop(DetectionConfig{}, &map, {true, false});
+  int64_t t = 0;
+  std::vector<ChangeEvent> events;
+  for (const std::string session : {"t0", "t1"})
+    for (int i = 0; i < 10; ++i) {
+      const DecodedFrame f = renderBoxes({tableBox(), wall, row}, test::frontView(int(t)), t,
+                                         t * 1000, session, 128, 96, 106.0);
+      ++t;
+      map.integrate(f);
+      auto ev = loop.afterIntegrate(f).visibility;
+      events.insert(events.end(), ev.begin(), ev.end());
+    }
+  DetectionLoop::Events last = loop.finish();
+  EXPECT_TRUE(events.empty());
+  EXPECT_TRUE(last.visibility.empty());
+  EXPECT_TRUE(last.splits.empty());
+}
+
 }  // namespace
 }  // namespace changemon

@@ -154,8 +154,10 @@ TEST(VisibilityDetectorStateTest, NegativeReturnedCountIsRejectedByName) {
 
   // Where the field is, from the layout of VisibilityDetector::writeStateTo: each tracked
   // instance ends with  i32 returns | u8 added_pending | u8 added_recheck | i32 added_checks |
-  // u8 added,  and the only tracked instance (the first) is also the last thing in the state.
-  const size_t returns_at = good.size() - (4 + 1 + 1 + 4 + 1);
+  // u8 added | ray memory (8-byte header, u64 count: empty here) | i64 last ray utime |
+  // u8 part due | u8 split part,  and the only tracked instance (the first) is also the last
+  // thing in the state.
+  const size_t returns_at = good.size() - (4 + 1 + 1 + 4 + 1) - (8 + 8 + 8 + 1 + 1);
   auto withReturns = [&](int32_t returns) {
     std::string bytes = good;
     std::memcpy(&bytes[returns_at], &returns, sizeof returns);

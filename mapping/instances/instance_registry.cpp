@@ -33,6 +33,11 @@ int InstanceRegistry::findCategory(const std::string& name) const {
   return -1;
 }
 
+namespace {
+// An instance's sample is seeded by its id: the same stream of frames gives the same samples.
+uint64_t sampleSeed(uint32_t id) { return 0x5EEDull * 1000003ull + id; }
+}  // namespace
+
 uint32_t InstanceRegistry::createInstance(uint16_t class_id, int64_t utime,
                                           const std::string& session) {
   const uint32_t id = uf_.makeSet();
@@ -41,8 +46,7 @@ uint32_t InstanceRegistry::createInstance(uint16_t class_id, int64_t utime,
   r.class_id = class_id;
   r.first_seen_utime = r.last_seen_utime = utime;
   r.first_session = r.last_session = session;
-  // Seeded by the id: the same stream of frames gives the same samples.
-  r.sample = PointReservoir(params_.sample_size, 0x5EEDull * 1000003ull + id);
+  r.sample = PointReservoir(params_.sample_size, sampleSeed(id));
   return id;
 }
 
@@ -100,6 +104,48 @@ uint32_t InstanceRegistry::merge(uint32_t a, uint32_t b, int64_t utime) {
   }
   maybeConfirm(dst);
   return root;
+}
+
+uint32_t InstanceRegistry::splitOff(uint32_t id, const std::vector<octomap::OcTreeKey>& keys) {
+  const uint32_t root = uf_.find(id);
+  auto src_it = records_.find(root);
+  if (root == 0 || src_it == records_.end()) return 0;
+  std::vector<octomap::OcTreeKey> moved;
+  for (const auto& key : keys)
+    if (instanceAt(key) == root && std::find(moved.begin(), moved.end(), key) == moved.end())
+      moved.push_back(key);
+  const size_t total = src_it->second.footprint.size();
+  if (moved.empty() || moved.size() >= total) return 0;
+  InstanceRecord& from = src_it->second;  // std::map: stays valid as records are added
+  const uint32_t part = createInstance(from.class_id, from.first_seen_utime, from.first_session);
+  InstanceRecord& dst = records_.at(part);
+  dst.state = from.state;
+  dst.last_seen_utime = from.last_seen_utime;
+  dst.last_session = from.last_session;
+  dst.frames_seen = from.frames_seen;
+  dst.last_frame_index = from.last_frame_index;
+  dst.frames_in_view = from.frames_in_view;
+  dst.last_view_frame_index = from.last_view_frame_index;
+  const double share = double(moved.size()) / double(total);
+  const auto moved_points = int64_t(std::llround(share * double(from.points_seen)));
+  dst.points_seen = moved_points;
+  from.points_seen -= moved_points;
+  dst.equivalent_points = share * from.equivalent_points;
+  from.equivalent_points -= dst.equivalent_points;
+  for (const auto& key : moved) assignVoxel(key, part);
+  dst.sample = from.sample.splitOff(
+      [&](const Eigen::Vector3f& p) {
+        octomap::OcTreeKey key;
+        return keyOf(p.cast<double>(), &key) && instanceAt(key) == part;
+      },
+      sampleSeed(part));
+  // The old record's key box stays (a superset: it never shrinks); the index learns the new one.
+  index_stale_.push_back(part);
+  // The part is a distinct object from the rest and from everything the rest was distinct from.
+  const std::vector<uint32_t> distinct = uf_.cannotSet(root);
+  for (uint32_t other : distinct) uf_.addCannotLink(part, other);
+  uf_.addCannotLink(root, part);
+  return part;
 }
 
 uint32_t InstanceRegistry::instanceAt(const octomap::OcTreeKey& key) const {

@@ -135,6 +135,14 @@ class InstanceRegistry {
   // Unites the instances of a and b unless cannot-linked (returns the surviving, older root,
   // or 0 when refused); the absorbed record's footprint, counts and sample move to the root.
   uint32_t merge(uint32_t a, uint32_t b, int64_t utime);
+  // Moves the voxels `keys` of instance `id` (those it owns) to a new instance with the next id,
+  // cannot-linked with it and with every instance it is cannot-linked with: an object that left
+  // while the instance also held its neighbour (two books under one instance, one of them taken
+  // away) becomes an instance of its own. The new record has the class, state, first and last
+  // sightings and frame count of the old one, a share of its point counts by voxels, and the sample
+  // points in the moved voxels. Returns the new id, or 0 (nothing changed) when `id` is no instance
+  // or owns none of `keys`, or owns nothing else.
+  uint32_t splitOff(uint32_t id, const std::vector<octomap::OcTreeKey>& keys);
 
   // --- footprint ---
   uint32_t instanceAt(const octomap::OcTreeKey& key) const;      // root owning the voxel, 0 if none

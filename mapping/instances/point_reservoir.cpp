@@ -78,6 +78,21 @@ void PointReservoir::merge(const PointReservoir& other) {
   }
 }
 
+PointReservoir PointReservoir::splitOff(const std::function<bool(const Eigen::Vector3f&)>& take,
+                                        uint64_t seed) {
+  PointReservoir part(capacity_, seed);
+  std::vector<Eigen::Vector3f> kept;
+  kept.reserve(points_.size());
+  for (const Eigen::Vector3f& p : points_) (take(p) ? part.points_ : kept).push_back(p);
+  if (part.points_.empty()) return part;
+  // Neither side is full any more: each stands for the points it holds and fills up again from
+  // the next offers (a replacement needs a full sample), then samples on as usual.
+  points_ = std::move(kept);
+  seen_ = points_.size();
+  part.seen_ = part.points_.size();
+  return part;
+}
+
 namespace {
 constexpr char kTag[4] = {'C', 'M', 'P', 'R'};
 }

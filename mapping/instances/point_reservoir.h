@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <ostream>
 #include <vector>
@@ -40,6 +41,10 @@ class PointReservoir {
   }
   // Merges another reservoir's sample as if both streams had been offered here.
   void merge(const PointReservoir& other);
+  // Moves the sampled points `take` selects into a new reservoir (same capacity, seeded by
+  // `seed`), for an instance split in two. Each side keeps the points that lie in it; being no
+  // longer full, it takes the next offers as they come until it is, then samples on as usual.
+  PointReservoir splitOff(const std::function<bool(const Eigen::Vector3f&)>& take, uint64_t seed);
 
   const std::vector<Eigen::Vector3f>& points() const { return points_; }
   uint64_t seen() const { return seen_; }

@@ -579,6 +579,17 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
     if (id != 0) id = registry_.find(id);
 }
 
+uint32_t LabelledMap::splitInstance(uint32_t id, const std::vector<octomap::OcTreeKey>& keys) {
+  const uint32_t part = registry_.splitOff(id, keys);
+  if (part == 0) return 0;
+  // The voxels the registry moved are the new record's footprint; the tree's nodes keep their
+  // class and label weight and take the new id.
+  for (const octomap::OcTreeKey& key : registry_.instance(part)->footprint)
+    if (LabelledOcTreeNode* node = tree_->search(key))
+      node->setLabel(node->classId(), part, node->labelWeight());
+  return part;
+}
+
 IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   IntegrationResult result;
   const auto t0 = Clock::now();

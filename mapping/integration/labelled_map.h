@@ -94,6 +94,9 @@ class LabelledMap {
               InstanceRegistry registry, ViewHistory views);
 
   IntegrationResult integrate(const DecodedFrame& frame);
+  // Splits the voxels `keys` off instance `id` into a new instance (InstanceRegistry::splitOff),
+  // relabelling them in the tree too. Returns the new id, 0 when nothing was split.
+  uint32_t splitInstance(uint32_t id, const std::vector<octomap::OcTreeKey>& keys);
   // Corrects the frame's pose for its pass's registration error against the map as it is
   // (SessionAligner). Call before integrate() and before anything else uses the pose.
   AlignmentStep alignToMap(DecodedFrame* frame) { return aligner_.align(frame, *tree_); }

@@ -1,0 +1,306 @@
+#include "detection/decision/ray_change_memory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "mapping/io/binary_stream.h"
+
+namespace changemon {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kCellsPerSide = 4;
+constexpr char kTag[4] = {'C', 'M', 'R', 'C'};
+constexpr uint32_t kVersion = 1;
+
+bool intersects(const DirectionSet& a, const DirectionSet& b) {
+  return (a[0] & b[0]) != 0 || (a[1] & b[1]) != 0;
+}
+void insert(DirectionSet& set, int cell) { set[size_t(cell / 64)] |= uint64_t{1} << (cell % 64); }
+DirectionSet single(int cell) {
+  DirectionSet set{};
+  insert(set, cell);
+  return set;
+}
+bool empty(const DirectionSet& set) { return set[0] == 0 && set[1] == 0; }
+}  // namespace
+
+int directionCell(const Eigen::Vector3f& d) {
+  // The face of the largest component, then the two others over it, spaced evenly in angle.
+  int axis = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(d[a]) > std::abs(d[axis])) axis = a;
+  const float major = std::abs(d[axis]);
+  if (!(major > 0)) return 0;
+  const int face = 2 * axis + (d[axis] < 0 ? 1 : 0);
+  int uv[2];
+  for (int k = 0; k < 2; ++k) {
+    const float minor = d[(axis + 1 + k) % 3] / major;        // in [-1, 1]
+    const double t = (std::atan(minor) / (kPi / 4) + 1) / 2;  // in [0, 1]
+    uv[k] = std::clamp(int(t * kCellsPerSide), 0, kCellsPerSide - 1);
+  }
+  return (face * kCellsPerSide + uv[0]) * kCellsPerSide + uv[1];
+}
+
+Eigen::Vector3f directionCellCentre(int cell) {
+  const int face = cell / (kCellsPerSide * kCellsPerSide);
+  const int u = (cell / kCellsPerSide) % kCellsPerSide, v = cell % kCellsPerSide;
+  const int axis = face / 2;
+  Eigen::Vector3f d;
+  d[axis] = face % 2 ? -1.0f : 1.0f;
+  const int uv[2] = {u, v};
+  for (int k = 0; k < 2; ++k)
+    d[(axis + 1 + k) % 3] = float(std::tan(((uv[k] + 0.5) / kCellsPerSide * 2 - 1) * (kPi / 4)));
+  return d.normalized();
+}
+
+std::array<DirectionSet, kDirectionCells> RayChangeParams::nearTable(double max_angle_deg) {
+  std::array<DirectionSet, kDirectionCells> table{};
+  const double cos_max = std::cos(max_angle_deg * kPi / 180.0);
+  for (int a = 0; a < kDirectionCells; ++a)
+    for (int b = 0; b < kDirectionCells; ++b)
+      if (directionCellCentre(a).dot(directionCellCentre(b)) >= cos_max - 1e-6)
+        insert(table[size_t(a)], b);
+  return table;
+}
+
+void RayChangeParams::setMaxAngle(double max_angle_deg) { near_ = nearTable(max_angle_deg); }
+
+RayChangeMemory::Key RayChangeMemory::keyOf(const Eigen::Vector3f& p) {
+  return {int32_t(std::lround(p.x() * 1000.0)), int32_t(std::lround(p.y() * 1000.0)),
+          int32_t(std::lround(p.z() * 1000.0))};
+}
+
+Eigen::Vector3f RayChangeMemory::positionOf(const Key& k) {
+  return Eigen::Vector3f(float(k[0] * 0.001), float(k[1] * 0.001), float(k[2] * 0.001));
+}
+
+RayChangeMemory::VoxelRays* RayChangeMemory::find(const Key& key) {
+  auto it = std::lower_bound(voxels_.begin(), voxels_.end(), key,
+                             [](const VoxelRays& v, const Key& k) { return v.key < k; });
+  return it != voxels_.end() && it->key == key ? &*it : nullptr;
+}
+
+const RayChangeMemory::VoxelRays* RayChangeMemory::find(const Key& key) const {
+  return const_cast<RayChangeMemory*>(this)->find(key);
+}
+
+void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool present,
+                             int64_t utime, const RayChangeParams& params) {
+  auto it = std::lower_bound(voxels_.begin(), voxels_.end(), key,
+                             [](const VoxelRays& v, const Key& k) { return v.key < k; });
+  if (it == voxels_.end() || it->key != key) {
+    VoxelRays fresh;
+    fresh.key = key;
+    it = voxels_.insert(it, fresh);
+  }
+  VoxelRays& v = *it;
+  const int cell = directionCell(dir);
+  const DirectionSet& near = params.near(cell);
+  if (present) {
+    if (intersects(v.gone_counted, near) && v.back_frames < 255) ++v.back_frames;
+    // Seen present along these rays after all: the gone counts near them do not hold.
+    for (size_t i = 0; i < v.gone_cell.size(); ++i)
+      if (v.gone_count[i] > 0 && intersects(near, single(v.gone_cell[i]))) v.gone_count[i] = 0;
+    insert(v.now_present, cell);
+    v.now_present_utime = utime;
+    return;
+  }
+  insert(v.now_gone, cell);
+  if (intersects(v.now_present, near) || !intersects(v.earlier_present, near) ||
+      intersects(v.earlier_gone, near))
+    return;
+  if (v.first_gone_utime == 0) v.first_gone_utime = utime;
+  // Count it in its cell's slot; with all four slots taken, in the slot of fewest.
+  size_t slot = v.gone_cell.size();
+  for (size_t i = 0; i < v.gone_cell.size(); ++i)
+    if (v.gone_count[i] > 0 && v.gone_cell[i] == cell) slot = i;
+  if (slot == v.gone_cell.size()) {
+    slot = 0;
+    for (size_t i = 1; i < v.gone_cell.size(); ++i)
+      if (v.gone_count[i] < v.gone_count[slot]) slot = i;
+    v.gone_cell[slot] = uint8_t(cell);
+    v.gone_count[slot] = 0;
+  }
+  if (v.gone_count[slot] < 255) ++v.gone_count[slot];
+}
+
+int32_t RayChangeMemory::goneFrames(const VoxelRays& v) {
+  int32_t n = 0;
+  for (uint8_t c : v.gone_count) n += c;
+  return n;
+}
+
+void RayChangeMemory::startPass() {
+  for (VoxelRays& v : voxels_) {
+    for (int w = 0; w < 2; ++w) {
+      v.earlier_present[size_t(w)] |= v.now_present[size_t(w)];
+      v.earlier_gone[size_t(w)] |= v.now_gone[size_t(w)];
+    }
+    if (!empty(v.now_present)) v.last_present_utime = v.now_present_utime;
+    v.now_present = DirectionSet{};
+    v.now_gone = DirectionSet{};
+    v.gone_cell = {};
+    v.gone_count = {};
+    v.first_gone_utime = 0;
+    v.now_present_utime = 0;
+  }
+}
+
+bool RayChangeMemory::gone(const Key& key, const RayChangeParams& params) const {
+  const VoxelRays* v = find(key);
+  return v && goneFrames(*v) >= params.min_gone_frames;
+}
+
+std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParams& params) const {
+  std::vector<Key> gone_keys;
+  for (const VoxelRays& v : voxels_)
+    if (goneFrames(v) >= params.min_gone_frames) gone_keys.push_back(v.key);
+  if (int(gone_keys.size()) < params.min_part_positions) return {};
+  // Linked components: the positions are few (a footprint subsample), so pairs are compared.
+  const double link2 = params.link_distance * params.link_distance;
+  std::vector<Eigen::Vector3f> at;
+  for (const Key& k : gone_keys) at.push_back(positionOf(k));
+  std::vector<char> taken(gone_keys.size(), 0);
+  std::vector<Key> best, component;
+  std::vector<size_t> stack;
+  for (size_t start = 0; start < gone_keys.size(); ++start) {
+    if (taken[start]) continue;
+    taken[start] = 1;
+    component.clear();
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const size_t i = stack.back();
+      stack.pop_back();
+      component.push_back(gone_keys[i]);
+      for (size_t j = 0; j < gone_keys.size(); ++j) {
+        if (taken[j] || (at[i] - at[j]).squaredNorm() > link2) continue;
+        taken[j] = 1;
+        stack.push_back(j);
+      }
+    }
+    // The larger component; of equal ones the first in key order (deterministic).
+    if (component.size() > best.size()) best = component;
+  }
+  if (int(best.size()) < params.min_part_positions) return {};
+  std::sort(best.begin(), best.end());
+  return best;
+}
+
+std::vector<RayChangeMemory::Key> RayChangeMemory::presentNowKeys() const {
+  std::vector<Key> keys;
+  for (const VoxelRays& v : voxels_)
+    if (!empty(v.now_present)) keys.push_back(v.key);
+  return keys;
+}
+
+int32_t RayChangeMemory::backAlongGoneRays(int32_t frames) const {
+  int32_t n = 0;
+  for (const VoxelRays& v : voxels_) n += v.back_frames >= frames ? 1 : 0;
+  return n;
+}
+
+RayChangeMemory RayChangeMemory::extract(const std::vector<Key>& keys) {
+  RayChangeMemory part;
+  for (const VoxelRays& v : voxels_) {
+    if (!std::binary_search(keys.begin(), keys.end(), v.key)) continue;
+    part.voxels_.push_back(v);
+    // The rays that count as having seen it gone, for its return (backAlongGoneRays).
+    for (size_t i = 0; i < v.gone_cell.size(); ++i)
+      if (v.gone_count[i] > 0) insert(part.voxels_.back().gone_counted, v.gone_cell[i]);
+  }
+  erase(keys);
+  return part;
+}
+
+void RayChangeMemory::erase(const std::vector<Key>& keys) {
+  voxels_.erase(std::remove_if(voxels_.begin(), voxels_.end(),
+                               [&](const VoxelRays& v) {
+                                 return std::binary_search(keys.begin(), keys.end(), v.key);
+                               }),
+                voxels_.end());
+}
+
+int64_t RayChangeMemory::firstGoneUtime(const std::vector<Key>& keys) const {
+  int64_t first = 0;
+  for (const Key& k : keys)
+    if (const VoxelRays* v = find(k); v && v->first_gone_utime != 0)
+      first = first == 0 ? v->first_gone_utime : std::min(first, v->first_gone_utime);
+  return first;
+}
+
+int32_t RayChangeMemory::minGoneFrames(const std::vector<Key>& keys) const {
+  int32_t fewest = 0;
+  bool any = false;
+  for (const Key& k : keys) {
+    const VoxelRays* v = find(k);
+    const int32_t n = v ? goneFrames(*v) : 0;
+    fewest = any ? std::min(fewest, n) : n;
+    any = true;
+  }
+  return fewest;
+}
+
+int64_t RayChangeMemory::lastPresentUtime(const std::vector<Key>& keys) const {
+  int64_t last = 0;
+  for (const Key& k : keys)
+    if (const VoxelRays* v = find(k)) last = std::max(last, v->last_present_utime);
+  return last;
+}
+
+void RayChangeMemory::writeTo(std::ostream& os) const {
+  binio::putHeader(os, kTag, kVersion);
+  binio::put<uint64_t>(os, voxels_.size());
+  for (const VoxelRays& v : voxels_) {
+    for (int32_t c : v.key) binio::put(os, c);
+    for (const DirectionSet* d :
+         {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted})
+      for (uint64_t w : *d) binio::put(os, w);
+    for (size_t i = 0; i < v.gone_cell.size(); ++i) {
+      binio::put(os, v.gone_cell[i]);
+      binio::put(os, v.gone_count[i]);
+    }
+    binio::put(os, v.back_frames);
+    binio::put(os, v.first_gone_utime);
+    binio::put(os, v.last_present_utime);
+    binio::put(os, v.now_present_utime);
+  }
+}
+
+RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
+  binio::getHeader(is, kTag, kVersion, "ray change memory");
+  const uint64_t n = binio::get<uint64_t>(is, "ray change voxel count");
+  if (n > (1u << 24)) throw std::runtime_error("ray change memory: implausible voxel count");
+  RayChangeMemory m;
+  m.voxels_.resize(n);
+  for (VoxelRays& v : m.voxels_) {
+    for (int32_t& c : v.key) c = binio::get<int32_t>(is, "ray change voxel key");
+    for (DirectionSet* d :
+         {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted}) {
+      for (uint64_t& w : *d) w = binio::get<uint64_t>(is, "ray directions");
+      if ((*d)[1] >> (kDirectionCells - 64))
+        throw std::runtime_error("ray change memory: a direction cell beyond the " +
+                                 std::to_string(kDirectionCells));
+    }
+    for (size_t i = 0; i < v.gone_cell.size(); ++i) {
+      v.gone_cell[i] = binio::get<uint8_t>(is, "ray change gone cell");
+      v.gone_count[i] = binio::get<uint8_t>(is, "ray change gone count");
+      if (v.gone_cell[i] >= kDirectionCells)
+        throw std::runtime_error("ray change memory: direction cell " +
+                                 std::to_string(v.gone_cell[i]) + " of " +
+                                 std::to_string(kDirectionCells));
+    }
+    v.back_frames = binio::get<uint8_t>(is, "ray change back frames");
+    v.first_gone_utime = binio::get<int64_t>(is, "ray change utime");
+    v.last_present_utime = binio::get<int64_t>(is, "ray change utime");
+    v.now_present_utime = binio::get<int64_t>(is, "ray change utime");
+  }
+  for (size_t i = 1; i < m.voxels_.size(); ++i)
+    if (!(m.voxels_[i - 1].key < m.voxels_[i].key))
+      throw std::runtime_error("ray change memory: voxels out of order");
+  return m;
+}
+
+}  // namespace changemon

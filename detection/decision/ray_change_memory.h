@@ -1,0 +1,110 @@
+#pragma once
+// Which voxels of one instance this pass sees gone along the rays on which an earlier pass saw
+// them present: the part of an instance whose object left while the rest stayed (two books under
+// one instance, one of them taken away), which the whole-instance evidence cannot decide on
+// because the neighbour's surface keeps supporting it.
+//
+// The comparison is per ray direction because a voxel's evidence depends on where it is seen
+// from. A voxel on the rim of a cup, or a strip of mask bleed beside a book, reads "seen through"
+// from one side and "present" from another in every pass; comparing all of one pass's evidence
+// with all of another's calls those changes. A voxel whose object went is seen through now
+// along the very rays that met its surface before. So a voxel is gone when this pass saw it gone
+// (seen through, or another class there) in at least min_gone_frames frames along rays within
+// max_angle of a ray along which an earlier pass saw it present, along which neither an earlier
+// pass saw it gone nor this pass saw it present.
+//
+// Kept per evidence position (the detector's footprint subsample: surface points of the
+// instance, which lie on one object each, where a voxel at the seam between two books holds
+// both). Directions are kept as a set of cells on the sphere (a cube map of 96 cells, about 22
+// degrees each), so a position remembers every side it was seen from in a few words.
+
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <istream>
+#include <ostream>
+#include <vector>
+
+namespace changemon {
+
+// Directions as cells of a cube map: 6 faces of 4 x 4 cells.
+constexpr int kDirectionCells = 96;
+using DirectionSet = std::array<uint64_t, 2>;  // one bit per cell
+int directionCell(const Eigen::Vector3f& unit);
+Eigen::Vector3f directionCellCentre(int cell);
+
+struct RayChangeParams {
+  int min_gone_frames = 2;      // frames of this pass that saw a position gone along such rays
+  int min_part_positions = 5;   // the smallest part split off (positions)
+  double link_distance = 0.03;  // m: positions this close are one part
+
+  // Rays whose cells' centres are within max_angle_deg of each other see the same side of a
+  // surface (30 degrees by default).
+  void setMaxAngle(double max_angle_deg);
+  const DirectionSet& near(int cell) const { return near_[size_t(cell)]; }
+
+ private:
+  std::array<DirectionSet, kDirectionCells> near_ = nearTable(30);
+  static std::array<DirectionSet, kDirectionCells> nearTable(double max_angle_deg);
+};
+
+class RayChangeMemory {
+ public:
+  using Key = std::array<int32_t, 3>;  // a position in millimetres (keyOf)
+  static Key keyOf(const Eigen::Vector3f& position);
+  static Eigen::Vector3f positionOf(const Key& key);
+
+  // One frame's evidence at one position: present (support) or gone (seen through, another class),
+  // seen along `dir` (unit vector, camera to voxel), at sensor time `utime`.
+  void record(const Key& key, const Eigen::Vector3f& dir, bool present, int64_t utime,
+              const RayChangeParams& params);
+  // A new pass: this pass's rays become the earlier passes' rays.
+  void startPass();
+
+  bool gone(const Key& key, const RayChangeParams& params) const;
+  // The largest set of gone positions linked by steps of at most link_distance (ascending keys),
+  // empty when smaller than min_part_positions.
+  std::vector<Key> gonePart(const RayChangeParams& params) const;
+  // Positions this pass saw present along some ray (ascending).
+  std::vector<Key> presentNowKeys() const;
+  // Positions seen present again, in at least `frames` frames, along rays near the ones that
+  // saw them gone (a removed part put back).
+  int32_t backAlongGoneRays(int32_t frames) const;
+  // Moves `keys` (ascending) out of this memory into the returned one (a part split off).
+  RayChangeMemory extract(const std::vector<Key>& keys);
+  // Forgets `keys` (ascending; a part split off into another instance).
+  void erase(const std::vector<Key>& keys);
+  // First frame of this pass that saw any of `keys` gone along an earlier-present ray (0: none),
+  // and the fewest such frames any of them had.
+  int64_t firstGoneUtime(const std::vector<Key>& keys) const;
+  int32_t minGoneFrames(const std::vector<Key>& keys) const;
+  // Last frame of an earlier pass that saw any of `keys` present (0: none).
+  int64_t lastPresentUtime(const std::vector<Key>& keys) const;
+
+  size_t size() const { return voxels_.size(); }
+  void writeTo(std::ostream& os) const;
+  static RayChangeMemory readFrom(std::istream& is);  // throws std::runtime_error
+
+ private:
+  struct VoxelRays {
+    Key key{};
+    DirectionSet earlier_present{}, earlier_gone{}, now_present{}, now_gone{};
+    // This pass's frames that saw it gone along a ray an earlier pass saw it present on (and
+    // this pass not), by direction cell: a later present ray near one cancels its count.
+    std::array<uint8_t, 4> gone_cell{}, gone_count{};
+    // For a part split off (extract): the cells of the rays that counted it gone then, and the
+    // frames since that saw it present along a ray near one of them (the reverse change).
+    DirectionSet gone_counted{};
+    uint8_t back_frames = 0;
+    int64_t first_gone_utime = 0;
+    int64_t last_present_utime = 0;  // in an earlier pass
+    int64_t now_present_utime = 0;   // in this pass
+  };
+  static int32_t goneFrames(const VoxelRays& v);
+  VoxelRays* find(const Key& key);
+  const VoxelRays* find(const Key& key) const;
+
+  std::vector<VoxelRays> voxels_;  // sorted by key
+};
+
+}  // namespace changemon

@@ -1,0 +1,161 @@
+// RayChangeMemory: a position is gone when this pass saw it gone along the rays an earlier pass
+// saw it present on, and only then (not from another side, not where the earlier pass saw it
+// gone too, not when this pass also saw it present along those rays).
+#include "detection/decision/ray_change_memory.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+
+namespace changemon {
+namespace {
+
+using Key = RayChangeMemory::Key;
+
+// A unit direction `deg` degrees from +z, turned about y.
+Eigen::Vector3f dirAt(double deg) {
+  const double r = deg * 3.14159265358979323846 / 180.0;
+  return Eigen::Vector3f(float(std::sin(r)), 0.0f, float(std::cos(r)));
+}
+
+// Positions 2 cm apart along x (one book's spine), in millimetre keys.
+Key keyAt(int i) { return RayChangeMemory::keyOf(Eigen::Vector3f(0.02f * i, 0.0f, 1.5f)); }
+
+TEST(RayChangeMemory, GoneAlongTheRaysAnEarlierPassSawItPresentOn) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  for (int frame = 0; frame < 5; ++frame)
+    for (int i = 0; i < 6; ++i) m.record(keyAt(i), dirAt(0), true, 100 + frame, params);
+  m.startPass();
+  EXPECT_FALSE(m.gone(keyAt(0), params));
+  // The same side, 10 degrees off: two frames see it gone.
+  m.record(keyAt(0), dirAt(10), false, 1000, params);
+  EXPECT_FALSE(m.gone(keyAt(0), params)) << "one frame is not enough";
+  m.record(keyAt(0), dirAt(12), false, 1001, params);
+  EXPECT_TRUE(m.gone(keyAt(0), params));
+  EXPECT_EQ(m.firstGoneUtime({keyAt(0)}), 1000);
+  EXPECT_EQ(m.minGoneFrames({keyAt(0)}), 2);
+  EXPECT_EQ(m.lastPresentUtime({keyAt(0)}), 104);
+}
+
+TEST(RayChangeMemory, GoneOnlyFromASideTheEarlierPassNeverLookedFromIsNoChange) {
+  // A cup's rim: seen present from the front before, seen through from 60 degrees aside now.
+  RayChangeParams params;
+  RayChangeMemory m;
+  for (int frame = 0; frame < 5; ++frame) m.record(keyAt(0), dirAt(0), true, frame, params);
+  m.startPass();
+  for (int frame = 0; frame < 5; ++frame) m.record(keyAt(0), dirAt(60), false, 100 + frame, params);
+  EXPECT_FALSE(m.gone(keyAt(0), params));
+}
+
+TEST(RayChangeMemory, AVoxelTheEarlierPassAlsoSawGoneAlongThoseRaysIsNoChange) {
+  // Mask bleed beside an object: present and seen through from the same side in every pass.
+  RayChangeParams params;
+  RayChangeMemory m;
+  m.record(keyAt(0), dirAt(0), true, 1, params);
+  m.record(keyAt(0), dirAt(5), false, 2, params);
+  m.startPass();
+  for (int frame = 0; frame < 5; ++frame) m.record(keyAt(0), dirAt(3), false, 100 + frame, params);
+  EXPECT_FALSE(m.gone(keyAt(0), params));
+}
+
+TEST(RayChangeMemory, SeenPresentAgainAlongThoseRaysCancelsTheGoneFrames) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  m.record(keyAt(0), dirAt(0), true, 1, params);
+  m.startPass();
+  m.record(keyAt(0), dirAt(0), false, 100, params);
+  m.record(keyAt(0), dirAt(0), false, 101, params);
+  ASSERT_TRUE(m.gone(keyAt(0), params));
+  m.record(keyAt(0), dirAt(8), true, 102, params);  // a segmenter miss or a passer-by, over
+  EXPECT_FALSE(m.gone(keyAt(0), params));
+  // Present from far aside does not cancel what the same side saw gone.
+  RayChangeMemory n;
+  n.record(keyAt(0), dirAt(0), true, 1, params);
+  n.startPass();
+  n.record(keyAt(0), dirAt(0), false, 100, params);
+  n.record(keyAt(0), dirAt(0), false, 101, params);
+  n.record(keyAt(0), dirAt(70), true, 102, params);
+  EXPECT_TRUE(n.gone(keyAt(0), params));
+  // A new pass starts counting afresh.
+  n.startPass();
+  EXPECT_FALSE(n.gone(keyAt(0), params));
+}
+
+TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize) {
+  RayChangeParams params;  // 5 positions, linked within 3 cm
+  const auto memoryWithGone = [&](const std::vector<Key>& gone, const std::vector<Key>& present) {
+    RayChangeMemory m;
+    for (const Key& k : gone) m.record(k, dirAt(0), true, 1, params);
+    for (const Key& k : present) m.record(k, dirAt(0), true, 1, params);
+    m.startPass();
+    for (int frame = 0; frame < 2; ++frame)
+      for (const Key& k : gone) m.record(k, dirAt(0), false, 100 + frame, params);
+    for (const Key& k : present) m.record(k, dirAt(0), true, 100, params);
+    return m;
+  };
+  const RayChangeMemory four = memoryWithGone({keyAt(0), keyAt(1), keyAt(2), keyAt(3)}, {});
+  EXPECT_TRUE(four.gonePart(params).empty());
+  // Five, but 4 cm apart: not one part.
+  const RayChangeMemory scattered =
+      memoryWithGone({keyAt(0), keyAt(2), keyAt(4), keyAt(6), keyAt(8)}, {});
+  EXPECT_TRUE(scattered.gonePart(params).empty());
+  // A row of six gone beside a row of present positions, and a stray gone one.
+  const RayChangeMemory row =
+      memoryWithGone({keyAt(0), keyAt(1), keyAt(2), keyAt(3), keyAt(4), keyAt(5), keyAt(20)},
+                     {keyAt(10), keyAt(11), keyAt(12)});
+  const std::vector<Key> part = row.gonePart(params);
+  ASSERT_EQ(part.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(part[size_t(i)], keyAt(i));
+  const std::vector<Key> present = row.presentNowKeys();
+  ASSERT_EQ(present.size(), 3u);
+  EXPECT_EQ(present[0], keyAt(10));
+}
+
+TEST(RayChangeMemory, DirectionCellsCoverTheSphereAndTheNearTableFollowsTheAngle) {
+  for (int cell = 0; cell < kDirectionCells; ++cell)
+    EXPECT_EQ(directionCell(directionCellCentre(cell)), cell);
+  EXPECT_NE(directionCell(dirAt(0)), directionCell(dirAt(180)));
+  RayChangeParams params;
+  const int front = directionCell(dirAt(0));
+  const auto isNear = [&](int a, int b) {
+    return (params.near(a)[size_t(b / 64)] >> (b % 64)) & 1u;
+  };
+  EXPECT_TRUE(isNear(front, front));
+  EXPECT_FALSE(isNear(front, directionCell(dirAt(90))));
+  params.setMaxAngle(90);
+  EXPECT_TRUE(isNear(front, directionCell(dirAt(80))));
+}
+
+TEST(RayChangeMemory, RoundTripAndABadCellIsNamed) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  for (int i = 0; i < 6; ++i) m.record(keyAt(i), dirAt(0), true, 5, params);
+  m.startPass();
+  for (int i = 0; i < 6; ++i) m.record(keyAt(i), dirAt(0), false, 50, params);
+  std::stringstream s;
+  m.writeTo(s);
+  const std::string bytes = s.str();
+  std::istringstream in(bytes);
+  RayChangeMemory back = RayChangeMemory::readFrom(in);
+  std::ostringstream again;
+  back.writeTo(again);
+  EXPECT_EQ(again.str(), bytes);
+  back.record(keyAt(0), dirAt(0), false, 51, params);
+  EXPECT_TRUE(back.gone(keyAt(0), params));
+  // Header (8 bytes) and count (8), then the first position: key (12), five direction sets of
+  // two words (80), then its first gone cell byte.
+  std::string bad = bytes;
+  bad[8 + 8 + 12 + 80] = char(200);
+  std::istringstream bad_in(bad);
+  try {
+    RayChangeMemory::readFrom(bad_in);
+    FAIL() << "a direction cell beyond the 96 must be refused";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("direction cell 200"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace changemon
