@@ -137,8 +137,8 @@ class VisibilityDetector {
   std::vector<GonePart> finishParts();
   // The map split `part` off its instance as `part_instance`, and `rest` is what remains of it:
   // tracks the part as removed and the rest with its new footprint, and returns the part's
-  // REMOVED. Its evidence is the part's own: every voxel seen gone in `evidence_frames` frames
-  // or more along the earlier rays (confidence: the log-odds of absence after that many
+  // REMOVED. Its evidence is the part's own: every position seen gone in `evidence_frames`
+  // frames or more along the earlier rays (confidence: the log-odds of absence after that many
   // seen-through frames), and the box is where the part lies.
   ChangeEvent splitOff(const GonePart& part, const MonitoredInstance& part_instance,
                        const MonitoredInstance& rest, const DecodedFrame& frame);
@@ -182,7 +182,7 @@ class VisibilityDetector {
     bool added_recheck = false;    // footprint changed since the last ADDED check
     int32_t added_checks = 0;
     bool added = false;
-    RayChangeMemory rays;        // per footprint voxel, the rays that saw it present or gone
+    RayChangeMemory rays;        // per evidence position, the rays that saw it present or gone
     int64_t last_ray_utime = 0;  // last frame that gave ray evidence
     bool part_due = false;       // a part check is due when this visit is over
     // Split off its instance as a part seen gone (splitOff): it returns when seen present again
@@ -190,7 +190,8 @@ class VisibilityDetector {
     // neighbour that stays supports it).
     bool split_part = false;
   };
-  // Folds the frame's per-voxel evidence on `t` into its ray memory, and notes a gone part.
+  // Folds the frame's per-position evidence on `t` into its ray memory, and marks a part check
+  // due for when this visit is over.
   void recordRays(Tracked& t, const DecodedFrame& frame);
   // Checks the instances whose visit ended part_decision_delay_s before `utime` (all of them at
   // int64 max) for a gone part, into gone_parts_.

@@ -77,26 +77,26 @@ Eigen::Vector3f RayChangeMemory::positionOf(const Key& k) {
   return Eigen::Vector3f(float(k[0] * 0.001), float(k[1] * 0.001), float(k[2] * 0.001));
 }
 
-RayChangeMemory::VoxelRays* RayChangeMemory::find(const Key& key) {
-  auto it = std::lower_bound(voxels_.begin(), voxels_.end(), key,
-                             [](const VoxelRays& v, const Key& k) { return v.key < k; });
-  return it != voxels_.end() && it->key == key ? &*it : nullptr;
+RayChangeMemory::PositionRays* RayChangeMemory::find(const Key& key) {
+  auto it = std::lower_bound(positions_.begin(), positions_.end(), key,
+                             [](const PositionRays& v, const Key& k) { return v.key < k; });
+  return it != positions_.end() && it->key == key ? &*it : nullptr;
 }
 
-const RayChangeMemory::VoxelRays* RayChangeMemory::find(const Key& key) const {
+const RayChangeMemory::PositionRays* RayChangeMemory::find(const Key& key) const {
   return const_cast<RayChangeMemory*>(this)->find(key);
 }
 
 void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool present,
                              int64_t utime, const RayChangeParams& params) {
-  auto it = std::lower_bound(voxels_.begin(), voxels_.end(), key,
-                             [](const VoxelRays& v, const Key& k) { return v.key < k; });
-  if (it == voxels_.end() || it->key != key) {
-    VoxelRays fresh;
+  auto it = std::lower_bound(positions_.begin(), positions_.end(), key,
+                             [](const PositionRays& v, const Key& k) { return v.key < k; });
+  if (it == positions_.end() || it->key != key) {
+    PositionRays fresh;
     fresh.key = key;
-    it = voxels_.insert(it, fresh);
+    it = positions_.insert(it, fresh);
   }
-  VoxelRays& v = *it;
+  PositionRays& v = *it;
   const int cell = directionCell(dir);
   const DirectionSet& near = params.near(cell);
   if (present) {
@@ -127,14 +127,14 @@ void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool pr
   if (v.gone_count[slot] < 255) ++v.gone_count[slot];
 }
 
-int32_t RayChangeMemory::goneFrames(const VoxelRays& v) {
+int32_t RayChangeMemory::goneFrames(const PositionRays& v) {
   int32_t n = 0;
   for (uint8_t c : v.gone_count) n += c;
   return n;
 }
 
 void RayChangeMemory::startPass() {
-  for (VoxelRays& v : voxels_) {
+  for (PositionRays& v : positions_) {
     for (int w = 0; w < 2; ++w) {
       v.earlier_present[size_t(w)] |= v.now_present[size_t(w)];
       v.earlier_gone[size_t(w)] |= v.now_gone[size_t(w)];
@@ -150,13 +150,13 @@ void RayChangeMemory::startPass() {
 }
 
 bool RayChangeMemory::gone(const Key& key, const RayChangeParams& params) const {
-  const VoxelRays* v = find(key);
+  const PositionRays* v = find(key);
   return v && goneFrames(*v) >= params.min_gone_frames;
 }
 
 std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParams& params) const {
   std::vector<Key> gone_keys;
-  for (const VoxelRays& v : voxels_)
+  for (const PositionRays& v : positions_)
     if (goneFrames(v) >= params.min_gone_frames) gone_keys.push_back(v.key);
   if (int(gone_keys.size()) < params.min_part_positions) return {};
   // Linked components: the positions are few (a footprint subsample), so pairs are compared.
@@ -191,42 +191,42 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
 
 std::vector<RayChangeMemory::Key> RayChangeMemory::presentNowKeys() const {
   std::vector<Key> keys;
-  for (const VoxelRays& v : voxels_)
+  for (const PositionRays& v : positions_)
     if (!empty(v.now_present)) keys.push_back(v.key);
   return keys;
 }
 
 int32_t RayChangeMemory::backAlongGoneRays(int32_t frames) const {
   int32_t n = 0;
-  for (const VoxelRays& v : voxels_) n += v.back_frames >= frames ? 1 : 0;
+  for (const PositionRays& v : positions_) n += v.back_frames >= frames ? 1 : 0;
   return n;
 }
 
 RayChangeMemory RayChangeMemory::extract(const std::vector<Key>& keys) {
   RayChangeMemory part;
-  for (const VoxelRays& v : voxels_) {
+  for (const PositionRays& v : positions_) {
     if (!std::binary_search(keys.begin(), keys.end(), v.key)) continue;
-    part.voxels_.push_back(v);
+    part.positions_.push_back(v);
     // The rays that count as having seen it gone, for its return (backAlongGoneRays).
     for (size_t i = 0; i < v.gone_cell.size(); ++i)
-      if (v.gone_count[i] > 0) insert(part.voxels_.back().gone_counted, v.gone_cell[i]);
+      if (v.gone_count[i] > 0) insert(part.positions_.back().gone_counted, v.gone_cell[i]);
   }
   erase(keys);
   return part;
 }
 
 void RayChangeMemory::erase(const std::vector<Key>& keys) {
-  voxels_.erase(std::remove_if(voxels_.begin(), voxels_.end(),
-                               [&](const VoxelRays& v) {
-                                 return std::binary_search(keys.begin(), keys.end(), v.key);
-                               }),
-                voxels_.end());
+  positions_.erase(std::remove_if(positions_.begin(), positions_.end(),
+                                  [&](const PositionRays& v) {
+                                    return std::binary_search(keys.begin(), keys.end(), v.key);
+                                  }),
+                   positions_.end());
 }
 
 int64_t RayChangeMemory::firstGoneUtime(const std::vector<Key>& keys) const {
   int64_t first = 0;
   for (const Key& k : keys)
-    if (const VoxelRays* v = find(k); v && v->first_gone_utime != 0)
+    if (const PositionRays* v = find(k); v && v->first_gone_utime != 0)
       first = first == 0 ? v->first_gone_utime : std::min(first, v->first_gone_utime);
   return first;
 }
@@ -235,7 +235,7 @@ int32_t RayChangeMemory::minGoneFrames(const std::vector<Key>& keys) const {
   int32_t fewest = 0;
   bool any = false;
   for (const Key& k : keys) {
-    const VoxelRays* v = find(k);
+    const PositionRays* v = find(k);
     const int32_t n = v ? goneFrames(*v) : 0;
     fewest = any ? std::min(fewest, n) : n;
     any = true;
@@ -246,14 +246,14 @@ int32_t RayChangeMemory::minGoneFrames(const std::vector<Key>& keys) const {
 int64_t RayChangeMemory::lastPresentUtime(const std::vector<Key>& keys) const {
   int64_t last = 0;
   for (const Key& k : keys)
-    if (const VoxelRays* v = find(k)) last = std::max(last, v->last_present_utime);
+    if (const PositionRays* v = find(k)) last = std::max(last, v->last_present_utime);
   return last;
 }
 
 void RayChangeMemory::writeTo(std::ostream& os) const {
   binio::putHeader(os, kTag, kVersion);
-  binio::put<uint64_t>(os, voxels_.size());
-  for (const VoxelRays& v : voxels_) {
+  binio::put<uint64_t>(os, positions_.size());
+  for (const PositionRays& v : positions_) {
     for (int32_t c : v.key) binio::put(os, c);
     for (const DirectionSet* d :
          {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted})
@@ -271,12 +271,12 @@ void RayChangeMemory::writeTo(std::ostream& os) const {
 
 RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
   binio::getHeader(is, kTag, kVersion, "ray change memory");
-  const uint64_t n = binio::get<uint64_t>(is, "ray change voxel count");
-  if (n > (1u << 24)) throw std::runtime_error("ray change memory: implausible voxel count");
+  const uint64_t n = binio::get<uint64_t>(is, "ray change position count");
+  if (n > (1u << 24)) throw std::runtime_error("ray change memory: implausible position count");
   RayChangeMemory m;
-  m.voxels_.resize(n);
-  for (VoxelRays& v : m.voxels_) {
-    for (int32_t& c : v.key) c = binio::get<int32_t>(is, "ray change voxel key");
+  m.positions_.resize(n);
+  for (PositionRays& v : m.positions_) {
+    for (int32_t& c : v.key) c = binio::get<int32_t>(is, "ray change position key");
     for (DirectionSet* d :
          {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted}) {
       for (uint64_t& w : *d) w = binio::get<uint64_t>(is, "ray directions");
@@ -297,9 +297,9 @@ RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
     v.last_present_utime = binio::get<int64_t>(is, "ray change utime");
     v.now_present_utime = binio::get<int64_t>(is, "ray change utime");
   }
-  for (size_t i = 1; i < m.voxels_.size(); ++i)
-    if (!(m.voxels_[i - 1].key < m.voxels_[i].key))
-      throw std::runtime_error("ray change memory: voxels out of order");
+  for (size_t i = 1; i < m.positions_.size(); ++i)
+    if (!(m.positions_[i - 1].key < m.positions_[i].key))
+      throw std::runtime_error("ray change memory: positions out of order");
   return m;
 }
 

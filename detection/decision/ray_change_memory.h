@@ -1,14 +1,14 @@
 #pragma once
-// Which voxels of one instance this pass sees gone along the rays on which an earlier pass saw
-// them present: the part of an instance whose object left while the rest stayed (two books under
-// one instance, one of them taken away), which the whole-instance evidence cannot decide on
-// because the neighbour's surface keeps supporting it.
+// Which evidence positions of one instance this pass sees gone along the rays on which an
+// earlier pass saw them present: the part of an instance whose object left while the rest stayed
+// (two books under one instance, one of them taken away), which the whole-instance evidence cannot
+// decide on because the neighbour's surface keeps supporting it.
 //
-// The comparison is per ray direction because a voxel's evidence depends on where it is seen
-// from. A voxel on the rim of a cup, or a strip of mask bleed beside a book, reads "seen through"
-// from one side and "present" from another in every pass; comparing all of one pass's evidence
-// with all of another's calls those changes. A voxel whose object went is seen through now
-// along the very rays that met its surface before. So a voxel is gone when this pass saw it gone
+// The comparison is per ray direction because a position's evidence depends on where it is seen
+// from. A position on the rim of a cup, or on mask bleed beside a book, reads "seen through" from
+// one side and "present" from another in every pass; comparing all of one pass's evidence with
+// all of another's calls those changes. A position whose object went is seen through now along
+// the very rays that met its surface before. So a position is gone when this pass saw it gone
 // (seen through, or another class there) in at least min_gone_frames frames along rays within
 // max_angle of a ray along which an earlier pass saw it present, along which neither an earlier
 // pass saw it gone nor this pass saw it present.
@@ -55,7 +55,7 @@ class RayChangeMemory {
   static Eigen::Vector3f positionOf(const Key& key);
 
   // One frame's evidence at one position: present (support) or gone (seen through, another class),
-  // seen along `dir` (unit vector, camera to voxel), at sensor time `utime`.
+  // seen along `dir` (unit vector, camera to position), at sensor time `utime`.
   void record(const Key& key, const Eigen::Vector3f& dir, bool present, int64_t utime,
               const RayChangeParams& params);
   // A new pass: this pass's rays become the earlier passes' rays.
@@ -81,12 +81,12 @@ class RayChangeMemory {
   // Last frame of an earlier pass that saw any of `keys` present (0: none).
   int64_t lastPresentUtime(const std::vector<Key>& keys) const;
 
-  size_t size() const { return voxels_.size(); }
+  size_t size() const { return positions_.size(); }
   void writeTo(std::ostream& os) const;
   static RayChangeMemory readFrom(std::istream& is);  // throws std::runtime_error
 
  private:
-  struct VoxelRays {
+  struct PositionRays {
     Key key{};
     DirectionSet earlier_present{}, earlier_gone{}, now_present{}, now_gone{};
     // This pass's frames that saw it gone along a ray an earlier pass saw it present on (and
@@ -100,11 +100,11 @@ class RayChangeMemory {
     int64_t last_present_utime = 0;  // in an earlier pass
     int64_t now_present_utime = 0;   // in this pass
   };
-  static int32_t goneFrames(const VoxelRays& v);
-  VoxelRays* find(const Key& key);
-  const VoxelRays* find(const Key& key) const;
+  static int32_t goneFrames(const PositionRays& v);
+  PositionRays* find(const Key& key);
+  const PositionRays* find(const Key& key) const;
 
-  std::vector<VoxelRays> voxels_;  // sorted by key
+  std::vector<PositionRays> positions_;  // sorted by key
 };
 
 }  // namespace changemon
