@@ -15,11 +15,6 @@ namespace {
 
 constexpr double kRes = 0.02;
 
-octomap::OcTreeKey keyAt(double x, double y, double z) {
-  const auto k = [](double v) { return uint16_t(std::floor(v / kRes) + 32768); };
-  return octomap::OcTreeKey(k(x), k(y), k(z));
-}
-
 TEST(PointReservoir, SplitOffMovesTheSelectedPointsAndBothSidesFillUpAgain) {
   PointReservoir r(8, 1);
   for (int i = 0; i < 100; ++i) r.offer(Eigen::Vector3f(float(i % 10), 0, 0));
@@ -43,6 +38,11 @@ TEST(InstanceSplit, TheVoxelsAndTheirSamplePointsMoveAndTheTwoNeverMergeAgain) {
   params.n_discard = 0;
   params.min_frames = 1;
   InstanceRegistry reg(kRes, params);
+  const auto keyAt = [&reg](double x, double y, double z) {
+    octomap::OcTreeKey key;
+    EXPECT_TRUE(reg.keyOf(Eigen::Vector3d(x, y, z), &key));
+    return key;
+  };
   const uint16_t book = reg.categoryId("book", true);
   const uint32_t a = reg.createInstance(book, 1000, "t0");
   const uint32_t neighbour = reg.createInstance(book, 1000, "t0");
