@@ -3,7 +3,6 @@
 // move, the two can never merge again, ids stay unique, and the tree follows.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <sstream>
 
 #include "mapping/instances/instance_registry.h"

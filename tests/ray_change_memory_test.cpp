@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -128,7 +129,7 @@ TEST(RayChangeMemory, DirectionCellsCoverTheSphereAndTheNearTableFollowsTheAngle
   EXPECT_TRUE(isNear(front, directionCell(dirAt(80))));
 }
 
-TEST(RayChangeMemory, RoundTripAndABadCellIsNamed) {
+TEST(RayChangeMemory, RoundTripAndBadDataIsNamed) {
   RayChangeParams params;
   RayChangeMemory m;
   for (int i = 0; i < 6; ++i) m.record(keyAt(i), dirAt(0), true, 5, params);
@@ -155,6 +156,39 @@ TEST(RayChangeMemory, RoundTripAndABadCellIsNamed) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("direction cell 200"), std::string::npos) << e.what();
   }
+  // A direction set with a bit beyond the 96 cells (the top word of the first set).
+  std::string bad_set = bytes;
+  bad_set[8 + 8 + 12 + 15] = char(0x80);
+  std::istringstream bad_set_in(bad_set);
+  EXPECT_THROW(
+      {
+        try {
+          RayChangeMemory::readFrom(bad_set_in);
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("beyond the 96"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::runtime_error);
+  // Positions out of key order (the first two keys' x swapped: keyAt(1) before keyAt(0)).
+  const size_t record = (bytes.size() - 16) / 6;
+  std::string unordered = bytes;
+  std::copy(bytes.begin() + 16 + record, bytes.begin() + 16 + 2 * record, unordered.begin() + 16);
+  std::copy(bytes.begin() + 16, bytes.begin() + 16 + record, unordered.begin() + 16 + record);
+  std::istringstream unordered_in(unordered);
+  EXPECT_THROW(
+      {
+        try {
+          RayChangeMemory::readFrom(unordered_in);
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("out of order"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::runtime_error);
+  // Cut short: named, not read past the end.
+  std::istringstream cut(bytes.substr(0, bytes.size() - 3));
+  EXPECT_THROW(RayChangeMemory::readFrom(cut), std::runtime_error);
 }
 
 }  // namespace

@@ -112,14 +112,9 @@ class InstanceEvidenceState {
   // The REMOVED was reported: the positions seen gone in the absent episode are where a return
   // must be seen (returnDecided).
   void markRemoved() { gone_bits_ = absent_.contradicted_bits; }
-  // Starts out removed, at `log_odds` of absence, with every position seen gone: a part split
-  // off an instance because it was seen gone (VisibilityDetector::splitOff). A return needs the
-  // usual run of supported frames, supporting min_coverage of the part.
-  void startRemoved(double log_odds) {
-    log_odds_ = log_odds;
-    gone_bits_.assign((footprint_size_ + 63) / 64, ~uint64_t{0});
-    if (footprint_size_ % 64) gone_bits_.back() = (uint64_t{1} << (footprint_size_ % 64)) - 1;
-  }
+  // Starts out removed at `log_odds` of absence: a part split off an instance because it was
+  // seen gone (VisibilityDetector::splitOff, which decides its return on its rays).
+  void startRemoved(double log_odds) { log_odds_ = log_odds; }
   // RETURNED (for a removed instance): more likely present than absent again, after at least
   // min_evidence_frames supported frames in a row that observed min_coverage of the footprint
   // and supported min_coverage of the positions seen gone when it was removed.

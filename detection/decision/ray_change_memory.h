@@ -72,8 +72,6 @@ class RayChangeMemory {
   int32_t backAlongGoneRays(int32_t frames) const;
   // Moves `keys` (ascending) out of this memory into the returned one (a part split off).
   RayChangeMemory extract(const std::vector<Key>& keys);
-  // Forgets `keys` (ascending; a part split off into another instance).
-  void erase(const std::vector<Key>& keys);
   // First frame of this pass that saw any of `keys` gone along an earlier-present ray (0: none),
   // and the fewest such frames any of them had.
   int64_t firstGoneUtime(const std::vector<Key>& keys) const;
@@ -81,7 +79,6 @@ class RayChangeMemory {
   // Last frame of an earlier pass that saw any of `keys` present (0: none).
   int64_t lastPresentUtime(const std::vector<Key>& keys) const;
 
-  size_t size() const { return positions_.size(); }
   void writeTo(std::ostream& os) const;
   static RayChangeMemory readFrom(std::istream& is);  // throws std::runtime_error
 
@@ -101,6 +98,7 @@ class RayChangeMemory {
     int64_t now_present_utime = 0;   // in this pass
   };
   static int32_t goneFrames(const PositionRays& v);
+  void erase(const std::vector<Key>& keys);  // ascending
   PositionRays* find(const Key& key);
   const PositionRays* find(const Key& key) const;
 
