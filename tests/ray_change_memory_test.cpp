@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 namespace changemon {
 namespace {
@@ -22,6 +24,17 @@ Eigen::Vector3f dirAt(double deg) {
 
 // Positions 2 cm apart along x (one book's spine), in millimetre keys.
 Key keyAt(int i) { return RayChangeMemory::keyOf(Eigen::Vector3f(0.02f * i, 0.0f, 1.5f)); }
+
+// What reading `bytes` as a ray memory reports: its error message, empty when it loads.
+std::string readError(const std::string& bytes) {
+  std::istringstream in(bytes);
+  try {
+    RayChangeMemory::readFrom(in);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
 
 TEST(RayChangeMemory, GoneAlongTheRaysAnEarlierPassSawItPresentOn) {
   RayChangeParams params;
@@ -149,46 +162,19 @@ TEST(RayChangeMemory, RoundTripAndBadDataIsNamed) {
   // two words (80), then its first gone cell byte.
   std::string bad = bytes;
   bad[8 + 8 + 12 + 80] = char(200);
-  std::istringstream bad_in(bad);
-  try {
-    RayChangeMemory::readFrom(bad_in);
-    FAIL() << "a direction cell beyond the 96 must be refused";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("direction cell 200"), std::string::npos) << e.what();
-  }
+  EXPECT_NE(readError(bad).find("direction cell 200"), std::string::npos) << readError(bad);
   // A direction set with a bit beyond the 96 cells (the top word of the first set).
   std::string bad_set = bytes;
   bad_set[8 + 8 + 12 + 15] = char(0x80);
-  std::istringstream bad_set_in(bad_set);
-  EXPECT_THROW(
-      {
-        try {
-          RayChangeMemory::readFrom(bad_set_in);
-        } catch (const std::runtime_error& e) {
-          EXPECT_NE(std::string(e.what()).find("beyond the 96"), std::string::npos) << e.what();
-          throw;
-        }
-      },
-      std::runtime_error);
+  EXPECT_NE(readError(bad_set).find("beyond the 96"), std::string::npos) << readError(bad_set);
   // Positions out of key order (the first two keys' x swapped: keyAt(1) before keyAt(0)).
   const size_t record = (bytes.size() - 16) / 6;
   std::string unordered = bytes;
   std::copy(bytes.begin() + 16 + record, bytes.begin() + 16 + 2 * record, unordered.begin() + 16);
   std::copy(bytes.begin() + 16, bytes.begin() + 16 + record, unordered.begin() + 16 + record);
-  std::istringstream unordered_in(unordered);
-  EXPECT_THROW(
-      {
-        try {
-          RayChangeMemory::readFrom(unordered_in);
-        } catch (const std::runtime_error& e) {
-          EXPECT_NE(std::string(e.what()).find("out of order"), std::string::npos) << e.what();
-          throw;
-        }
-      },
-      std::runtime_error);
+  EXPECT_NE(readError(unordered).find("out of order"), std::string::npos) << readError(unordered);
   // Cut short: named, not read past the end.
-  std::istringstream cut(bytes.substr(0, bytes.size() - 3));
-  EXPECT_THROW(RayChangeMemory::readFrom(cut), std::runtime_error);
+  EXPECT_NE(readError(bytes.substr(0, bytes.size() - 3)), "");
 }
 
 }  // namespace
