@@ -151,6 +151,13 @@ detection:
   # surface such as the desk where it now lies) before it is reported added; half, so that the
   # voxels where an object touches its support do not make it new (0 .. 1)
   added_min_empty_fraction: 0.5
+  # a footprint position that the earlier passes saw gone (seen through, or another class there) in
+  # at least this share of the frames that saw it gives no evidence of absence when this pass sees
+  # it gone: it was like that before (mask bleed onto the shelf under a book, a strip of the wall an
+  # instance took in); forgotten when the instance is seen back after a REMOVED (0: off) (0 .. 1)
+  earlier_gone_share: 0.25
+  # frames of the earlier passes that must have seen such a position gone (frames, 1 .. 100000)
+  earlier_gone_min_frames: 4
   # evidence positions (surface points) of the smallest part of a present instance, seen gone along
   # the rays an earlier pass saw it present on, that is split off into an instance of its own and
   # reported removed (a book taken from a row its instance also covers) (0: off)

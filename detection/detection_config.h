@@ -27,6 +27,9 @@ struct DetectionConfig {
   int min_frame_voxels = 4;           // observed voxels a frame needs to count as evidence
   int max_footprint_voxels = 256;     // footprint subsample per instance (bounds the work)
   double added_min_empty_fraction = 0.5;  // share of a new instance's footprint seen empty before
+  // A footprint position the earlier passes saw gone this often is no evidence of absence now.
+  double earlier_gone_share = 0.25;  // share of the frames that saw it (0: off)
+  int earlier_gone_min_frames = 4;   // and at least this many frames
   // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
   int part_min_positions = 5;          // evidence positions of the smallest part split off (0: off)
   int part_min_gone_frames = 2;        // frames that saw each of them gone
@@ -91,6 +94,16 @@ struct DetectionConfig {
             "stuff surface such as the desk where it now lies) before it is reported added; half, "
             "so that the voxels where an object touches its support do not make it new",
             "", 0.0, 1.0);
+    v.field("earlier_gone_share", earlier_gone_share,
+            "a footprint position that the earlier passes saw gone (seen through, or another class "
+            "there) in at least this share of the frames that saw it gives no evidence of absence "
+            "when this pass sees it gone: it was like that before (mask bleed onto the shelf under "
+            "a book, a strip of the wall an instance took in); forgotten when the instance is seen "
+            "back after a REMOVED (0: off)",
+            "", 0.0, 1.0);
+    v.field("earlier_gone_min_frames", earlier_gone_min_frames,
+            "frames of the earlier passes that must have seen such a position gone", "frames", 1,
+            100000);
     v.field("part_min_positions", part_min_positions,
             "evidence positions (surface points) of the smallest part of a present instance, seen "
             "gone along the rays an earlier pass saw it present on, that is split off into an "

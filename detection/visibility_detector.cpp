@@ -337,7 +337,8 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     stats_.voxels_checked += static_cast<int64_t>(t.info.voxels.size());
     FootprintEvidence e = evaluateFootprint(ef, t.info.category, t.info.voxels, t.info.voxel_size,
                                             &per_voxel_, static_cast<uint32_t>(t.info.id));
-    FrameVerdict verdict = t.evidence.update(e, per_voxel_, frame.utime, state_params_);
+    FrameVerdict verdict =
+        t.evidence.update(e, withoutEarlierGone(t, &e), frame.utime, state_params_);
     bool rays_recorded = false;
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
     if (t.decided == MonitoredState::kPresent) {
@@ -360,15 +361,18 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
         t.decided = MonitoredState::kPresent;
         t.split_part = false;
         ++t.returns;
+        t.rays.forgetEarlierFrames();
         events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
       }
       rays_recorded = true;
     } else if (t.evidence.returnDecided(state_params_)) {
       t.decided = MonitoredState::kPresent;
       ++t.returns;
+      t.rays.forgetEarlierFrames();
       events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
     }
-    if (!rays_recorded && t.decided == MonitoredState::kPresent && config_.part_min_positions > 0)
+    if (!rays_recorded && t.decided == MonitoredState::kPresent &&
+        (config_.part_min_positions > 0 || config_.earlier_gone_share > 0))
       recordRays(t, frame);
     if (trace_.on_frame)
       trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
@@ -420,6 +424,24 @@ std::vector<GonePart> VisibilityDetector::finishParts() {
   return gone_parts_;
 }
 
+const std::vector<VoxelEvidence>& VisibilityDetector::withoutEarlierGone(const Tracked& t,
+                                                                         FootprintEvidence* e) {
+  if (config_.earlier_gone_share <= 0 || t.decided != MonitoredState::kPresent) return per_voxel_;
+  // A copy: the rays below are recorded from what the frame saw.
+  state_voxels_ = per_voxel_;
+  for (size_t i = 0; i < t.info.voxels.size() && i < state_voxels_.size(); ++i) {
+    VoxelEvidence& v = state_voxels_[i];
+    if (v != VoxelEvidence::kSeenThrough && v != VoxelEvidence::kOtherClass) continue;
+    if (!t.rays.mostlyGoneBefore(RayChangeMemory::keyOf(t.info.voxels[i]),
+                                 config_.earlier_gone_min_frames, config_.earlier_gone_share))
+      continue;
+    --(v == VoxelEvidence::kSeenThrough ? e->seen_through : e->other_class);
+    ++e->unobserved;
+    v = VoxelEvidence::kUnobserved;
+  }
+  return state_voxels_;
+}
+
 void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
   const Eigen::Vector3f eye = frame.world_T_camera.translation().cast<float>();
   bool any = false;
@@ -439,7 +461,8 @@ void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
   // Only an instance an earlier pass saw has earlier rays to compare with. Its part is decided
   // once this visit is over (decideParts): the rays that show a voxel present after all often
   // come later in the visit, from the side.
-  if (t.info.first_session == current_session_ || t.part_due) return;
+  if (t.info.first_session == current_session_ || t.part_due || config_.part_min_positions <= 0)
+    return;
   t.part_due = true;
   part_due_.insert(t.info.id);
 }

@@ -193,6 +193,10 @@ class VisibilityDetector {
   // Folds the frame's per-position evidence on `t` into its ray memory, and marks a part check
   // due for when this visit is over.
   void recordRays(Tracked& t, const DecodedFrame& frame);
+  // The frame's per-voxel evidence for the instance's state: positions the earlier passes saw
+  // gone often (RayChangeMemory::mostlyGoneBefore) count as unobserved, and *e is adjusted to
+  // match (config earlier_gone_share).
+  const std::vector<VoxelEvidence>& withoutEarlierGone(const Tracked& t, FootprintEvidence* e);
   // Checks the instances whose visit ended part_decision_delay_s before `utime` (all of them at
   // int64 max) for a gone part, into gone_parts_.
   void decideParts(int64_t utime);
@@ -223,7 +227,8 @@ class VisibilityDetector {
   int64_t session_start_utime_ = 0;
   FrameStats stats_;
   DetectorTrace trace_;
-  std::vector<VoxelEvidence> per_voxel_;  // scratch
+  std::vector<VoxelEvidence> per_voxel_;     // scratch
+  std::vector<VoxelEvidence> state_voxels_;  // scratch: per_voxel_ for the instance's state
   RayChangeParams ray_params_;
   std::vector<GonePart> gone_parts_;  // found by the last processFrame
   std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)

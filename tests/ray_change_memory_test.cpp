@@ -97,6 +97,56 @@ TEST(RayChangeMemory, SeenPresentAgainAlongThoseRaysCancelsTheGoneFrames) {
   EXPECT_FALSE(n.gone(keyAt(0), params));
 }
 
+TEST(RayChangeMemory, APositionTheEarlierPassesOftenSawGoneIsMarkedAsSuch) {
+  // Mask bleed onto the shelf under a book: the earlier pass saw the position gone in 4 of its 16
+  // frames, from any side; a position of the book itself, in 3 of 16 (a few missed masks).
+  RayChangeParams params;
+  RayChangeMemory m;
+  for (int frame = 0; frame < 16; ++frame) {
+    m.record(keyAt(0), dirAt(frame < 4 ? 70 : 0), frame >= 4, frame, params);
+    m.record(keyAt(1), dirAt(0), frame >= 3, frame, params);
+  }
+  // This pass's own frames do not count until it is over.
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(0), 4, 0.25));
+  m.startPass();
+  EXPECT_TRUE(m.mostlyGoneBefore(keyAt(0), 4, 0.25));
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(0), 5, 0.25)) << "at least 5 frames gone: 4 are not";
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(0), 4, 0.3)) << "4 of 16 is under 0.3";
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(1), 3, 0.25)) << "3 of 16 is under a quarter";
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(2), 1, 0.0)) << "never seen";
+  // Passes add up: 4 more present frames make the bleed position 4 of 20.
+  for (int frame = 0; frame < 4; ++frame) m.record(keyAt(0), dirAt(0), true, 100 + frame, params);
+  m.startPass();
+  EXPECT_FALSE(m.mostlyGoneBefore(keyAt(0), 4, 0.25));
+  EXPECT_TRUE(m.mostlyGoneBefore(keyAt(0), 4, 0.2));
+  // The counts go with a snapshot.
+  std::stringstream s;
+  m.writeTo(s);
+  RayChangeMemory back = RayChangeMemory::readFrom(s);
+  EXPECT_TRUE(back.mostlyGoneBefore(keyAt(0), 4, 0.2));
+  // An object seen back after a REMOVED: its absence then is forgotten.
+  back.forgetEarlierFrames();
+  EXPECT_FALSE(back.mostlyGoneBefore(keyAt(0), 1, 0.0));
+}
+
+TEST(RayChangeMemory, AVersion1MemoryLoadsWithNoFrameCounts) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  for (int frame = 0; frame < 8; ++frame) m.record(keyAt(0), dirAt(0), false, frame, params);
+  m.record(keyAt(0), dirAt(0), true, 9, params);
+  m.startPass();
+  ASSERT_TRUE(m.mostlyGoneBefore(keyAt(0), 4, 0.5));
+  std::stringstream s;
+  m.writeTo(s);
+  // Version 1 is version 2 without the four 16-bit counts at the end of each position.
+  std::string v1 = s.str().substr(0, s.str().size() - 8);
+  v1[4] = 1;
+  std::istringstream in(v1);
+  RayChangeMemory back = RayChangeMemory::readFrom(in);
+  EXPECT_FALSE(back.mostlyGoneBefore(keyAt(0), 1, 0.0));
+  EXPECT_EQ(back.lastPresentUtime({keyAt(0)}), 9) << "the rest of the position as written";
+}
+
 TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize) {
   RayChangeParams params;  // 5 positions, linked within 3 cm
   const auto memoryWithGone = [&](const std::vector<Key>& gone, const std::vector<Key>& present) {

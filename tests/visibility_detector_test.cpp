@@ -139,6 +139,36 @@ TEST(VisibilityDetector, ANewPassStartsFromTheNeutralPriorNotFromTheLastPassesSu
   EXPECT_EQ(events[0].evidence_frames, DetectionConfig{}.min_evidence_frames);
 }
 
+// Book A's instance also took in a strip of the shelf beside it, 10 voxel columns against the
+// book's 3, from masks that bled onto the shelf. The earlier pass saw the strip as shelf in two
+// frames of three. The later pass sees it as shelf in every frame, with the book still there:
+// counted, the strip's other-class evidence outweighs the book's support and removes the
+// instance; it was like that before, so it shows no change.
+TEST(VisibilityDetector, PositionsTheEarlierPassOftenSawGoneAreNoEvidenceOfAbsence) {
+  const Object strip{1, "book", -0.26, -0.08, 44, 69};
+  MonitoredInstance a = instanceOf(kBookA);
+  a.voxels = voxelBlock({strip.x0, -0.04, 1.5}, {kBookA.x1, 0.04, 1.5}, kVoxel);
+  a.bbox.min().x() = strip.x0 - 0.01;
+  auto removals = [&](const DetectionConfig& config) {
+    VisibilityDetector d{config};
+    d.upsertInstance(a);
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    int frame = 0;
+    auto bleed = [&](SyntheticFrame& s) {
+      s.paint(strip.u0, strip.u1, kV0, kV1, 1.5f, frame++ % 3 == 0 ? "book" : "shelf");
+    };
+    EXPECT_TRUE(run(d, t0, 30, {kBookA}, bleed).empty()) << "the earlier pass removes nothing";
+    auto shelf = [&](SyntheticFrame& s) { s.paint(strip.u0, strip.u1, kV0, kV1, 1.5f, "shelf"); };
+    return run(d, t1, 40, {kBookA}, shelf);
+  };
+  EXPECT_TRUE(removals(DetectionConfig{}).empty());
+  DetectionConfig off;
+  off.earlier_gone_share = 0;
+  const std::vector<ChangeEvent> counted = removals(off);
+  ASSERT_EQ(counted.size(), 1u) << "counted, the strip removes the instance";
+  EXPECT_EQ(counted[0].kind, ChangeKind::kRemoved);
+}
+
 TEST(VisibilityDetector, RemovedObjectPutBackGivesReturned) {
   VisibilityDetector d{DetectionConfig{}};
   d.upsertInstance(instanceOf(kBookA));
@@ -155,6 +185,26 @@ TEST(VisibilityDetector, RemovedObjectPutBackGivesReturned) {
   EXPECT_GE(returned[0].evidence_frames, 3);
   EXPECT_GT(returned[0].confidence, 0.5f);
   EXPECT_EQ(d.status(1)->state, MonitoredState::kPresent);
+}
+
+TEST(VisibilityDetector, AnObjectSeenBackAfterARemovalCanBeRemovedAgain) {
+  // The frames that saw it gone before its REMOVED are forgotten when it is seen back: they
+  // were its absence then, not mask bleed. The rule is made sensitive here (any earlier gone
+  // frame, 5 % of them) so that remembered, those frames would hide the next removal.
+  DetectionConfig config;
+  config.earlier_gone_share = 0.05;
+  config.earlier_gone_min_frames = 1;
+  VisibilityDetector d{config};
+  d.upsertInstance(instanceOf(kBookA));
+  Session t0("t0", 1000000), t1("t1", 9000000), t2("t2", 20000000), t3("t3", 30000000);
+  run(d, t0, 20, {kBookA});
+  ASSERT_EQ(run(d, t1, 20, {}).size(), 1u);
+  auto returned = run(d, t2, 20, {kBookA});
+  ASSERT_EQ(returned.size(), 1u);
+  ASSERT_EQ(returned[0].kind, ChangeKind::kReturned);
+  auto again = run(d, t3, 20, {});
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].kind, ChangeKind::kRemoved);
 }
 
 TEST(VisibilityDetector, AnInstanceThatKeepsComingBackStopsFlipping) {
@@ -257,8 +307,12 @@ TEST(VisibilityDetector, ASegmenterMissOnAPresentCupIsNotARemoval) {
   // unlabelled surface at the voxel. The unlabelled surface dilutes the seen-through share (a
   // third of a frame's weight), so the misses never add up to a removal; counted alone, the
   // seen-through third would make every missed frame a fully contradicting one and remove the
-  // cup within five.
-  VisibilityDetector d{DetectionConfig{}};
+  // cup within five. (The earlier pass saw the opening through as well, so by default those
+  // positions are no evidence at all, earlier_gone_share; off here, the dilution alone is tested,
+  // as for a cup whose opening the earlier pass did not see.)
+  DetectionConfig config;
+  config.earlier_gone_share = 0;
+  VisibilityDetector d{config};
   d.upsertInstance(instanceOf(kCup));
   Session t0("t0", 1000000), t1("t1", 9000000);
   const auto cup = [](const std::string& label) {

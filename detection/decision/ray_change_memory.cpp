@@ -13,7 +13,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kCellsPerSide = 4;
 constexpr char kTag[4] = {'C', 'M', 'R', 'C'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;  // 2: the frame counts
 
 bool intersects(const DirectionSet& a, const DirectionSet& b) {
   return (a[0] & b[0]) != 0 || (a[1] & b[1]) != 0;
@@ -25,6 +25,10 @@ DirectionSet single(int cell) {
   return set;
 }
 bool empty(const DirectionSet& set) { return set[0] == 0 && set[1] == 0; }
+constexpr uint16_t kMaxFrames = 0xffff;
+uint16_t saturatedSum(uint16_t a, uint16_t b) {
+  return uint16_t(std::min<uint32_t>(kMaxFrames, uint32_t(a) + b));
+}
 }  // namespace
 
 int directionCell(const Eigen::Vector3f& d) {
@@ -97,6 +101,8 @@ void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool pr
     it = positions_.insert(it, fresh);
   }
   PositionRays& v = *it;
+  uint16_t& frames = present ? v.now_present_frames : v.now_gone_frames;
+  if (frames < kMaxFrames) ++frames;
   const int cell = directionCell(dir);
   const DirectionSet& near = params.near(cell);
   if (present) {
@@ -140,12 +146,30 @@ void RayChangeMemory::startPass() {
       v.earlier_gone[size_t(w)] |= v.now_gone[size_t(w)];
     }
     if (!empty(v.now_present)) v.last_present_utime = v.now_present_utime;
+    v.earlier_present_frames = saturatedSum(v.earlier_present_frames, v.now_present_frames);
+    v.earlier_gone_frames = saturatedSum(v.earlier_gone_frames, v.now_gone_frames);
+    v.now_present_frames = 0;
+    v.now_gone_frames = 0;
     v.now_present = DirectionSet{};
     v.now_gone = DirectionSet{};
     v.gone_cell = {};
     v.gone_count = {};
     v.first_gone_utime = 0;
     v.now_present_utime = 0;
+  }
+}
+
+bool RayChangeMemory::mostlyGoneBefore(const Key& key, int min_frames, double share) const {
+  const PositionRays* v = find(key);
+  if (!v) return false;
+  const int gone = v->earlier_gone_frames, seen = gone + v->earlier_present_frames;
+  return gone >= min_frames && gone >= share * seen;
+}
+
+void RayChangeMemory::forgetEarlierFrames() {
+  for (PositionRays& v : positions_) {
+    v.earlier_present_frames = 0;
+    v.earlier_gone_frames = 0;
   }
 }
 
@@ -266,11 +290,14 @@ void RayChangeMemory::writeTo(std::ostream& os) const {
     binio::put(os, v.first_gone_utime);
     binio::put(os, v.last_present_utime);
     binio::put(os, v.now_present_utime);
+    for (uint16_t c :
+         {v.earlier_present_frames, v.earlier_gone_frames, v.now_present_frames, v.now_gone_frames})
+      binio::put(os, c);
   }
 }
 
 RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
-  binio::getHeader(is, kTag, kVersion, "ray change memory");
+  const uint32_t version = binio::getHeader(is, kTag, kVersion, "ray change memory");
   const uint64_t n = binio::get<uint64_t>(is, "ray change position count");
   if (n > (1u << 24)) throw std::runtime_error("ray change memory: implausible position count");
   RayChangeMemory m;
@@ -296,6 +323,10 @@ RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
     v.first_gone_utime = binio::get<int64_t>(is, "ray change utime");
     v.last_present_utime = binio::get<int64_t>(is, "ray change utime");
     v.now_present_utime = binio::get<int64_t>(is, "ray change utime");
+    if (version < 2) continue;  // version 1 kept no frame counts: none before
+    for (uint16_t* c : {&v.earlier_present_frames, &v.earlier_gone_frames, &v.now_present_frames,
+                        &v.now_gone_frames})
+      *c = binio::get<uint16_t>(is, "ray change frame count");
   }
   for (size_t i = 1; i < m.positions_.size(); ++i)
     if (!(m.positions_[i - 1].key < m.positions_[i].key))

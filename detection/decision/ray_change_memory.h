@@ -13,6 +13,11 @@
 // max_angle of a ray along which an earlier pass saw it present, along which neither an earlier
 // pass saw it gone nor this pass saw it present.
 //
+// It also counts, per position, the frames of the earlier passes that saw it present and gone,
+// in any direction: a position those passes already saw gone often (mask bleed onto the shelf
+// under a book, an instance that took in a strip of the wall) shows no change when this pass
+// sees it gone again (mostlyGoneBefore).
+//
 // Kept per evidence position (the detector's footprint subsample: surface points of the
 // instance, which lie on one object each, where a voxel at the seam between two books holds
 // both). Directions are kept as a set of cells on the sphere (a cube map of 96 cells, about 22
@@ -62,6 +67,12 @@ class RayChangeMemory {
   void startPass();
 
   bool gone(const Key& key, const RayChangeParams& params) const;
+  // Whether the earlier passes saw the position gone in at least `min_frames` frames and at least
+  // `share` of the frames that saw it at all.
+  bool mostlyGoneBefore(const Key& key, int min_frames, double share) const;
+  // Forgets the earlier passes' frame counts (the object came back: its absence then says
+  // nothing about the next time it goes).
+  void forgetEarlierFrames();
   // The largest set of gone positions linked by steps of at most link_distance (ascending keys),
   // empty when smaller than min_part_positions.
   std::vector<Key> gonePart(const RayChangeParams& params) const;
@@ -96,6 +107,9 @@ class RayChangeMemory {
     int64_t first_gone_utime = 0;
     int64_t last_present_utime = 0;  // in an earlier pass
     int64_t now_present_utime = 0;   // in this pass
+    // Frames that saw it present or gone, any direction (saturating; version 2).
+    uint16_t earlier_present_frames = 0, earlier_gone_frames = 0;  // the earlier passes
+    uint16_t now_present_frames = 0, now_gone_frames = 0;          // this pass
   };
   static int32_t goneFrames(const PositionRays& v);
   void erase(const std::vector<Key>& keys);  // ascending
