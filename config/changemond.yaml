@@ -165,6 +165,10 @@ detection:
   part_min_positions: 5
   # frames of the pass that must see each position of such a part gone (frames, 1 .. 100000)
   part_min_gone_frames: 2
+  # map voxels such a part's positions must lie in, at least: one or two are a sliver along an edge
+  # (a shelf's front seen a few millimetres off), smaller than any monitored object's face
+  # (voxels, 1 .. 100000)
+  part_min_voxels: 3
   # rays within this angle of a ray on which an earlier pass saw a position present look at the same
   # side of it: only evidence along them compares the passes (deg, 1 .. 90)
   part_max_angle_deg: 30.0

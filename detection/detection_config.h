@@ -33,6 +33,7 @@ struct DetectionConfig {
   // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
   int part_min_positions = 5;          // evidence positions of the smallest part split off (0: off)
   int part_min_gone_frames = 2;        // frames that saw each of them gone
+  int part_min_voxels = 3;             // voxels they lie in, at least (fewer: a sliver)
   double part_max_angle_deg = 30;      // along rays this close to the earlier passes' support
   double part_decision_delay_s = 1.0;  // decided this long after the last frame that saw it
   // --- visibility detector: sensor and registration tolerances ---
@@ -113,6 +114,11 @@ struct DetectionConfig {
     v.field("part_min_gone_frames", part_min_gone_frames,
             "frames of the pass that must see each position of such a part gone", "frames", 1,
             100000);
+    v.field("part_min_voxels", part_min_voxels,
+            "map voxels such a part's positions must lie in, at least: one or two are a sliver "
+            "along an edge (a shelf's front seen a few millimetres off), smaller than any "
+            "monitored object's face",
+            "voxels", 1, 100000);
     v.field("part_max_angle_deg", part_max_angle_deg,
             "rays within this angle of a ray on which an earlier pass saw a position present look "
             "at the same side of it: only evidence along them compares the passes",

@@ -120,6 +120,7 @@ VisibilityDetector::VisibilityDetector(const DetectionConfig& config, const Prio
   ray_params_.setMaxAngle(config.part_max_angle_deg);
   ray_params_.min_gone_frames = config.part_min_gone_frames;
   ray_params_.min_part_positions = config.part_min_positions;
+  ray_params_.min_part_voxels = config.part_min_voxels;
 }
 
 void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& instance) {
@@ -402,6 +403,7 @@ void VisibilityDetector::decideParts(int64_t utime) {
     // spacing on a small object is about a voxel).
     RayChangeParams params = ray_params_;
     params.link_distance = 1.5 * t.info.voxel_size;
+    params.voxel_size = t.info.voxel_size;
     std::vector<RayChangeMemory::Key> part = t.rays.gonePart(params);
     if (part.empty()) continue;
     std::vector<RayChangeMemory::Key> kept;

@@ -175,6 +175,22 @@ TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize)
   const std::vector<Key> present = row.presentNowKeys();
   ASSERT_EQ(present.size(), 3u);
   EXPECT_EQ(present[0], keyAt(10));
+  // Eight positions 5 mm apart in two voxels (x 5-35 mm, both at y 5 mm and 15 mm): a sliver.
+  std::vector<Key> sliver;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 2; ++j)
+      sliver.push_back(
+          RayChangeMemory::keyOf(Eigen::Vector3f(0.005f + 0.01f * i, 0.005f + 0.01f * j, 1.505f)));
+  std::sort(sliver.begin(), sliver.end());
+  EXPECT_TRUE(memoryWithGone(sliver, {}).gonePart(params).empty()) << "in 2 voxels";
+  RayChangeParams two = params;
+  two.min_part_voxels = 2;
+  EXPECT_EQ(memoryWithGone(sliver, {}).gonePart(two).size(), 8u);
+  // One more column of positions reaches a third voxel.
+  for (int j = 0; j < 2; ++j)
+    sliver.push_back(RayChangeMemory::keyOf(Eigen::Vector3f(0.045f, 0.005f + 0.01f * j, 1.505f)));
+  std::sort(sliver.begin(), sliver.end());
+  EXPECT_EQ(memoryWithGone(sliver, {}).gonePart(params).size(), 10u);
 }
 
 TEST(RayChangeMemory, DirectionCellsCoverTheSphereAndTheNearTableFollowsTheAngle) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 #include <string>
 
@@ -210,6 +211,14 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
   }
   if (int(best.size()) < params.min_part_positions) return {};
   std::sort(best.begin(), best.end());
+  std::set<std::array<int64_t, 3>> voxels;  // the map's voxel grid: floor(position / size)
+  for (const Key& k : best) {
+    std::array<int64_t, 3> v;
+    for (int a = 0; a < 3; ++a)
+      v[size_t(a)] = int64_t(std::floor(1e-3 * k[size_t(a)] / params.voxel_size));
+    voxels.insert(v);
+  }
+  if (int(voxels.size()) < params.min_part_voxels) return {};
   return best;
 }
 

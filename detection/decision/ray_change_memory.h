@@ -39,8 +39,12 @@ int directionCell(const Eigen::Vector3f& unit);
 Eigen::Vector3f directionCellCentre(int cell);
 
 struct RayChangeParams {
-  int min_gone_frames = 2;      // frames of this pass that saw a position gone along such rays
-  int min_part_positions = 5;   // the smallest part split off (positions)
+  int min_gone_frames = 2;     // frames of this pass that saw a position gone along such rays
+  int min_part_positions = 5;  // the smallest part split off (positions)
+  // ... and the fewest voxels its positions lie in: a part in one or two voxels is a sliver along
+  // an edge, smaller than any monitored object's face.
+  int min_part_voxels = 3;
+  double voxel_size = 0.02;     // m: the map's
   double link_distance = 0.03;  // m: positions this close are one part
 
   // Rays whose cells' centres are within max_angle_deg of each other see the same side of a
@@ -74,7 +78,7 @@ class RayChangeMemory {
   // nothing about the next time it goes).
   void forgetEarlierFrames();
   // The largest set of gone positions linked by steps of at most link_distance (ascending keys),
-  // empty when smaller than min_part_positions.
+  // empty when smaller than min_part_positions or in fewer than min_part_voxels voxels.
   std::vector<Key> gonePart(const RayChangeParams& params) const;
   // Positions this pass saw present along some ray (ascending).
   std::vector<Key> presentNowKeys() const;
