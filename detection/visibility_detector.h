@@ -16,6 +16,10 @@
 //    of it (at least a quarter), three quarters of that part. A surface they saw where an object
 //    of another class stood that this detector has since decided REMOVED counts as empty (a phone
 //    laid where a bottle stood); such a REMOVED checks the new instances around it again.
+// A footprint position that the earlier passes saw gone in at least earlier_gone_share of their
+// frames (and earlier_gone_min_frames) counts as unobserved when this pass sees it gone: it was
+// like that before (mask bleed onto a shelf the instance took in), so it shows no change; the
+// counts (ray_change_memory.h) are forgotten when the instance is seen back after a REMOVED.
 // The positions checked per instance ("footprint" below): its surface points inside voxels it
 // owns (MonitoredInstance::surface_points) once it has a few, else its voxel centres; at most
 // max_footprint_voxels of them. Cost per frame: a grid of the tracked boxes
