@@ -428,20 +428,25 @@ std::vector<GonePart> VisibilityDetector::finishParts() {
 
 const std::vector<VoxelEvidence>& VisibilityDetector::withoutEarlierGone(const Tracked& t,
                                                                          FootprintEvidence* e) {
-  if (config_.earlier_gone_share <= 0 || t.decided != MonitoredState::kPresent) return per_voxel_;
-  // A copy: the rays below are recorded from what the frame saw.
-  state_voxels_ = per_voxel_;
-  for (size_t i = 0; i < t.info.voxels.size() && i < state_voxels_.size(); ++i) {
-    VoxelEvidence& v = state_voxels_[i];
+  // In the instance's first pass there are no earlier passes' counts to go by.
+  if (config_.earlier_gone_share <= 0 || t.decided != MonitoredState::kPresent ||
+      t.info.first_session == current_session_)
+    return per_voxel_;
+  // A copy, made at the first position left out: the rays are recorded from what the frame saw.
+  bool copied = false;
+  for (size_t i = 0; i < t.info.voxels.size() && i < per_voxel_.size(); ++i) {
+    const VoxelEvidence v = per_voxel_[i];
     if (v != VoxelEvidence::kSeenThrough && v != VoxelEvidence::kOtherClass) continue;
     if (!t.rays.mostlyGoneBefore(RayChangeMemory::keyOf(t.info.voxels[i]),
                                  config_.earlier_gone_min_frames, config_.earlier_gone_share))
       continue;
+    if (!copied) state_voxels_ = per_voxel_;
+    copied = true;
     --(v == VoxelEvidence::kSeenThrough ? e->seen_through : e->other_class);
     ++e->unobserved;
-    v = VoxelEvidence::kUnobserved;
+    state_voxels_[i] = VoxelEvidence::kUnobserved;
   }
-  return state_voxels_;
+  return copied ? state_voxels_ : per_voxel_;
 }
 
 void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
