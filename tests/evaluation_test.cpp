@@ -391,6 +391,51 @@ TEST(ChangeMetricsTest, AddedRecallIsSplitByTheLaterPassesVisibleFraction) {
   EXPECT_NE(table.find("0 / 1 0.000"), std::string::npos) << table;
 }
 
+// A moved object's two targets are each scored on how well the later pass saw their own place:
+// here it looked where the cup was (0.9) and barely where it went (0.05, behind a door), so the
+// addition nobody reported is not an observed miss. A file without the new place's measures
+// (written before they existed) scores both on the old place's.
+TEST(ChangeMetricsTest, AMovedObjectsAdditionIsScoredOnHowWellItsNewPlaceWasSeen) {
+  GroundTruth gt = twoSessions();
+  GroundTruthObject o = object(1, "cup", 0, "moved", 0.9);
+  o.moved_to_min = Eigen::Vector3d(3, 0, 0.7);
+  o.moved_to_max = Eigen::Vector3d(3.2, 0.2, 0.9);
+  observedAt(&o, 10);
+  o.moved_to_visible_fraction = {{"t0", 0.8}, {"t1", 0.05}};
+  gt.objects.push_back(o);
+  const std::vector<ChangeEvent> events = {
+      event(ChangeKind::kRemoved, "cup", 0, kT1Start + 14 * kPeriod)};
+  SceneScore s = scoreScene(gt, events, "moved");
+  EXPECT_EQ(s.counts.removed_by_visibility, (std::array<int, 3>{1, 0, 0}));
+  EXPECT_EQ(s.counts.removed_detected_by_visibility, (std::array<int, 3>{1, 0, 0}));
+  EXPECT_EQ(s.counts.added_by_visibility, (std::array<int, 3>{0, 0, 1}));
+  EXPECT_EQ(s.counts.latency_frames, std::vector<double>{4});  // from the old place's frame 10
+
+  // Seen well at the new place, first at frame 30: an observed addition, timed from there.
+  gt.objects[0].moved_to_visible_fraction["t1"] = 0.7;
+  gt.objects[0].moved_to_first_observed_frame["t1"] = 30;
+  gt.objects[0].moved_to_first_observed_utime["t1"] = kT1Start + 30 * kPeriod;
+  const std::vector<Target> targets = scoringTargets(gt, 1);
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_EQ(targets[0].truth, TruthClass::kRemoved);
+  EXPECT_EQ(*targets[0].first_observed_frame, 10);
+  EXPECT_EQ(targets[1].truth, TruthClass::kAdded);
+  EXPECT_DOUBLE_EQ(targets[1].visible_fraction, 0.7);
+  EXPECT_EQ(*targets[1].first_observed_frame, 30);
+  EXPECT_EQ(*targets[1].first_observed_utime, kT1Start + 30 * kPeriod);
+  s = scoreScene(gt, events, "moved");
+  EXPECT_EQ(s.counts.added_by_visibility, (std::array<int, 3>{1, 0, 0}));
+
+  // An older file: no moved_to measures, both targets on the old place's.
+  gt.objects[0].moved_to_visible_fraction.clear();
+  gt.objects[0].moved_to_first_observed_frame.clear();
+  gt.objects[0].moved_to_first_observed_utime.clear();
+  const std::vector<Target> old_style = scoringTargets(gt, 1);
+  ASSERT_EQ(old_style.size(), 2u);
+  EXPECT_DOUBLE_EQ(old_style[1].visible_fraction, 0.9);
+  EXPECT_EQ(*old_style[1].first_observed_frame, 10);
+}
+
 TEST(EvalReportTest, JsonHasTheRequiredKeysAndNullForUndefined) {
   GroundTruth gt = twoSessions();
   gt.objects.push_back(object(1, "cup", 0, "no_change"));

@@ -35,6 +35,9 @@ GroundTruth sampleGroundTruth() {
   cup.moved_to_min = Eigen::Vector3d(1, 2, 0.75);
   cup.moved_to_max = Eigen::Vector3d(1.0625, 2.0625, 0.875);
   cup.moved_in = "t1";
+  cup.moved_to_visible_fraction = {{"t0", 0.375}, {"t1", 0.625}};
+  cup.moved_to_first_observed_utime = {{"t1", 90250000}};
+  cup.moved_to_first_observed_frame = {{"t1", 15}};
   GroundTruthObject wall;
   wall.gt_id = 9;
   wall.category = "wall";
@@ -96,7 +99,11 @@ TEST(GroundTruth, RoundTripsEveryField) {
     EXPECT_EQ(b.visible_fraction, a.visible_fraction);
     EXPECT_EQ(b.first_observed_utime, a.first_observed_utime);
     EXPECT_EQ(b.first_observed_frame, a.first_observed_frame);
+    EXPECT_EQ(b.moved_to_visible_fraction, a.moved_to_visible_fraction);
+    EXPECT_EQ(b.moved_to_first_observed_utime, a.moved_to_first_observed_utime);
+    EXPECT_EQ(b.moved_to_first_observed_frame, a.moved_to_first_observed_frame);
   }
+  EXPECT_EQ(back.objects[1].moved_to_visible_fraction.at("t1"), 0.625);
   // Writing is deterministic: the same ground truth gives the same bytes.
   EXPECT_EQ(groundTruthToJson(back), groundTruthToJson(gt));
   // moved_to appears only for the moved object.
@@ -135,6 +142,14 @@ TEST(GroundTruth, ErrorsNameFileAndField) {
   EXPECT_NE(e.find("sessions[1].frame_count: expected a 32-bit integer"), std::string::npos) << e;
   e = errorOf(replaced("\"moved_to\"", "\"moved_away\""));
   EXPECT_NE(e.find("objects[1].moved_to: missing (change is moved)"), std::string::npos) << e;
+  e = errorOf(replaced("\"t1\": 0.625", "\"t1\": -0.5"));
+  EXPECT_NE(e.find("objects[1].moved_to.visible_fraction.t1: expected a fraction"),
+            std::string::npos)
+      << e;
+  e = errorOf(replaced("\"t1\": 15", "\"t1\": \"x\""));
+  EXPECT_NE(e.find("objects[1].moved_to.first_observed_frame.t1: expected a 32-bit integer"),
+            std::string::npos)
+      << e;
   e = errorOf(replaced("\"moved_in\": \"t1\"", "\"moved_in\": \"t9\""));
   EXPECT_NE(e.find("objects[1].moved_in: 't9' is not in present_in"), std::string::npos) << e;
   e = errorOf("{\"scene\": \"x\", \"sessions\": [");

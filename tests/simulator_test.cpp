@@ -312,6 +312,45 @@ TEST(SessionChanges, FollowTheRules) {
   EXPECT_GT(wedged_removed, 10);
 }
 
+// A moved object's new place has measures of its own: a pass may look where the object was and
+// never where it went (or the reverse), and the addition is scored on where it went. Checked
+// against the rendered frames: a new place no usable pixel of the pass hit was not observed, and
+// one hit often was.
+TEST(Simulator, AMovedObjectsNewPlaceIsObservedOnlyWhereThePassSawIt) {
+  int unseen = 0, seen = 0, differ = 0;
+  for (uint64_t seed : {31u, 32u, 33u}) {
+    SimOptions o = smallOptions("office", seed, 40);
+    Simulator sim(o);
+    std::map<int32_t, int> hits;  // gt_id -> usable pixels of t1 on the object (at its new place)
+    const GroundTruth gt = sim.run([&](const RawFrame& f, const FrameTruth& t) {
+      if (t.session != 1) return;
+      for (size_t i = 0; i < t.render->hit_object.size(); ++i) {
+        const int32_t idx = t.render->hit_object[i];
+        if (idx >= 0 && t.render->depth[i] > 0 && f.confidence[i] == kConfidenceHigh)
+          ++hits[t.scene->objects[size_t(idx)].gt_id];
+      }
+    });
+    for (const GroundTruthObject& g : gt.objects) {
+      if (g.change != "moved") continue;
+      ASSERT_EQ(g.moved_to_visible_fraction.size(), 2u) << g.gt_id;  // t0 and t1
+      const double now = g.moved_to_visible_fraction.at("t1");
+      const int n = hits.count(g.gt_id) ? hits[g.gt_id] : 0;
+      if (n == 0) {
+        ++unseen;
+        EXPECT_EQ(now, 0.0) << "seed " << seed << " object " << g.gt_id;
+        EXPECT_FALSE(g.moved_to_first_observed_frame.count("t1"));
+      } else if (n >= 200) {
+        ++seen;
+        EXPECT_GT(now, 0.1) << "seed " << seed << " object " << g.gt_id << ": " << n << " px";
+        EXPECT_TRUE(g.moved_to_first_observed_frame.count("t1"));
+      }
+      if (std::abs(now - g.visible_fraction.at("t1")) > 0.2) ++differ;
+    }
+  }
+  EXPECT_GT(seen, 0);
+  EXPECT_GT(unseen + differ, 0) << "no case tells the new place's measures from the old place's";
+}
+
 TEST(SessionChanges, LaterPassesCoverSomethingWellSomethingBarelyAndSomethingNot) {
   Simulator sim(smallOptions("office", 21, 1));
   const auto& cov = sim.coverage()[1];

@@ -76,34 +76,33 @@ std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
     std::optional<Box> after = placeIn(gt, o, later, &later_old);
     if (!before && !after) continue;
 
-    Target t;
-    t.gt_id = o.gt_id;
-    t.category = o.category;
-    t.moved = o.change == "moved";
-    auto vis = o.visible_fraction.find(session);
-    t.visible_fraction = vis == o.visible_fraction.end() ? 0.0 : vis->second;
-    auto fu = o.first_observed_utime.find(session);
-    if (fu != o.first_observed_utime.end()) t.first_observed_utime = fu->second;
-    auto ff = o.first_observed_frame.find(session);
-    if (ff != o.first_observed_frame.end()) t.first_observed_frame = ff->second;
+    // The later pass's measures of the place a target's box is: the object's own, or for a
+    // moved object's new place its moved_to measures (files without them: the old place's).
+    const bool has_new_place_measures = !o.moved_to_visible_fraction.empty();
+    auto target = [&](TruthClass truth, const Box& box, bool old_place) {
+      const bool new_place = !old_place && has_new_place_measures;
+      Target t;
+      t.gt_id = o.gt_id;
+      t.category = o.category;
+      t.moved = o.change == "moved";
+      t.truth = truth;
+      t.box = box;
+      const auto& vis = new_place ? o.moved_to_visible_fraction : o.visible_fraction;
+      const auto& fu = new_place ? o.moved_to_first_observed_utime : o.first_observed_utime;
+      const auto& ff = new_place ? o.moved_to_first_observed_frame : o.first_observed_frame;
+      if (auto it = vis.find(session); it != vis.end()) t.visible_fraction = it->second;
+      if (auto it = fu.find(session); it != fu.end()) t.first_observed_utime = it->second;
+      if (auto it = ff.find(session); it != ff.end()) t.first_observed_frame = it->second;
+      targets.push_back(t);
+    };
 
     const bool moves_now = before && after && ref_old && !later_old;
     if (before && after && !moves_now) {
-      t.truth = TruthClass::kNoChange;
-      t.box = *after;
-      targets.push_back(t);
+      target(TruthClass::kNoChange, *after, later_old);
       continue;
     }
-    if (before) {
-      t.truth = TruthClass::kRemoved;
-      t.box = *before;
-      targets.push_back(t);
-    }
-    if (after) {
-      t.truth = TruthClass::kAdded;
-      t.box = *after;
-      targets.push_back(t);
-    }
+    if (before) target(TruthClass::kRemoved, *before, ref_old);
+    if (after) target(TruthClass::kAdded, *after, later_old);
   }
   return targets;
 }

@@ -56,6 +56,12 @@ std::map<std::string, T> readSessionMap(const YAML::Node& obj, const std::string
   return m;
 }
 
+double readFraction(const YAML::Node& v, const std::string& path) {
+  const double f = json::asDouble(v, path);
+  if (f < 0 || f > 1) json::fail(path, "expected a fraction in [0, 1]");
+  return f;
+}
+
 GroundTruthSession readSession(const YAML::Node& n, const std::string& path) {
   json::expectObject(n, path);
   GroundTruthSession s;
@@ -106,6 +112,12 @@ GroundTruthObject readObject(const YAML::Node& n, const std::string& path,
     o.moved_to_min = readVec3(m, mpath, "bbox_min");
     o.moved_to_max = readVec3(m, mpath, "bbox_max");
     checkBox(*o.moved_to_min, *o.moved_to_max, mpath);
+    o.moved_to_visible_fraction =
+        readSessionMap<double>(m, mpath, "visible_fraction", sessions, readFraction);
+    o.moved_to_first_observed_utime =
+        readSessionMap<int64_t>(m, mpath, "first_observed_utime", sessions, json::asInt64);
+    o.moved_to_first_observed_frame =
+        readSessionMap<int32_t>(m, mpath, "first_observed_frame", sessions, json::asInt32);
   }
   if (json::hasMember(n, "moved_in")) {
     const std::string mpath = json::childPath(path, "moved_in");
@@ -115,13 +127,7 @@ GroundTruthObject readObject(const YAML::Node& n, const std::string& path,
       json::fail(mpath, "'" + o.moved_in + "' is not in present_in");
   }
 
-  o.visible_fraction = readSessionMap<double>(n, path, "visible_fraction", sessions,
-                                              [](const YAML::Node& v, const std::string& p) {
-                                                double f = json::asDouble(v, p);
-                                                if (f < 0 || f > 1)
-                                                  json::fail(p, "expected a fraction in [0, 1]");
-                                                return f;
-                                              });
+  o.visible_fraction = readSessionMap<double>(n, path, "visible_fraction", sessions, readFraction);
   o.first_observed_utime =
       readSessionMap<int64_t>(n, path, "first_observed_utime", sessions, json::asInt64);
   o.first_observed_frame =
@@ -190,6 +196,9 @@ std::string groundTruthToJson(const GroundTruth& gt) {
       w.key("moved_to").beginObject();
       writeVec3(w, "bbox_min", *o.moved_to_min);
       writeVec3(w, "bbox_max", *o.moved_to_max);
+      writeSessionMap(w, "visible_fraction", o.moved_to_visible_fraction);
+      writeSessionMap(w, "first_observed_utime", o.moved_to_first_observed_utime);
+      writeSessionMap(w, "first_observed_frame", o.moved_to_first_observed_frame);
       w.endObject();
       if (!o.moved_in.empty()) w.field("moved_in", o.moved_in);
     }

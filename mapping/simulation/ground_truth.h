@@ -45,6 +45,13 @@ struct GroundTruthObject {
   // the object (or its former volume); absent if no frame did.
   std::map<std::string, int64_t> first_observed_utime;
   std::map<std::string, int32_t> first_observed_frame;
+  // For "moved": the same three measures of the new place (moved_to), which scoring the addition
+  // needs: a pass can see where the object was and never look where it went, or the reverse.
+  // Before moved_in they describe the line of sight to the place it will be in. Empty in files
+  // written before they existed (the evaluation then falls back to the old place's measures).
+  std::map<std::string, double> moved_to_visible_fraction;
+  std::map<std::string, int64_t> moved_to_first_observed_utime;
+  std::map<std::string, int32_t> moved_to_first_observed_frame;
 };
 
 struct GroundTruth {

@@ -175,6 +175,13 @@ GroundTruth Simulator::run(const FrameSink& sink) const {
       if (!o.is_thing || surfaces.count(o.gt_id)) continue;
       surfaces[o.gt_id] = sampleExposedSurface(scenes_[s], i, options_.visibility);
     }
+  // And a moved object's surface at its new place, from the pass it moved in: scoring the
+  // addition needs how well each pass saw where it went, not where it was.
+  std::map<int32_t, std::vector<SurfacePoint>> new_surfaces;
+  for (const auto& [id, s] : moved_in)
+    for (int i = 0; i < static_cast<int>(scenes_[s].objects.size()); ++i)
+      if (scenes_[s].objects[i].gt_id == id && scenes_[s].objects[i].is_thing)
+        new_surfaces[id] = sampleExposedSurface(scenes_[s], i, options_.visibility);
 
   const CameraIntrinsics& k = options_.camera;
   int64_t seq = 0;
@@ -185,12 +192,14 @@ GroundTruth Simulator::run(const FrameSink& sink) const {
     const Scene& scene = scenes_[s];
     std::set<int32_t> here;
     for (const auto& o : scene.objects) here.insert(o.gt_id);
-    VisibilityAccumulator vis(options_.visibility);
+    VisibilityAccumulator vis(options_.visibility), vis_new(options_.visibility);
     for (const auto& [id, points] : surfaces) {
       auto m = moved_in.find(id);
       const bool present = here.count(id) && (m == moved_in.end() || s < m->second);
       vis.addObject(id, points, present);
     }
+    for (const auto& [id, points] : new_surfaces)
+      vis_new.addObject(id, points, here.count(id) && s >= moved_in.at(id));
     const std::vector<Eigen::Isometry3d> poses = makeTrajectory(
         scene, coverage_[s], options_.frames_per_session, s, options_.seed, options_.trajectory);
     const Eigen::Isometry3d error = changes_[s].registration_error;
@@ -215,6 +224,7 @@ GroundTruth Simulator::run(const FrameSink& sink) const {
       const int64_t utime =
           first_utime + (static_cast<int64_t>(f) * 2000000 + options_.fps) / (2 * options_.fps);
       vis.addFrame(f, utime, k, poses[f], render.true_depth, usable);
+      if (!new_surfaces.empty()) vis_new.addFrame(f, utime, k, poses[f], render.true_depth, usable);
 
       raw.utime = utime;
       raw.rig_id = options_.rig_id;
@@ -241,6 +251,13 @@ GroundTruth Simulator::run(const FrameSink& sink) const {
       if (v.first_frame >= 0) {
         g.first_observed_frame[sid] = v.first_frame;
         g.first_observed_utime[sid] = v.first_utime;
+      }
+      if (!new_surfaces.count(g.gt_id)) continue;
+      const ObjectVisibility w = vis_new.result(g.gt_id);
+      g.moved_to_visible_fraction[sid] = w.visible_fraction;
+      if (w.first_frame >= 0) {
+        g.moved_to_first_observed_frame[sid] = w.first_frame;
+        g.moved_to_first_observed_utime[sid] = w.first_utime;
       }
     }
   }
