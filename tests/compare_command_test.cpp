@@ -52,6 +52,48 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   EXPECT_GT(instances.size(), 0u);
 }
 
+// compare scores what the service would report: on the same scan, the events changemond
+// journals are compare's, the ones decided when the input ends included (the parts of instances
+// whose visit the end of the pass cut short). Random seed 7 with 60 frames a pass ends in the
+// middle of such a visit.
+TEST(CompareCommand, ReportsTheEventsTheDaemonReportsOnTheSameScan) {
+  TempDir dir;
+  const std::string scene = dir / "scene";
+  auto sim = runCommand(std::string(CHANGEMON_BIN) + " sim --preset random --seed 7 " +
+                        "--frames-per-session 60 --out " + shellQuote(scene));
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string state = dir / "state", vis = dir / "vis.jsonl";
+  auto daemon =
+      runCommand(std::string(CHANGEMOND_BIN) + " --set " +
+                 shellQuote("lcm.input_url=file://" + scene + "/scan.lcmlog?speed=0") + " --set " +
+                 shellQuote("lcm.output_url=file://" + (dir / "out.lcmlog") + "?mode=w") +
+                 " --set " + shellQuote("state.directory=" + state));
+  ASSERT_EQ(daemon.exit_code, 0) << daemon.output;
+  auto r =
+      runCommand(std::string(CHANGEMON_BIN) + " compare --quiet --detector visibility --scene " +
+                 shellQuote(scene) + " --events-out " + shellQuote(vis));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const std::vector<ChangeEvent> journal = readEventsJsonl(state + "/events.jsonl");
+  const std::vector<ChangeEvent> compared = readEventsJsonl(vis);
+  ASSERT_FALSE(journal.empty());
+  ASSERT_EQ(compared.size(), journal.size());
+  for (size_t i = 0; i < journal.size(); ++i) {
+    EXPECT_EQ(compared[i].kind, journal[i].kind) << i;
+    EXPECT_EQ(compared[i].instance_id, journal[i].instance_id) << i;
+    EXPECT_EQ(compared[i].utime, journal[i].utime) << i;
+    EXPECT_EQ(compared[i].voxel_count, journal[i].voxel_count) << i;
+    EXPECT_EQ(compared[i].bbox_min, journal[i].bbox_min) << i;
+  }
+  // Some of them come from the end of the input: parts split off after the last frame.
+  int64_t last_frame = 0;
+  for (const ChangeEvent& e : journal) last_frame = std::max(last_frame, e.utime);
+  int split_at_end = 0;
+  for (const ChangeEvent& e : journal)
+    split_at_end += e.utime == last_frame && e.kind == ChangeKind::kRemoved;
+  EXPECT_GT(split_at_end, 0);
+}
+
 TEST(CompareCommand, BadInputIsAClearError) {
   auto missing = runCommand(std::string(CHANGEMON_BIN) + " compare --before /nonexistent/scan");
   EXPECT_EQ(missing.exit_code, 1);

@@ -224,7 +224,10 @@ int run(int argc, char** argv) {
                        static_cast<long long>(totals.frames), map.registry().confirmedCount());
       }
     }
+    // The visits still going on end with the input: parts decided on them, and the k-NN
+    // classifier's end-of-session decisions.
     DetectionLoop::Events last = loop.finish();
+    vis_events.insert(vis_events.end(), last.visibility.begin(), last.visibility.end());
     knn_events.insert(knn_events.end(), last.knn.begin(), last.knn.end());
     if (!quiet) std::fprintf(stderr, "\n");
     if (totals.after_frames == 0)
