@@ -223,6 +223,10 @@ service:
   # on shutdown, time the queued frames may take to be integrated before the rest are dropped
   # (s, 0 .. 600)
   drain_timeout_s: 5.0
+  # the end of a file:// input ends the pass: the parts of instances still in view and the k-NN
+  # session are decided then (a stop never does); false for a log that is one piece of a longer
+  # recording, continued by the next run on the same state (true or false)
+  input_end_ends_pass: true
 
 # Persistent state, so instances and event numbers survive restarts
 state:

@@ -25,10 +25,12 @@ constexpr int kFrames = 180;
 
 std::vector<std::string> daemonArgs(const std::string& input, const std::string& output,
                                     const std::string& state) {
+  // The live run ends with a stop, which does not end the pass; so must the reference's log.
   return test::daemonCommand(
       input, output, state,
       {"mapping.n_discard=200", "service.queue_capacity=" + std::to_string(kFrames),
-       "service.status_period_s=0.2", "state.snapshot_period_s=0.5"});
+       "service.status_period_s=0.2", "state.snapshot_period_s=0.5",
+       "service.input_end_ends_pass=false"});
 }
 
 TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsFreed) {

@@ -83,6 +83,9 @@ class DaemonServiceTest : public ::testing::Test {
 
   // How the kill -9 test draws its kill moments.
   struct KillSchedule {
+    // What each interruption sends: SIGKILL (a crash) or SIGTERM (a stop: the run drains its
+    // queue, saves and exits 0).
+    int signal = SIGKILL;
     int kills = 20;
     int min_delay_ms = 150;          // a kill this long after the start, at the least ...
     int max_delay_ms = 1500;         // ... and at the most
@@ -546,10 +549,13 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
         std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
         break;
     }
-    const int rc = kill(pid, SIGKILL) == 0 ? waitFor(pid, 10) : -1000;
+    // A run that is done before its moment is not interrupted (it exits 0 too).
+    const bool done = hasExited(pid);
+    const int rc = !done && kill(pid, schedule.signal) == 0 ? waitFor(pid, 30) : -1000;
+    const int interrupted = schedule.signal == SIGKILL ? -SIGKILL : 0;
     moments += std::string(" ") + "dofsj"[moment.kind];
-    if (rc != -SIGKILL) moments += "(exited " + std::to_string(rc) + ")";
-    if (rc == -SIGKILL) {
+    if (rc != interrupted || done) moments += "(exited " + std::to_string(rc) + ")";
+    if (rc == interrupted && !done) {
       ++kills;
       journal_kills += moment.kind == KillMoment::kJournalWrite;
       snapshot_kills += snapshotInProgress(run / "state");
@@ -712,6 +718,23 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
   schedule.journal_kill_every = 2;
   schedule.min_decision_frames = 5;
   killNineRun({}, "KillNineAtRandomMomentsLosesNoEventAndRepeatsNone", schedule);
+}
+
+// A stop is not the end of the pass. SIGTERM, like the end of a file:// input, drains and saves;
+// but only the end of the input decides the parts of instances whose visit is still going on
+// (and the k-NN classifier's end of session). Decided at a stop, they would come early, on
+// fewer rays, and the run after the restart could not take them back: stops at frames all over
+// the scan must leave the decisions of an uninterrupted run, field for field.
+TEST_F(DaemonServiceTest, SigtermAtRandomFramesDecidesWhatAnUninterruptedRunDecides) {
+  KillSchedule schedule;
+  schedule.signal = SIGTERM;
+  schedule.kills = 16;
+  schedule.snapshot_period_s = 0.1;
+  schedule.after_frame_max_ms = 5;
+  schedule.min_decision_frames = 5;
+  // A short queue: a stopped run drains only the frames it had read ahead.
+  killNineRun({"service.queue_capacity=2"},
+              "SigtermAtRandomFramesDecidesWhatAnUninterruptedRunDecides", schedule);
 }
 
 // The k-NN classifier keeps a whole session's fresh points and decides from them, so its

@@ -32,7 +32,9 @@ std::vector<std::string> daemonArgs(const std::string& input, const std::string&
           "--set", "state.directory=" + state, "--set", "mapping.n_discard=200", "--set",
           // Room for every frame: this test is about what the bus carries, not about overload.
           "service.queue_capacity=" + std::to_string(kFrames), "--set",
-          "service.status_period_s=0.2"};
+          "service.status_period_s=0.2",
+          // The live run ends with a stop, which does not end the pass; so must the offline log.
+          "--set", "service.input_end_ends_pass=false"};
 }
 
 std::string scoreJson(const GroundTruth& gt, const std::vector<ChangeEvent>& events) {

@@ -41,6 +41,11 @@ struct ServiceConfig {
   double status_period_s = 1.0;      // s between status_t messages
   double instances_period_s = 10.0;  // s between unsolicited instance lists
   double drain_timeout_s = 5.0;      // s the queue may take to drain on shutdown
+  // Whether the end of a file:// input ends the pass: the visits still going on are then
+  // decided (parts of instances, the k-NN classifier's session end). A stop (SIGTERM) never
+  // does: a restart continues the pass and decides them as an uninterrupted run would. false for
+  // a log that is one piece of a longer recording, continued by the next run on the same state.
+  bool input_end_ends_pass = true;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -56,6 +61,10 @@ struct ServiceConfig {
             "on shutdown, time the queued frames may take to be integrated before the rest are "
             "dropped",
             "s", 0.0, 600.0);
+    v.field("input_end_ends_pass", input_end_ends_pass,
+            "the end of a file:// input ends the pass: the parts of instances still in view and "
+            "the k-NN session are decided then (a stop never does); false for a log that is one "
+            "piece of a longer recording, continued by the next run on the same state");
   }
 };
 

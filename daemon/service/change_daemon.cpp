@@ -184,9 +184,12 @@ void ChangeDaemon::onFrameMessage(const lcm::ReceiveBuffer* rbuf, const std::str
     return;
   }
   if (file_input_) {
-    // A log is not a live sensor: wait for room instead of dropping.
-    while (!stop_ && !queue_.waitForRoom(std::chrono::milliseconds(100))) {
-    }
+    // A log is not a live sensor: wait for room instead of dropping. Stopped while waiting, the
+    // frame is left out, not an older one (a full queue drops its oldest): it is newer than all
+    // the run integrates, so the next run reads it again, where a dropped older one would be
+    // behind the saved state's newest frame and lost.
+    while (!queue_.waitForRoom(std::chrono::milliseconds(100)))
+      if (stop_) return;
   }
   queue_.push(std::move(msg));
 }
@@ -336,7 +339,10 @@ void ChangeDaemon::workerLoop() {
     }
     periodic(false);
   }
-  if (input_ended_ || stop_)
+  // Only the end of the input ends the pass: the visits still going on are decided then (parts
+  // of instances, the k-NN classifier's session end). A stop is not the end of a pass; what is
+  // pending stays in the snapshot, and the next run decides it when an uninterrupted run would.
+  if (input_ended_ && config_.service.input_end_ends_pass)
     for (ChangeEvent& event : pipeline_->finish()) announce(std::move(event));
 }
 
