@@ -15,12 +15,20 @@ using test::runCommand;
 using test::shellQuote;
 using test::TempDir;
 
+// A two-pass scene of 60 frames a pass in dir/scene; empty if the simulator failed.
+std::string simulateScene(const TempDir& dir, const std::string& preset, int seed) {
+  const std::string scene = dir / "scene";
+  auto sim =
+      runCommand(std::string(CHANGEMON_BIN) + " sim --preset " + preset + " --seed " +
+                 std::to_string(seed) + " --frames-per-session 60 --out " + shellQuote(scene));
+  EXPECT_EQ(sim.exit_code, 0) << sim.output;
+  return sim.exit_code == 0 ? scene : "";
+}
+
 TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   TempDir dir;
-  const std::string scene = dir / "scene";
-  auto sim = runCommand(std::string(CHANGEMON_BIN) + " sim --preset office --seed 5 " +
-                        "--frames-per-session 60 --out " + shellQuote(scene));
-  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string scene = simulateScene(dir, "office", 5);
+  ASSERT_FALSE(scene.empty());
   const std::string vis = dir / "vis.jsonl", knn = dir / "knn.jsonl", inst = dir / "inst.json";
   auto r =
       runCommand(std::string(CHANGEMON_BIN) + " compare --quiet --detector both --scene " +
@@ -58,10 +66,8 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
 // middle of such a visit.
 TEST(CompareCommand, ReportsTheEventsTheDaemonReportsOnTheSameScan) {
   TempDir dir;
-  const std::string scene = dir / "scene";
-  auto sim = runCommand(std::string(CHANGEMON_BIN) + " sim --preset random --seed 7 " +
-                        "--frames-per-session 60 --out " + shellQuote(scene));
-  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  const std::string scene = simulateScene(dir, "random", 7);
+  ASSERT_FALSE(scene.empty());
   const std::string state = dir / "state", vis = dir / "vis.jsonl";
   auto daemon =
       runCommand(std::string(CHANGEMOND_BIN) + " --set " +
