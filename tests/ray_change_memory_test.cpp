@@ -191,6 +191,15 @@ TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize)
     sliver.push_back(RayChangeMemory::keyOf(Eigen::Vector3f(0.045f, 0.005f + 0.01f * j, 1.505f)));
   std::sort(sliver.begin(), sliver.end());
   EXPECT_EQ(memoryWithGone(sliver, {}).gonePart(params).size(), 10u);
+  // The same ten beside positions seen present that share the first voxel with them (the seam
+  // with the rest of the instance, which keeps that voxel): two voxels of its own, a sliver.
+  const std::vector<Key> seam = {RayChangeMemory::keyOf(Eigen::Vector3f(0.002f, 0.002f, 1.505f)),
+                                 RayChangeMemory::keyOf(Eigen::Vector3f(0.002f, 0.008f, 1.505f))};
+  EXPECT_TRUE(memoryWithGone(sliver, seam).gonePart(params).empty()) << "2 voxels of its own";
+  // Present positions in a voxel of their own leave the part its three.
+  const std::vector<Key> apart = {RayChangeMemory::keyOf(Eigen::Vector3f(-0.008f, 0.005f, 1.505f)),
+                                  RayChangeMemory::keyOf(Eigen::Vector3f(-0.008f, 0.015f, 1.505f))};
+  EXPECT_EQ(memoryWithGone(sliver, apart).gonePart(params).size(), 10u);
 }
 
 TEST(RayChangeMemory, DirectionCellsCoverTheSphereAndTheNearTableFollowsTheAngle) {

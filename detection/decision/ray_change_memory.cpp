@@ -211,13 +211,24 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
   }
   if (int(best.size()) < params.min_part_positions) return {};
   std::sort(best.begin(), best.end());
-  std::set<std::array<int64_t, 3>> voxels;  // the map's voxel grid: floor(position / size)
-  for (const Key& k : best) {
+  // The map's voxel grid: floor(position / size), of the position as the part reports it
+  // (positionOf), as the map's keys are taken when the part is split off.
+  const auto voxelOf = [&](const Key& k) {
+    const Eigen::Vector3f p = positionOf(k);
     std::array<int64_t, 3> v;
     for (int a = 0; a < 3; ++a)
-      v[size_t(a)] = int64_t(std::floor(1e-3 * k[size_t(a)] / params.voxel_size));
-    voxels.insert(v);
-  }
+      v[size_t(a)] = int64_t(std::floor(double(p[a]) / params.voxel_size));
+    return v;
+  };
+  // A voxel that also holds a position this pass saw present is the seam with the rest, which
+  // keeps it when the part is split off: it does not count.
+  std::set<std::array<int64_t, 3>> kept;
+  for (const PositionRays& v : positions_)
+    if (!empty(v.now_present) && !std::binary_search(best.begin(), best.end(), v.key))
+      kept.insert(voxelOf(v.key));
+  std::set<std::array<int64_t, 3>> voxels;
+  for (const Key& k : best)
+    if (!kept.count(voxelOf(k))) voxels.insert(voxelOf(k));
   if (int(voxels.size()) < params.min_part_voxels) return {};
   return best;
 }

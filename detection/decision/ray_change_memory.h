@@ -78,7 +78,8 @@ class RayChangeMemory {
   // nothing about the next time it goes).
   void forgetEarlierFrames();
   // The largest set of gone positions linked by steps of at most link_distance (ascending keys),
-  // empty when smaller than min_part_positions or in fewer than min_part_voxels voxels.
+  // empty when smaller than min_part_positions or in fewer than min_part_voxels voxels of its
+  // own (a voxel also holding a position this pass saw present is the seam with the rest).
   std::vector<Key> gonePart(const RayChangeParams& params) const;
   // Positions this pass saw present along some ray (ascending).
   std::vector<Key> presentNowKeys() const;
