@@ -6,6 +6,7 @@
 
 #include "detection/io/event_json.h"
 #include "mapping/io/json_reader.h"
+#include "tests/support/daemon_process.h"
 #include "tests/support/test_util.h"
 
 namespace changemon {
@@ -91,13 +92,13 @@ TEST(CompareCommand, ReportsTheEventsTheDaemonReportsOnTheSameScan) {
     EXPECT_EQ(compared[i].voxel_count, journal[i].voxel_count) << i;
     EXPECT_EQ(compared[i].bbox_min, journal[i].bbox_min) << i;
   }
-  // Some of them come from the end of the input: parts split off after the last frame.
-  int64_t last_frame = 0;
-  for (const ChangeEvent& e : journal) last_frame = std::max(last_frame, e.utime);
-  int split_at_end = 0;
+  // Some of them are REMOVED stamped with the scan's last frame, as the end of the input stamps
+  // what it decides.
+  const int64_t last_frame = test::framesInLog(scene + "/scan.lcmlog").back().utime;
+  int at_end = 0;
   for (const ChangeEvent& e : journal)
-    split_at_end += e.utime == last_frame && e.kind == ChangeKind::kRemoved;
-  EXPECT_GT(split_at_end, 0);
+    at_end += e.utime == last_frame && e.kind == ChangeKind::kRemoved;
+  EXPECT_GT(at_end, 0);
 }
 
 TEST(CompareCommand, BadInputIsAClearError) {

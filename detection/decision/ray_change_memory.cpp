@@ -227,8 +227,10 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
     if (!empty(v.now_present) && !std::binary_search(best.begin(), best.end(), v.key))
       kept.insert(voxelOf(v.key));
   std::set<std::array<int64_t, 3>> voxels;
-  for (const Key& k : best)
-    if (!kept.count(voxelOf(k))) voxels.insert(voxelOf(k));
+  for (const Key& k : best) {
+    const std::array<int64_t, 3> v = voxelOf(k);
+    if (!kept.count(v)) voxels.insert(v);
+  }
   if (int(voxels.size()) < params.min_part_voxels) return {};
   return best;
 }

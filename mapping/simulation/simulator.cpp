@@ -31,6 +31,16 @@ Eigen::AlignedBox3d roomFaceBox(const Scene& scene, int32_t gt_id) {
   }
   return box;
 }
+// One pass's measures of a place into the ground truth's per-session maps.
+void recordVisibility(const ObjectVisibility& v, const std::string& session,
+                      std::map<std::string, double>* visible_fraction,
+                      std::map<std::string, int64_t>* first_observed_utime,
+                      std::map<std::string, int32_t>* first_observed_frame) {
+  (*visible_fraction)[session] = v.visible_fraction;
+  if (v.first_frame < 0) return;
+  (*first_observed_frame)[session] = v.first_frame;
+  (*first_observed_utime)[session] = v.first_utime;
+}
 }  // namespace
 
 std::string sessionName(int session) { return "t" + std::to_string(session); }
@@ -245,20 +255,12 @@ GroundTruth Simulator::run(const FrameSink& sink) const {
     }
     for (auto& g : gt.objects) {
       if (!surfaces.count(g.gt_id)) continue;
-      const ObjectVisibility v = vis.result(g.gt_id);
       const std::string sid = sessionName(s);
-      g.visible_fraction[sid] = v.visible_fraction;
-      if (v.first_frame >= 0) {
-        g.first_observed_frame[sid] = v.first_frame;
-        g.first_observed_utime[sid] = v.first_utime;
-      }
-      if (!new_surfaces.count(g.gt_id)) continue;
-      const ObjectVisibility w = vis_new.result(g.gt_id);
-      g.moved_to_visible_fraction[sid] = w.visible_fraction;
-      if (w.first_frame >= 0) {
-        g.moved_to_first_observed_frame[sid] = w.first_frame;
-        g.moved_to_first_observed_utime[sid] = w.first_utime;
-      }
+      recordVisibility(vis.result(g.gt_id), sid, &g.visible_fraction, &g.first_observed_utime,
+                       &g.first_observed_frame);
+      if (new_surfaces.count(g.gt_id))
+        recordVisibility(vis_new.result(g.gt_id), sid, &g.moved_to_visible_fraction,
+                         &g.moved_to_first_observed_utime, &g.moved_to_first_observed_frame);
     }
   }
   return gt;
