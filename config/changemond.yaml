@@ -34,6 +34,11 @@ mapping:
   # with a segment of its class) in which a segment was associated with it, for confirmation with
   # confirm_consistent_points_share of n_discard (0: off) (0 .. 1)
   confirm_consistent_frames_share: 0.5
+  # share of n_discard that confirms an instance found as consistently, when keyframes of earlier
+  # sessions saw its place empty of its class (seen through, or another class's surface there: a
+  # desk top where a phone now lies): fragments lie where earlier passes saw objects, new objects
+  # where they saw none (0: off; mapping/core/fresh_space.h) (0 .. 1)
+  confirm_fresh_points_share: 0.5
   # integrated frames after which a tentative instance no frame has seen again is forgotten
   # (spurious detections, fragments), so a long-running map does not accumulate them
   # (frames, 1 .. 100000000)

@@ -23,6 +23,7 @@ struct MappingConfig {
   // ... or, found consistently, this share of n_discard (mapping/instances/instance_registry.h)
   double confirm_consistent_points_share = 0.7;
   double confirm_consistent_frames_share = 0.5;  // found in this share of the frames showing it
+  double confirm_fresh_points_share = 0.5;  // ... this share, where earlier sessions saw it empty
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
@@ -81,6 +82,13 @@ struct MappingConfig {
             "share of the frames showing an instance (its rendered footprint on labelled pixels "
             "of a frame with a segment of its class) in which a segment was associated with it, "
             "for confirmation with confirm_consistent_points_share of n_discard (0: off)",
+            "", 0.0, 1.0);
+    v.field("confirm_fresh_points_share", confirm_fresh_points_share,
+            "share of n_discard that confirms an instance found as consistently, when keyframes "
+            "of earlier sessions saw its place empty of its class (seen through, or another "
+            "class's surface there: a desk top where a phone now lies): fragments lie where "
+            "earlier passes saw objects, new objects where they saw none (0: off; "
+            "mapping/core/fresh_space.h)",
             "", 0.0, 1.0);
     v.field("tentative_max_idle_frames", tentative_max_idle_frames,
             "integrated frames after which a tentative instance no frame has seen again is "

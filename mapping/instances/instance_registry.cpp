@@ -236,10 +236,22 @@ void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
   if (r.state != InstanceState::kTentative || r.frames_seen < params_.min_frames) return;
   const bool enough_points = r.equivalent_points >= params_.n_discard;
   const bool consistent =
-      params_.consistent_frames_share > 0 && r.frames_in_view != kUnknownFramesInView &&
       r.equivalent_points >= params_.consistent_points_share * params_.n_discard &&
-      double(r.frames_seen) >= params_.consistent_frames_share * double(r.frames_in_view);
+      foundConsistently(r);
   if (enough_points || consistent) r.state = InstanceState::kPresent;
+}
+
+bool InstanceRegistry::foundConsistently(const InstanceRecord& r) const {
+  return params_.consistent_frames_share > 0 && r.frames_in_view != kUnknownFramesInView &&
+         double(r.frames_seen) >= params_.consistent_frames_share * double(r.frames_in_view);
+}
+
+bool InstanceRegistry::awaitsFreshSpace(uint32_t id) const {
+  const InstanceRecord* r = instance(id);
+  return r && r->state == InstanceState::kTentative && r->frames_seen >= params_.min_frames &&
+         params_.fresh_points_share > 0 &&
+         r->equivalent_points >= params_.fresh_points_share * params_.n_discard &&
+         foundConsistently(*r);
 }
 
 void InstanceRegistry::recordInView(uint32_t id, int64_t frame_index) {

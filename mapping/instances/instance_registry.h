@@ -28,6 +28,11 @@
 // frames that show them, the rest of the time their pixels belong to their object's segment.
 // Defaults 0.7 and 0.5: on the benchmark's default scenes 0.5 and 0.3 found as many objects,
 // but on the heavy-noise scenes confirmed more fragments that later read as removed.
+// Or, found as consistently, with fresh_points_share * n_discard points when earlier sessions
+// saw its place empty (mapping/core/fresh_space.h; LabelledMap asks the view history, since the
+// registry holds none): fragments lie on or beside objects that earlier passes saw there, so a
+// place they saw empty and the segmenter's consistent masks are evidence the points need not
+// repeat. A phone put on a shelf collects 50-70 points in the pass that finds it.
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -65,6 +70,9 @@ struct RegistryParams {
   // Confirmation on consistent evidence (see above); consistent_frames_share 0 disables it.
   double consistent_points_share = 0.7;
   double consistent_frames_share = 0.5;
+  // Confirmation on consistent evidence in a place earlier sessions saw empty (see above); 0
+  // disables it, and so does consistent_frames_share 0.
+  double fresh_points_share = 0.5;
 };
 
 // Packs an octree key into one integer (hash-map key, sort key).
@@ -163,6 +171,9 @@ class InstanceRegistry {
   // a long-running map does not accumulate them. Ids are not reused. Returns how many went.
   size_t discardStaleTentative(int64_t frame_index, int64_t max_idle_frames);
   void setState(uint32_t id, InstanceState state);  // for the detection loop
+  // A tentative instance that the fresh-space rule confirms if earlier sessions saw its place
+  // empty (see above; the caller asks the view history and then sets the state).
+  bool awaitsFreshSpace(uint32_t id) const;
 
   // --- reading ---
   const InstanceRecord* instance(uint32_t id) const;  // resolves id to its root; null if none
@@ -194,6 +205,8 @@ class InstanceRegistry {
  private:
   InstanceRecord* mutableRecord(uint32_t id);
   void maybeConfirm(InstanceRecord& r) const;
+  // Found (a segment associated) in consistent_frames_share of the frames that showed it.
+  bool foundConsistently(const InstanceRecord& r) const;
 
   struct Slot {
     uint32_t root = 0;

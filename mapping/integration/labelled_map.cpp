@@ -1,5 +1,6 @@
 #include "mapping/integration/labelled_map.h"
 
+#include "mapping/core/fresh_space.h"
 #include "mapping/core/label_seam.h"
 #include "mapping/core/occlusion_edge.h"
 #include "mapping/integration/rendered_overlap.h"
@@ -96,6 +97,7 @@ RegistryParams LabelledMap::registryParams(const MappingConfig& c) {
   p.sample_size = uint32_t(std::max(1, c.instance_sample_size));
   p.consistent_points_share = c.confirm_consistent_points_share;
   p.consistent_frames_share = c.confirm_consistent_frames_share;
+  p.fresh_points_share = c.confirm_fresh_points_share;
   return p;
 }
 
@@ -590,6 +592,32 @@ uint32_t LabelledMap::splitInstance(uint32_t id, const std::vector<octomap::OcTr
   return part;
 }
 
+void LabelledMap::confirmOnFreshSpace(const DecodedFrame& frame) {
+  std::vector<uint32_t> asked;
+  std::vector<octomap::OcTreeKey> keys;
+  std::vector<Eigen::Vector3d> centres;
+  for (uint32_t seen : segment_instance_) {
+    if (seen == 0 || !registry_.awaitsFreshSpace(seen)) continue;
+    const uint32_t id = registry_.find(seen);
+    if (std::find(asked.begin(), asked.end(), id) != asked.end()) continue;
+    asked.push_back(id);
+    const InstanceRecord& r = *registry_.instance(id);
+    // In key order: the footprint's own order depends on its history (and on a restart), the
+    // voxels asked about must not.
+    keys.assign(r.footprint.begin(), r.footprint.end());
+    std::sort(keys.begin(), keys.end(),
+              [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
+                return packKey(a) < packKey(b);
+              });
+    centres.clear();
+    for (const octomap::OcTreeKey& k : keys) centres.push_back(registry_.voxelCenter(k));
+    if (earlierSessionsSawEmpty(views_, centres, registry_.category(r.class_id).name, frame.utime,
+                                r.first_session)
+            .fresh)
+      registry_.setState(id, InstanceState::kPresent);
+  }
+}
+
 IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   IntegrationResult result;
   const auto t0 = Clock::now();
@@ -649,6 +677,7 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
                          [&](size_t k) { return points_[idx[k]].position; });
     }
   }
+  confirmOnFreshSpace(frame);
   // Every 64 frames: the cost of the scan is spread thin.
   if (frames_ % 64 == 0)
     result.tentative_discarded =

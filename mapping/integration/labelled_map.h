@@ -135,6 +135,9 @@ class LabelledMap {
   void backProject(const DecodedFrame& frame);
   void sortAndGroup(const DecodedFrame& frame);
   void associate(const DecodedFrame& frame, IntegrationResult* result);
+  // The fresh-space rule (instance_registry.h) for the instances this frame saw, asked of the
+  // view history before the frame joins it.
+  void confirmOnFreshSpace(const DecodedFrame& frame);
 
   MappingConfig config_;
   std::unique_ptr<LabelledOcTree> tree_;
