@@ -75,51 +75,42 @@ TEST(ConsistentConfirmation, TooFewPointsOrFramesOrTheRuleOffStayTentative) {
   }
 }
 
+// A new instance of the later pass shown and found in frames 0 .. frames-1, 10 points each.
+uint32_t foundInEveryFrame(InstanceRegistry* reg, int frames) {
+  const uint32_t id = reg->createInstance(reg->categoryId("cell phone", true), 0, "t1");
+  for (int f = 0; f < frames; ++f) {
+    reg->recordInView(id, f);
+    reg->recordObservation(id, f, 10, 10.0, 1000 * f, "t1");
+  }
+  return id;
+}
+
 TEST(ConsistentConfirmation, TheFreshSpaceRuleAsksOnlyForConsistentInstancesWithItsShare) {
   // 10 points a frame: the fresh rule's 50 at min_frames (5), below the consistent rule's 70.
-  {
+  for (int frames = 1; frames <= 6; ++frames) {
     InstanceRegistry reg(0.02, params());
-    const uint16_t cls = reg.categoryId("cell phone", true);
-    const uint32_t id = reg.createInstance(cls, 0, "t1");
-    for (int f = 0; f < 6; ++f) {
-      reg.recordInView(id, f);
-      reg.recordObservation(id, f, 10, 10.0, 1000 * f, "t1");
-      EXPECT_EQ(reg.awaitsFreshSpace(id), f >= 4) << f;
-    }
+    const uint32_t id = foundInEveryFrame(&reg, frames);
+    EXPECT_EQ(reg.awaitsFreshSpace(id), frames >= 5) << frames;
     EXPECT_FALSE(reg.instance(id)->confirmed());
+    if (frames < 6) continue;
     // Shown in 7 more frames and found in none: 6 of 13, a fragment's share.
-    for (int f = 6; f < 13; ++f) reg.recordInView(id, f);
+    InstanceRegistry fragment(0.02, params());
+    const uint32_t f = foundInEveryFrame(&fragment, 6);
+    for (int k = 6; k < 13; ++k) fragment.recordInView(f, k);
+    EXPECT_FALSE(fragment.awaitsFreshSpace(f));
+    // Confirmed: nothing to ask.
+    reg.setState(id, InstanceState::kPresent);
     EXPECT_FALSE(reg.awaitsFreshSpace(id));
   }
-  {
-    InstanceRegistry reg(0.02, params());
-    const uint16_t cls = reg.categoryId("cell phone", true);
-    const uint32_t id = reg.createInstance(cls, 0, "t1");
-    for (int f = 0; f < 6; ++f) {
-      reg.recordInView(id, f);
-      reg.recordObservation(id, f, 10, 10.0, 1000 * f, "t1");
-    }
-    EXPECT_TRUE(reg.awaitsFreshSpace(id));
-    EXPECT_FALSE(reg.instance(id)->confirmed());
-    reg.setState(id, InstanceState::kPresent);
-    EXPECT_FALSE(reg.awaitsFreshSpace(id));  // confirmed: nothing to ask
-    // Fewer points than the share, or the rule off (its share 0, or the consistent rule off).
-    for (double fresh : {0.7, 0.0}) {
-      RegistryParams p = params();
-      p.fresh_points_share = fresh;
-      InstanceRegistry other(0.02, p);
-      const uint32_t o = other.createInstance(other.categoryId("cup", true), 0, "t1");
-      for (int f = 0; f < 6; ++f) {
-        other.recordInView(o, f);
-        other.recordObservation(o, f, 10, 10.0, 1000 * f, "t1");
-      }
-      EXPECT_FALSE(other.awaitsFreshSpace(o)) << fresh;
-    }
-    InstanceRegistry off(0.02, params(0.0));
-    const uint32_t o = off.createInstance(off.categoryId("cup", true), 0, "t1");
-    for (int f = 0; f < 6; ++f) off.recordObservation(o, f, 10, 10.0, 1000 * f, "t1");
-    EXPECT_FALSE(off.awaitsFreshSpace(o));
+  // Fewer points than the share, or the rule off (its share 0, or the consistent rule off).
+  for (double fresh : {0.7, 0.0}) {
+    RegistryParams p = params();
+    p.fresh_points_share = fresh;
+    InstanceRegistry reg(0.02, p);
+    EXPECT_FALSE(reg.awaitsFreshSpace(foundInEveryFrame(&reg, 6))) << fresh;
   }
+  InstanceRegistry off(0.02, params(0.0));
+  EXPECT_FALSE(off.awaitsFreshSpace(foundInEveryFrame(&off, 6)));
 }
 
 TEST(ConsistentConfirmation, InViewCountsEachFrameOnceAndAddsUpOnMerge) {
