@@ -32,7 +32,7 @@
 // saw its place empty (mapping/core/fresh_space.h; LabelledMap asks the view history, since the
 // registry holds none): fragments lie on or beside objects that earlier passes saw there, so a
 // place they saw empty and the segmenter's consistent masks are evidence the points need not
-// repeat. A phone put on a shelf collects 50-70 points in the pass that finds it.
+// repeat (random-default's phone 155, put on a shelf: 59 points in the 6 frames that found it).
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -170,7 +170,8 @@ class InstanceRegistry {
   // frames (spurious detections, fragments that never grew): their records and voxels go, so
   // a long-running map does not accumulate them. Ids are not reused. Returns how many went.
   size_t discardStaleTentative(int64_t frame_index, int64_t max_idle_frames);
-  void setState(uint32_t id, InstanceState state);  // for the detection loop
+  // For the detection loop's decisions, and LabelledMap's fresh-space confirmation.
+  void setState(uint32_t id, InstanceState state);
   // A tentative instance that the fresh-space rule confirms if earlier sessions saw its place
   // empty (see above; the caller asks the view history and then sets the state).
   bool awaitsFreshSpace(uint32_t id) const;
