@@ -602,8 +602,8 @@ void LabelledMap::confirmOnFreshSpace(const DecodedFrame& frame) {
     if (std::find(asked.begin(), asked.end(), id) != asked.end()) continue;
     asked.push_back(id);
     const InstanceRecord& r = *registry_.instance(id);
-    // In key order: the footprint's own order depends on its history (and on a restart), the
-    // voxels asked about must not.
+    // In key order: the voxels asked about (a stride beyond 64) then depend on where the
+    // footprint is, not on the order its voxels were relabelled in.
     keys.assign(r.footprint.begin(), r.footprint.end());
     std::sort(keys.begin(), keys.end(),
               [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
