@@ -27,7 +27,7 @@ struct MappingConfig {
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
-  // --- instance association (mapping/integration/labelled_map.h) ---
+  // --- instance association (mapping/integration/segment_association.cpp) ---
   int label_edge_guard_px = 2;     // thing labels bleeding this far over an occluding edge: dropped
   int label_seam_guard_px = 1;     // thing pixels this near a same-class mask: no voxel label vote
   int association_min_voxels = 3;  // smaller segments are not associated (no instance)

@@ -16,28 +16,28 @@
 // two points, and a bleeding neighbour's point then relabels it, frame after frame, until that
 // neighbour's instance covers the book beside it.
 //
-// Association, per monitored thing segment with at least association_min_voxels voxels
-// (largest first): up to association_max_samples of its voxels are checked against the
-// registry's footprint index within d_merge (one voxel ring at 2 cm); an instance of the same
-// class is a candidate when at least max(3, association_min_overlap * sampled) of them are near
-// it. No candidate: a new instance. Otherwise the segment joins the candidate with most exact
-// voxel hits (then most near hits, then oldest id) and unions it with every other candidate it
-// is not cannot-linked to (the older id stays root, the merge is recorded). Each segment's
-// instance is cannot-linked to the instances of the segments of the same frame before it, so
-// two objects seen side by side in one frame never merge later.
-//
-// A segment that finds no instance that way is checked against the instances rendered into the
-// frame (rendered_overlap.h, panoptic_mapping's overlap test): when most of an unclaimed
-// same-class instance's visible voxels project into the segment's pixels, the segment is that
-// instance. Sparse samples of a small or young object rarely touch the few voxels it has, so
-// without this each pass over it started a new tentative instance and none was confirmed. The
-// same rendering refuses a match by voxels with an instance that is in view but shows almost
-// none of its visible surface in the segment (its object is elsewhere in the image: the
-// segment only met a strip of it, typically a neighbour's instance that took over part of this
-// book while its mask was missed). The rendered overlap only matches and vetoes; it never
-// unions two instances (measured: unions on it merged neighbouring books more often than they
-// joined fragments). Every instance the rendering shows on labelled pixels counts the frame as
-// one that showed it (InstanceRegistry::recordInView), for confirmation on consistent evidence.
+// Association (segment_association.cpp), per monitored thing segment with at least
+// association_min_voxels voxels, largest first, against the map as it was before the frame:
+//  1. up to association_max_samples of its voxels are looked up along the camera ray within
+//     d_merge; a same-class instance owning such a voxel gets a hit;
+//  2. greedy one-to-one matching, largest share first: a segment takes an instance holding at
+//     least association_min_overlap of its samples (and 3), unless the frame shows that
+//     instance almost entirely elsewhere (the rendered veto: the segment met a strip of a
+//     neighbour's instance); 2b, a fallback to an instance beside it almost everywhere; 2c, the
+//     rendered match (rendered_overlap.h, panoptic_mapping's overlap test): an unclaimed
+//     instance most of whose visible voxels project into the segment's pixels, since sparse
+//     samples of a small or young object rarely touch its few voxels;
+//  3. a segment still unmatched with association_fragment_overlap of its samples on one
+//     instance (mostly one another segment claimed) is a piece of a split mask: it joins that
+//     instance without a cannot-link;
+//  4. a matched segment that also holds association_bridge_overlap of its samples on another
+//     unclaimed instance unites the two; 4b, two instances whose rendered views both lie almost
+//     all in the segment are united (a chair's seat and back seen first from different sides);
+//     unions keep the older id as root and are recorded, and cannot-links refuse them;
+//  5. the rest start new tentative instances, and the instances of the frame's segments are
+//     cannot-linked pairwise, so two objects seen side by side in one frame never merge later.
+// Every instance the rendering shows on labelled pixels counts the frame as one that showed it
+// (InstanceRegistry::recordInView), for confirmation on consistent evidence.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -134,7 +134,36 @@ class LabelledMap {
   void selectPixels(const DecodedFrame& frame);
   void backProject(const DecodedFrame& frame);
   void sortAndGroup(const DecodedFrame& frame);
+  // Segment -> instance association (segment_association.cpp): the steps below, in order.
+  struct AssociationVote {
+    uint32_t segment, root;
+    int hits;             // sampled segment voxels with the instance along the ray
+    double share;         // hits / sampled voxels
+    double around_share;  // share with the instance anywhere in the voxel's 26-neighbourhood
+  };
+  struct AssociationRound {
+    std::vector<uint32_t> order;         // the segments to associate, largest first
+    std::vector<AssociationVote> votes;  // largest overlap first
+    std::vector<uint32_t> claimed;       // instances a segment of this frame took
+    std::vector<uint8_t> fragment;       // per segment: joined as a piece of a split mask
+    bool isClaimed(uint32_t root) const;
+  };
   void associate(const DecodedFrame& frame, IntegrationResult* result);
+  void selectSegments(const DecodedFrame& frame, AssociationRound* round);
+  void voteAlongRays(const DecodedFrame& frame, AssociationRound* round);  // step 1
+  void renderInstancesInView(const DecodedFrame& frame, const AssociationRound& round);
+  void claimByVoxels(AssociationRound* round);    // steps 2 and 2b
+  void claimByView(AssociationRound* round);      // step 2c
+  void joinSplitPieces(AssociationRound* round);  // step 3
+  void uniteBridged(const DecodedFrame& frame, AssociationRound* round,
+                    IntegrationResult* result);  // step 4
+  void uniteByView(const DecodedFrame& frame, AssociationRound* round,
+                   IntegrationResult* result);  // step 4b
+  void createAndCannotLink(const DecodedFrame& frame, const AssociationRound& round,
+                           IntegrationResult* result);  // step 5
+  bool withinReach(size_t segment, uint32_t root) const;
+  bool seenElsewhere(uint32_t segment, uint32_t root) const;
+  double viewShare(uint32_t root, int16_t segment, int* visible) const;
   // The fresh-space rule (instance_registry.h) for the instances this frame saw, asked of the
   // view history before the frame joins it.
   void confirmOnFreshSpace(const DecodedFrame& frame);

@@ -29,8 +29,8 @@ struct RenderedOverlapParams {
   // centre's depth: half a voxel diagonal plus depth noise that grows with range.
   double depth_tolerance = 0.03;      // m
   double depth_tolerance_rel = 0.02;  // share of the depth added to it
-  // The association (labelled_map.h, step 2c) takes an instance for a segment when at least
-  // min_hits of its visible voxels and min_share of them fall in the segment
+  // The association (segment_association.cpp, step 2c) takes an instance for a segment when at
+  // least min_hits of its visible voxels and min_share of them fall in the segment
   // (mapping.association_rendered_share). Measured with the view bridge on the default-noise,
   // validation and all benchmark scenes: 0.8 beat 0.5 (the split-free and over-merge figures of
   // all three sets, removed precision) and was about as good as 0.9 and 0.95 for the map but

@@ -1,0 +1,367 @@
+// LabelledMap's association of a frame's monitored segments with the map's instances (the
+// online form of the paper's label merge): a step a function, run in order by associate().
+// Every step reads the map as it was before this frame; the frame's own voxels join the tree
+// only after association (labelled_map.cpp).
+#include <algorithm>
+#include <cmath>
+
+#include "mapping/integration/labelled_map.h"
+#include "mapping/integration/rendered_overlap.h"
+
+namespace changemon {
+
+bool LabelledMap::AssociationRound::isClaimed(uint32_t root) const {
+  return std::find(claimed.begin(), claimed.end(), root) != claimed.end();
+}
+
+void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result) {
+  AssociationRound round;
+  selectSegments(frame, &round);
+  voteAlongRays(frame, &round);
+  renderInstancesInView(frame, round);
+  claimByVoxels(&round);
+  claimByView(&round);
+  joinSplitPieces(&round);
+  uniteBridged(frame, &round, result);
+  uniteByView(frame, &round, result);
+  createAndCannotLink(frame, round, result);
+}
+
+void LabelledMap::selectSegments(const DecodedFrame& frame, AssociationRound* round) {
+  const size_t n_seg = frame.segments.size();
+  segment_class_.assign(n_seg, 0);
+  segment_monitored_.assign(n_seg, 0);
+  segment_instance_.assign(n_seg, 0);
+  std::vector<uint32_t>& order = round->order;
+  for (size_t s = 0; s < n_seg; ++s) {
+    const Segment& seg = frame.segments[s];
+    // Also for segments without sampled points: the owner lookup wants every monitored one.
+    const bool monitored =
+        seg.is_thing &&
+        std::find(config_.monitored_categories.begin(), config_.monitored_categories.end(),
+                  seg.category) != config_.monitored_categories.end();
+    segment_monitored_[s] = monitored ? 1 : 0;
+    if (segment_points_[s] == 0 || seg.category.empty()) continue;
+    segment_class_[s] = registry_.categoryId(seg.category, seg.is_thing);
+    if (monitored && int(segment_voxels_[s].size()) >= config_.association_min_voxels)
+      order.push_back(uint32_t(s));
+  }
+  // Largest segments first: they carry the most reliable overlap.
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+    return segment_voxels_[a].size() > segment_voxels_[b].size();
+  });
+  // Where each segment's points are, grown by d_merge: the matches by view below (steps 2c, 4b)
+  // take only instances there. A segment's pixels can show a far instance where its own points
+  // are not: a small mask on a chair's edge, whose mixed pixels carry the depth of the books on
+  // a shelf a metre behind, holds all of those books' few visible voxels in its pixels.
+  segment_reach_.assign(n_seg, Eigen::AlignedBox3d());
+  // Voxel centres grown by half a voxel (outer faces) plus the reach.
+  const Eigen::Vector3d grow = Eigen::Vector3d::Constant(
+      0.5 * config_.resolution + std::max(config_.d_merge, config_.resolution));
+  for (uint32_t s : order) {
+    Eigen::AlignedBox3d& box = segment_reach_[s];
+    for (uint32_t v : segment_voxels_[s]) box.extend(registry_.voxelCenter(voxels_[v].key));
+    if (box.isEmpty()) continue;
+    box.min() -= grow;
+    box.max() += grow;
+  }
+}
+
+// The instance's exact box (from its footprint), not its grow-only key box: that one is
+// rebuilt tighter on load, and a decision must not change with a restart.
+bool LabelledMap::withinReach(size_t segment, uint32_t root) const {
+  Eigen::Vector3d lo, hi;
+  return registry_.bbox(root, &lo, &hi) &&
+         segment_reach_[segment].intersects(Eigen::AlignedBox3d(lo, hi));
+}
+
+// 1. Overlap of every segment with the map as it was before this frame. A segment voxel
+// counts for an instance when the instance owns a voxel within d_merge of it along the
+// camera ray: depth noise and mixed pixels scatter a surface along the ray, while the
+// neighbour a few centimetres to the side (the next book on the shelf) lies across it, so
+// looking along the ray tolerates the one without mistaking the other for the same object.
+void LabelledMap::voteAlongRays(const DecodedFrame& frame, AssociationRound* round) {
+  const int steps = std::max(1, int(std::lround(config_.d_merge / config_.resolution)));
+  const double res = config_.resolution;
+  const Eigen::Vector3d eye = frame.world_T_camera.translation();
+  std::vector<AssociationVote>& votes = round->votes;
+  std::vector<AssociationVote> segment_votes;
+  std::vector<uint32_t> owners, around;
+  for (uint32_t s : round->order) {
+    const auto& vox = segment_voxels_[s];
+    const uint16_t cls = segment_class_[s];
+    const size_t samples =
+        std::min(vox.size(), size_t(std::max(1, config_.association_max_samples)));
+    segment_votes.clear();
+    for (size_t k = 0; k < samples; ++k) {
+      // Evenly strided, deterministic sample of the segment's voxels.
+      const octomap::OcTreeKey& key = voxels_[vox[k * vox.size() / samples]].key;
+      const Eigen::Vector3d c((double(key[0]) - 32768.0 + 0.5) * res,
+                              (double(key[1]) - 32768.0 + 0.5) * res,
+                              (double(key[2]) - 32768.0 + 0.5) * res);
+      const Eigen::Vector3d step = (c - eye).normalized() * res;
+      owners.clear();
+      for (int t = -steps; t <= steps; ++t) {
+        const Eigen::Vector3d q = c + double(t) * step;
+        const double kx = std::floor(q.x() / res) + 32768.0, ky = std::floor(q.y() / res) + 32768.0,
+                     kz = std::floor(q.z() / res) + 32768.0;
+        if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
+        const uint32_t owner =
+            registry_.instanceAt(octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz)));
+        if (owner == 0 || std::find(owners.begin(), owners.end(), owner) != owners.end()) continue;
+        const InstanceRecord* rec = registry_.instance(owner);
+        if (!rec || rec->class_id != cls) continue;
+        owners.push_back(owner);
+      }
+      // Also across the ray, for the fallback below.
+      around.clear();
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const int x = key[0] + dx, y = key[1] + dy, z = key[2] + dz;
+            if (x < 0 || y < 0 || z < 0 || x > 65535 || y > 65535 || z > 65535) continue;
+            const uint32_t owner =
+                registry_.instanceAt(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)));
+            if (owner == 0 || std::find(around.begin(), around.end(), owner) != around.end())
+              continue;
+            const InstanceRecord* rec = registry_.instance(owner);
+            if (!rec || rec->class_id != cls) continue;
+            around.push_back(owner);
+          }
+      const auto voteFor = [&](uint32_t owner) -> AssociationVote& {
+        auto it = std::find_if(segment_votes.begin(), segment_votes.end(),
+                               [&](const AssociationVote& v) { return v.root == owner; });
+        if (it != segment_votes.end()) return *it;
+        segment_votes.push_back({s, owner, 0, 0.0, 0.0});
+        return segment_votes.back();
+      };
+      for (uint32_t owner : owners) ++voteFor(owner).hits;
+      for (uint32_t owner : around) voteFor(owner).around_share += 1.0;
+    }
+    for (AssociationVote& v : segment_votes) {
+      v.share = double(v.hits) / double(samples);
+      v.around_share /= double(samples);
+      if ((v.hits >= 3 && v.share >= config_.association_min_overlap) ||
+          v.around_share >= config_.association_fallback_overlap)
+        votes.push_back(v);
+    }
+  }
+  // Largest overlap first, for the greedy matching of step 2.
+  std::sort(votes.begin(), votes.end(), [](const AssociationVote& a, const AssociationVote& b) {
+    if (a.share != b.share) return a.share > b.share;
+    if (a.hits != b.hits) return a.hits > b.hits;
+    if (a.segment != b.segment) return a.segment < b.segment;
+    return a.root < b.root;
+  });
+}
+
+// The instances of the segments' classes rendered into this frame (rendered_overlap.h), for
+// the veto of step 2 and the matches by view (2c, 4b).
+void LabelledMap::renderInstancesInView(const DecodedFrame& frame, const AssociationRound& round) {
+  std::vector<uint8_t> wanted_class(registry_.categoryCount(), 0);
+  for (uint32_t s : round.order)
+    if (segment_class_[s] < wanted_class.size()) wanted_class[segment_class_[s]] = 1;
+  if (!round.order.empty()) {
+    // Only the instances around the view can show in it (a map of many rooms holds thousands).
+    registry_.rootsNear(renderedOverlapRegion(frame, render_params_), &render_candidates_);
+    renderedOverlaps(frame, registry_, wanted_class, render_params_, &rendered_,
+                     &render_candidates_);
+  } else {
+    rendered_.clear();
+  }
+  // Every instance the frame shows on labelled pixels was in view, found or not: the
+  // registry's consistent-evidence confirmation compares the frames that found it with these.
+  for (size_t k = 0; k < rendered_.size(); ++k)
+    if ((k == 0 || rendered_[k].root != rendered_[k - 1].root) &&
+        rendered_[k].visible >= render_params_.min_hits)
+      registry_.recordInView(rendered_[k].root, frames_);
+}
+
+// The veto of a voxel match: the instance is in view (min_visible voxels) and almost none of
+// what the camera sees of it lies in the segment (less than veto_share). The segment's voxels
+// met the edge of an instance whose object is elsewhere in the image, typically a book's strip
+// the neighbour's instance took over in an earlier frame while this book's mask was missed.
+// Without the veto the segment joins that instance and hands it the rest of the book.
+bool LabelledMap::seenElsewhere(uint32_t segment, uint32_t root) const {
+  // rendered_ is ordered by root, then segment.
+  auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
+                             [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
+  if (it == rendered_.end() || it->root != root) return false;  // not in view: no evidence
+  const int visible = it->visible;
+  int hits = 0;
+  for (; it != rendered_.end() && it->root == root; ++it)
+    if (it->segment == int16_t(segment)) hits = it->hits;
+  return visible >= render_params_.veto_min_visible &&
+         double(hits) < render_params_.veto_share * double(visible);
+}
+
+// 2. Greedy one-to-one matching, largest overlap first: distinct segments of one frame are
+// distinct objects (the paper's unpaired set S), so an instance claimed by one segment is not
+// available to another (a new book next to a known one does not join it).
+void LabelledMap::claimByVoxels(AssociationRound* round) {
+  for (const AssociationVote& v : round->votes) {
+    if (segment_instance_[v.segment] != 0 || round->isClaimed(v.root) ||
+        v.share < config_.association_min_overlap || v.hits < 3 || seenElsewhere(v.segment, v.root))
+      continue;
+    segment_instance_[v.segment] = v.root;
+    round->claimed.push_back(v.root);
+  }
+  // 2b. Fallback for a segment with no match along the ray: an instance it lies beside almost
+  // everywhere (a flat object seen at a grazing angle, sparse samples that fall in neighbouring
+  // voxels each frame), if no other segment of the frame claimed it.
+  for (const AssociationVote& v : round->votes) {
+    if (segment_instance_[v.segment] != 0 || round->isClaimed(v.root) ||
+        v.around_share < config_.association_fallback_overlap || seenElsewhere(v.segment, v.root))
+      continue;
+    segment_instance_[v.segment] = v.root;
+    round->claimed.push_back(v.root);
+  }
+}
+
+// 2c. Rendered overlap: a segment still without a match whose pixels hold most of an
+// unclaimed instance's visible surface in this frame is that instance, even when its sparse
+// samples missed the instance's voxels.
+void LabelledMap::claimByView(AssociationRound* round) {
+  const size_t n_seg = segment_instance_.size();
+  std::vector<uint8_t> unmatched(n_seg, 0);
+  bool any_unmatched = false;
+  for (uint32_t s : round->order) {
+    if (segment_instance_[s] != 0) continue;
+    unmatched[s] = 1;
+    any_unmatched = true;
+  }
+  if (!any_unmatched) return;
+  struct RenderVote {
+    uint32_t segment, root;
+    int hits;
+    double share;  // hits / visible voxels of the instance
+  };
+  std::vector<RenderVote> render_votes;
+  for (const RenderedOverlap& r : rendered_) {
+    if (r.segment < 0 || size_t(r.segment) >= n_seg || !unmatched[size_t(r.segment)] ||
+        round->isClaimed(r.root))
+      continue;
+    const InstanceRecord* rec = registry_.instance(r.root);
+    if (!rec || rec->class_id != segment_class_[size_t(r.segment)]) continue;
+    const double share = double(r.hits) / double(r.visible);
+    if (r.hits >= render_params_.min_hits && share >= render_params_.min_share &&
+        withinReach(size_t(r.segment), r.root))
+      render_votes.push_back({uint32_t(r.segment), r.root, r.hits, share});
+  }
+  std::sort(render_votes.begin(), render_votes.end(), [](const RenderVote& a, const RenderVote& b) {
+    if (a.share != b.share) return a.share > b.share;
+    if (a.hits != b.hits) return a.hits > b.hits;
+    if (a.segment != b.segment) return a.segment < b.segment;
+    return a.root < b.root;
+  });
+  for (const RenderVote& v : render_votes) {
+    if (segment_instance_[v.segment] != 0 || round->isClaimed(v.root)) continue;
+    segment_instance_[v.segment] = v.root;
+    round->claimed.push_back(v.root);
+  }
+}
+
+// 3. A segment lying almost entirely on an instance is a piece of a split mask, not a second
+// object: it joins that instance (and no cannot-link is added). The instance is usually one
+// another segment claimed; it may also be one the rendered veto kept from this segment in
+// step 2 (the rest of its object showing elsewhere in the image), and requiring a claim
+// measured worse (README, "Instances": fragments only onto claimed instances).
+void LabelledMap::joinSplitPieces(AssociationRound* round) {
+  round->fragment.assign(segment_instance_.size(), 0);
+  for (const AssociationVote& v : round->votes) {
+    if (segment_instance_[v.segment] != 0 || v.share < config_.association_fragment_overlap ||
+        v.hits < 3)
+      continue;
+    segment_instance_[v.segment] = v.root;
+    round->fragment[v.segment] = 1;
+  }
+}
+
+// 4. A matched segment that also overlaps other unclaimed, compatible instances substantially
+// bridges them (two partial views of one object): union, oldest id kept. Cannot-links refuse
+// the union of objects once seen apart.
+void LabelledMap::uniteBridged(const DecodedFrame& frame, AssociationRound* round,
+                               IntegrationResult* result) {
+  for (const AssociationVote& v : round->votes) {
+    const uint32_t mine = segment_instance_[v.segment];
+    if (mine == 0 || round->fragment[v.segment] || v.share < config_.association_bridge_overlap ||
+        seenElsewhere(v.segment, v.root))
+      continue;
+    const uint32_t mine_root = registry_.find(mine), other = registry_.find(v.root);
+    if (other == mine_root || round->isClaimed(v.root)) continue;
+    const uint32_t merged = registry_.merge(mine_root, other, frame.utime);
+    if (merged != 0) {
+      ++result->merges;
+      round->claimed.push_back(v.root);
+    }
+  }
+}
+
+// Share of an instance's visible surface in this frame that lies in the segment; *visible is
+// its visible voxels (0 when not in view).
+double LabelledMap::viewShare(uint32_t root, int16_t segment, int* visible) const {
+  auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
+                             [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
+  *visible = it != rendered_.end() && it->root == root ? it->visible : 0;
+  for (; it != rendered_.end() && it->root == root; ++it)
+    if (it->segment == segment) return double(it->hits) / double(it->visible);
+  return 0.0;
+}
+
+// 4b. Two instances whose surfaces, as this frame shows them, both lie almost all in one
+// segment are one object (the seat and the back of a chair that got an instance each when
+// first seen from different sides: the back is too small a share of the chair's segment to
+// bridge by voxels above, but all of what the camera sees of either lies in it). Both must be
+// in view: a known book whose mask was missed shows on unlabelled pixels, not in the segment
+// of the new book beside it, even when that segment took the known book's instance.
+// A neighbour that is a different object shows in its own segment (it is then claimed) and
+// is cannot-linked once the two were seen apart. Each needs as many visible voxels as the
+// veto of step 2 asks for (veto_min_visible): a share of a handful says nothing.
+void LabelledMap::uniteByView(const DecodedFrame& frame, AssociationRound* round,
+                              IntegrationResult* result) {
+  if (config_.association_view_bridge_share <= 0) return;
+  const size_t n_seg = segment_instance_.size();
+  for (const RenderedOverlap& r : rendered_) {
+    if (r.segment < 0 || size_t(r.segment) >= n_seg) continue;
+    const uint32_t mine = segment_instance_[size_t(r.segment)];
+    if (mine == 0 || round->fragment[size_t(r.segment)]) continue;
+    const uint32_t mine_root = registry_.find(mine), other = registry_.find(r.root);
+    if (other == mine_root || round->isClaimed(r.root) || round->isClaimed(other)) continue;
+    const InstanceRecord* rec = registry_.instance(other);
+    const double share = config_.association_view_bridge_share;
+    if (!rec || rec->class_id != segment_class_[size_t(r.segment)] ||
+        r.visible < render_params_.veto_min_visible || r.hits < render_params_.min_hits ||
+        double(r.hits) < share * double(r.visible) || !withinReach(size_t(r.segment), other))
+      continue;
+    int mine_visible = 0;
+    if (viewShare(mine, r.segment, &mine_visible) < share ||
+        mine_visible < render_params_.veto_min_visible)
+      continue;
+    if (registry_.merge(mine_root, other, frame.utime) != 0) {
+      ++result->merges;
+      round->claimed.push_back(other);
+    }
+  }
+}
+
+// 5. The rest are new objects; then every pair of this frame's instances is cannot-linked.
+void LabelledMap::createAndCannotLink(const DecodedFrame& frame, const AssociationRound& round,
+                                      IntegrationResult* result) {
+  std::vector<uint32_t> frame_roots;
+  for (uint32_t s : round.order) {
+    if (segment_instance_[s] == 0) {
+      segment_instance_[s] =
+          registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);
+      ++result->new_instances;
+    }
+    ++result->segments_associated;
+    const uint32_t root = registry_.find(segment_instance_[s]);
+    if (std::find(frame_roots.begin(), frame_roots.end(), root) != frame_roots.end()) continue;
+    for (uint32_t r : frame_roots) registry_.addCannotLink(r, root);
+    frame_roots.push_back(root);
+  }
+  for (auto& id : segment_instance_)
+    if (id != 0) id = registry_.find(id);
+}
+
+}  // namespace changemon
