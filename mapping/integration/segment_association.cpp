@@ -1,12 +1,13 @@
 // LabelledMap's association of a frame's monitored segments with the map's instances (the
 // online form of the paper's label merge): a step a function, run in order by associate().
-// Every step reads the map as it was before this frame; the frame's own voxels join the tree
-// only after association (labelled_map.cpp).
-#include <algorithm>
-#include <cmath>
-
+// Every step sees the footprints as they were before this frame: its own voxels join the tree
+// and the registry only after association (labelled_map.cpp). The unions of steps 4 and 4b
+// take effect at once, so the steps after them see the united instance.
 #include "mapping/integration/labelled_map.h"
 #include "mapping/integration/rendered_overlap.h"
+
+#include <algorithm>
+#include <cmath>
 
 namespace changemon {
 
