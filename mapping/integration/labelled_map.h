@@ -163,7 +163,7 @@ class LabelledMap {
                            IntegrationResult* result);  // step 5
   bool withinReach(size_t segment, uint32_t root) const;
   bool seenElsewhere(uint32_t segment, uint32_t root) const;
-  double viewShare(uint32_t root, int16_t segment, int* visible) const;
+  int viewHits(uint32_t root, int16_t segment, int* visible) const;
   // The fresh-space rule (instance_registry.h) for the instances this frame saw, asked of the
   // view history before the frame joins it.
   void confirmOnFreshSpace(const DecodedFrame& frame);

@@ -97,18 +97,13 @@ void LabelledMap::voteAlongRays(const DecodedFrame& frame, AssociationRound* rou
     for (size_t k = 0; k < samples; ++k) {
       // Evenly strided, deterministic sample of the segment's voxels.
       const octomap::OcTreeKey& key = voxels_[vox[k * vox.size() / samples]].key;
-      const Eigen::Vector3d c((double(key[0]) - 32768.0 + 0.5) * res,
-                              (double(key[1]) - 32768.0 + 0.5) * res,
-                              (double(key[2]) - 32768.0 + 0.5) * res);
+      const Eigen::Vector3d c = registry_.voxelCenter(key);
       const Eigen::Vector3d step = (c - eye).normalized() * res;
       owners.clear();
       for (int t = -steps; t <= steps; ++t) {
-        const Eigen::Vector3d q = c + double(t) * step;
-        const double kx = std::floor(q.x() / res) + 32768.0, ky = std::floor(q.y() / res) + 32768.0,
-                     kz = std::floor(q.z() / res) + 32768.0;
-        if (!(kx >= 0 && kx < 65536 && ky >= 0 && ky < 65536 && kz >= 0 && kz < 65536)) continue;
-        const uint32_t owner =
-            registry_.instanceAt(octomap::OcTreeKey(uint16_t(kx), uint16_t(ky), uint16_t(kz)));
+        octomap::OcTreeKey along;
+        if (!registry_.keyOf(c + double(t) * step, &along)) continue;
+        const uint32_t owner = registry_.instanceAt(along);
         if (owner == 0 || std::find(owners.begin(), owners.end(), owner) != owners.end()) continue;
         const InstanceRecord* rec = registry_.instance(owner);
         if (!rec || rec->class_id != cls) continue;
@@ -178,20 +173,27 @@ void LabelledMap::renderInstancesInView(const DecodedFrame& frame, const Associa
       registry_.recordInView(rendered_[k].root, frames_);
 }
 
+// Of an instance's visible voxels in this frame, how many lie in the segment's pixels; *visible
+// is all of them (0 when not in view).
+int LabelledMap::viewHits(uint32_t root, int16_t segment, int* visible) const {
+  // rendered_ is ordered by root, then segment.
+  auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
+                             [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
+  *visible = it != rendered_.end() && it->root == root ? it->visible : 0;
+  for (; it != rendered_.end() && it->root == root; ++it)
+    if (it->segment == segment) return it->hits;
+  return 0;
+}
+
 // The veto of a voxel match: the instance is in view (min_visible voxels) and almost none of
 // what the camera sees of it lies in the segment (less than veto_share). The segment's voxels
 // met the edge of an instance whose object is elsewhere in the image, typically a book's strip
 // the neighbour's instance took over in an earlier frame while this book's mask was missed.
 // Without the veto the segment joins that instance and hands it the rest of the book.
 bool LabelledMap::seenElsewhere(uint32_t segment, uint32_t root) const {
-  // rendered_ is ordered by root, then segment.
-  auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
-                             [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
-  if (it == rendered_.end() || it->root != root) return false;  // not in view: no evidence
-  const int visible = it->visible;
-  int hits = 0;
-  for (; it != rendered_.end() && it->root == root; ++it)
-    if (it->segment == int16_t(segment)) hits = it->hits;
+  int visible = 0;
+  const int hits = viewHits(root, int16_t(segment), &visible);
+  if (visible == 0) return false;  // not in view: no evidence
   return visible >= render_params_.veto_min_visible &&
          double(hits) < render_params_.veto_share * double(visible);
 }
@@ -298,17 +300,6 @@ void LabelledMap::uniteBridged(const DecodedFrame& frame, AssociationRound* roun
   }
 }
 
-// Share of an instance's visible surface in this frame that lies in the segment; *visible is
-// its visible voxels (0 when not in view).
-double LabelledMap::viewShare(uint32_t root, int16_t segment, int* visible) const {
-  auto it = std::lower_bound(rendered_.begin(), rendered_.end(), root,
-                             [](const RenderedOverlap& r, uint32_t id) { return r.root < id; });
-  *visible = it != rendered_.end() && it->root == root ? it->visible : 0;
-  for (; it != rendered_.end() && it->root == root; ++it)
-    if (it->segment == segment) return double(it->hits) / double(it->visible);
-  return 0.0;
-}
-
 // 4b. Two instances whose surfaces, as this frame shows them, both lie almost all in one
 // segment are one object (the seat and the back of a chair that got an instance each when
 // first seen from different sides: the back is too small a share of the chair's segment to
@@ -335,8 +326,9 @@ void LabelledMap::uniteByView(const DecodedFrame& frame, AssociationRound* round
         double(r.hits) < share * double(r.visible) || !withinReach(size_t(r.segment), other))
       continue;
     int mine_visible = 0;
-    if (viewShare(mine, r.segment, &mine_visible) < share ||
-        mine_visible < render_params_.veto_min_visible)
+    const int mine_hits = viewHits(mine, r.segment, &mine_visible);
+    if (mine_visible < render_params_.veto_min_visible ||
+        double(mine_hits) / double(mine_visible) < share)
       continue;
     if (registry_.merge(mine_root, other, frame.utime) != 0) {
       ++result->merges;
