@@ -4,8 +4,10 @@
 #
 #   scripts/quality.sh sets OUT                 writes OUT/bench (the fixed benchmark set, 11
 #                                               scenes), OUT/default (links to its 5 default-noise
-#                                               scenes) and OUT/val (10 validation scenes: other
-#                                               seeds, 2 per preset, 150 frames per pass)
+#                                               scenes), OUT/val and OUT/val2 (10 validation scenes
+#                                               each: other seeds, 2 per preset, 150 frames per
+#                                               pass) and OUT/clean (noise-free twins of the 5
+#                                               default scenes: same rooms and changes)
 #   scripts/quality.sh map SET [--set K=V ...]  `changemon map --ground-truth --json` per scene,
 #                                               pooled over objects and instances
 #   scripts/quality.sh detect SET [--set K=V ...]
@@ -20,7 +22,7 @@ cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
 if [ "$cmd" = map ] || [ "$cmd" = detect ]; then
@@ -35,18 +37,28 @@ scenes() {  # the scene directories of a set, sorted
 
 case "$cmd" in
   sets)
-    mkdir -p "$target/default" "$target/val"
+    mkdir -p "$target/default"
     "$cm" sim --benchmark "$target/bench" >/dev/null
     for s in "$target"/bench/*-default; do ln -sfn "../bench/$(basename "$s")" "$target/default/"; done
-    seed=201
-    for preset in office lab living_room dense_shelf random; do
-      for _ in 1 2; do
-        "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 150 \
-          --out "$target/val/$preset-s$seed" >/dev/null
-        seed=$((seed + 1))
+    # The validation sets: seeds 201-210 (val) and 301-310 (val2), two scenes per preset.
+    for spec in val:201 val2:301; do
+      seed="${spec#*:}"
+      for preset in office lab living_room dense_shelf random; do
+        for _ in 1 2; do
+          "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 150 \
+            --out "$target/${spec%%:*}/$preset-s$seed" >/dev/null
+          seed=$((seed + 1))
+        done
       done
     done
-    echo "quality: wrote $target/bench, $target/default and $target/val"
+    # The default scenes' noise-free twins: their seeds, with no depth, segmenter or pose error.
+    for s in "$target"/bench/*-default; do
+      preset="$(jq -r .preset "$s/ground_truth.json")"
+      seed="$(jq -r .seed "$s/ground_truth.json")"
+      "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 150 --clean \
+        --out "$target/clean/$preset-clean$seed" >/dev/null
+    done
+    echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2 and $target/clean"
     ;;
   map)
     rm -f "$work"/*.map.json  # a reused WORK must not pool another set's scenes
