@@ -90,7 +90,9 @@ case "$cmd" in
       ln -sfn "$d/ground_truth.json" "$work/V/$s/ground_truth.json"
       ln -sfn "$d/ground_truth.json" "$work/K/$s/ground_truth.json"
       "$cm" compare --scene "$d" --detector both --quiet --events-out "$work/V/$s/events.jsonl" \
-        --knn-events-out "$work/K/$s/events.jsonl" "$@" >"$work/$s.compare.txt"
+        --knn-events-out "$work/K/$s/events.jsonl" --monitored-out "$work/V/$s/monitored.json" \
+        "$@" >"$work/$s.compare.txt"
+      ln -sfn "$work/V/$s/monitored.json" "$work/K/$s/monitored.json"
     done
     for det in V K; do
       "$cm" eval --ground-truth "$work/$det" --json >"$work/$det.eval.json"
@@ -101,7 +103,9 @@ case "$cmd" in
         "added \(.precision_added | r)  REMOVED unobservable \(.false_alarms_unobservable)  " +
         "RETURNED \(.returned_events)  latency \(.latency_frames_median | r) / " +
         "\(.latency_frames_p90 | r)  (removed \(.recall_removed_by_visibility.observed.detected)/" +
-        "\(.recall_removed_by_visibility.observed.objects) observed)"' "$work/$det.eval.json"
+        "\(.recall_removed_by_visibility.observed.objects) observed; monitored " +
+        "\(.removed_observed_monitored_detected)/\(.removed_observed_monitored) " +
+        "\(.recall_removed_observed_monitored | r))"' "$work/$det.eval.json"
     done
     ;;
   *)

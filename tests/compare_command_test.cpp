@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "detection/io/event_json.h"
+#include "mapping/instances/instance_info.h"
 #include "mapping/io/json_reader.h"
 #include "tests/support/daemon_process.h"
 #include "tests/support/test_util.h"
@@ -30,11 +31,12 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   TempDir dir;
   const std::string scene = simulateScene(dir, "office", 5);
   ASSERT_FALSE(scene.empty());
-  const std::string vis = dir / "vis.jsonl", knn = dir / "knn.jsonl", inst = dir / "inst.json";
-  auto r =
-      runCommand(std::string(CHANGEMON_BIN) + " compare --quiet --detector both --scene " +
-                 shellQuote(scene) + " --events-out " + shellQuote(vis) + " --knn-events-out " +
-                 shellQuote(knn) + " --instances-out " + shellQuote(inst));
+  const std::string vis = dir / "vis.jsonl", knn = dir / "knn.jsonl", inst = dir / "inst.json",
+                    monitored = dir / "monitored.json";
+  auto r = runCommand(std::string(CHANGEMON_BIN) + " compare --quiet --detector both --scene " +
+                      shellQuote(scene) + " --events-out " + shellQuote(vis) +
+                      " --knn-events-out " + shellQuote(knn) + " --instances-out " +
+                      shellQuote(inst) + " --monitored-out " + shellQuote(monitored));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("before: session t0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("visibility   P(absent) coverage"), std::string::npos) << r.output;
@@ -59,6 +61,15 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   YAML::Node instances = loadJsonFile(inst);
   ASSERT_TRUE(instances.IsSequence());
   EXPECT_GT(instances.size(), 0u);
+  // The instances as t1 began: confirmed by t0 alone, none yet seen by t1.
+  const std::vector<InstanceInfo> before = readInstancesJson(monitored);
+  ASSERT_FALSE(before.empty());
+  EXPECT_LE(before.size(), instances.size());
+  for (const InstanceInfo& i : before) {
+    EXPECT_EQ(i.first_session, "t0") << i.id;
+    EXPECT_EQ(i.last_session, "t0") << i.id;
+    EXPECT_NE(i.state, InstanceState::kTentative) << i.id;
+  }
 }
 
 // compare scores what the service would report: on the same scan, the events changemond

@@ -10,6 +10,7 @@
 #include "daemon/lcm/event_message.h"
 #include "daemon/lcm/lcm_log.h"
 #include "detection/io/event_json.h"
+#include "mapping/instances/instance_info.h"
 #include "mapping/io/json_reader.h"
 #include "mapping/simulation/ground_truth.h"
 #include "tests/support/test_util.h"
@@ -149,6 +150,51 @@ TEST(EvalCli, ScoresADirectoryOfScenesAndReportsTotals) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("scene scene-b"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("events.jsonl"), std::string::npos) << r.output;
+}
+
+// monitored.json beside a scene's events (compare --monitored-out) says which missed removals
+// had an instance over them; a broken one is an error naming the file and the entry.
+TEST(EvalCli, ReadsTheMonitoredInstancesBesideEachScenesEvents) {
+  test::TempDir gt_dir, events_dir;
+  std::filesystem::create_directories(gt_dir / "s");
+  std::filesystem::create_directories(events_dir / "s");
+  saveGroundTruth(scene("s"), gt_dir / "s/ground_truth.json");
+  writeJsonl(events_dir / "s/events.jsonl", removals(1, 2));  // the first cup only
+  InstanceInfo first_cup, second_cup;
+  first_cup.id = 4;
+  second_cup.id = 5;
+  for (InstanceInfo* i : {&first_cup, &second_cup}) {
+    i->category = "cup";
+    i->state = InstanceState::kPresent;
+  }
+  first_cup.bbox_max = {0.1, 0.1, 0.1};
+  second_cup.bbox_min = {1, 0, 0};
+  second_cup.bbox_max = {1.1, 0.1, 0.1};
+  const std::string dirs = "--ground-truth " + shellQuote(gt_dir.path()) + " --events-dir " +
+                           shellQuote(events_dir.path());
+  std::ofstream(events_dir / "s/monitored.json") << instancesToJson({first_cup, second_cup});
+  YAML::Node j = evalJson(dirs);
+  EXPECT_EQ(j["monitored_pairs"].as<int>(), 1);
+  EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 2);
+  EXPECT_DOUBLE_EQ(j["recall_removed_observed_monitored"].as<double>(), 0.5);
+  test::CommandResult table = runCommand(eval(dirs));
+  EXPECT_NE(table.output.find("  s                  t1            2  removed  cup"),
+            std::string::npos)
+      << table.output;
+  EXPECT_NE(table.output.find(" 5\n"), std::string::npos) << table.output;  // monitored by 5
+
+  std::ofstream(events_dir / "s/monitored.json") << instancesToJson({first_cup});
+  j = evalJson(dirs);
+  EXPECT_EQ(j["removed_observed_unmonitored"].as<int>(), 1);  // the second cup had none
+  EXPECT_NE(runCommand(eval(dirs)).output.find("no instance"), std::string::npos);
+
+  std::ofstream(events_dir / "s/monitored.json") << "[{\"id\": 4}]";
+  test::CommandResult r = runCommand(eval(dirs));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("monitored.json: instance 0: missing 'category'"), std::string::npos)
+      << r.output;
+  r = runCommand(eval(dirs + " --monitored " + shellQuote(events_dir / "s/monitored.json")));
+  EXPECT_EQ(r.exit_code, 2);  // --monitored is for one scene
 }
 
 TEST(EvalCli, ErrorsNameTheFileAndField) {

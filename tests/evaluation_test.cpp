@@ -368,6 +368,89 @@ TEST(ChangeMetricsTest, TotalsAddScenesAndRecomputeRatios) {
   EXPECT_DOUBLE_EQ(*ratesOf(report.totals).precision_removed, 5.0 / 11);
 }
 
+// Which missed removals had an instance for the detector to check: the cup was monitored and
+// found; the book was monitored by an instance whose box reaches it by the centre rule only,
+// the keyboard by one whose box holds all of it and more (neither rule), and both missed; a
+// second cup, reported by an event although no instance's box is over it, counts as monitored; the
+// laptop had only a cup's instance and a removed laptop instance over it, so no instance: the map's
+// miss, not the detector's. The partly seen bottle, and a removal of a later pass pair, are not
+// counted.
+TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) {
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  gt.objects.push_back(object(1, "cup", 3, "removed", 0.9));
+  gt.objects.push_back(object(2, "book", 0, "removed", 0.9));
+  gt.objects.push_back(object(3, "laptop", 5, "removed", 0.9));
+  gt.objects.push_back(object(4, "bottle", 7, "removed", 0.3));
+  gt.objects.push_back(object(6, "keyboard", 6, "removed", 0.9));
+  gt.objects.push_back(object(7, "cup", 11, "removed", 0.9));
+  GroundTruthObject late = object(5, "cup", 9, "removed", 0.9);
+  late.present_in = {"t0", "t1"};
+  late.visible_fraction["t2"] = 0.9;
+  gt.objects.push_back(late);
+  for (GroundTruthObject& o : gt.objects) o.visible_fraction["t2"] = 0.9;
+
+  auto instance = [](int64_t id, const std::string& category, double x0, double x1,
+                     InstanceState state = InstanceState::kPresent) {
+    InstanceInfo info;
+    info.id = id;
+    info.category = category;
+    info.state = state;
+    info.bbox_min = {x0, 0, 0.7};
+    info.bbox_max = {x1, 0.2, 0.9};
+    return info;
+  };
+  const std::vector<MonitoredInstance> monitored = monitoredInstances({
+      instance(10, "cup", 3, 3.2),
+      instance(11, "book", 0.18, 0.3),  // IoU 0.07; its centre (0.24) inside the grown box
+      instance(12, "cup", 5, 5.2), instance(13, "laptop", 5, 5.2, InstanceState::kRemoved),
+      instance(14, "laptop", 5, 5.2, InstanceState::kTentative), instance(15, "bottle", 7, 7.2),
+      instance(16, "cup", 9, 9.2),
+      instance(17, "keyboard", 5.9, 7.0),  // IoU 0.18, centre outside; holds all of it
+  });
+  ASSERT_EQ(monitored.size(), 6u);  // the removed and the tentative instance are not checked
+  const std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "cup", 3, 51000000),
+                                           event(ChangeKind::kRemoved, "cup", 11, 51000000)};
+
+  const SceneScore s = scoreScene(gt, events, "monitored", {}, &monitored);
+  EXPECT_EQ(s.counts.monitored_pairs, 1);
+  EXPECT_EQ(s.counts.removed_observed_monitored, 4);
+  EXPECT_EQ(s.counts.removed_observed_monitored_detected, 2);
+  EXPECT_EQ(s.counts.removed_observed_unmonitored, 1);
+  EXPECT_DOUBLE_EQ(*ratesOf(s.counts).recall_removed_observed_monitored, 0.5);
+  // The book, the laptop and the keyboard in t1, the late cup in t2.
+  ASSERT_EQ(s.missed.size(), 4u);
+  EXPECT_EQ(s.missed[0].gt_id, 2);
+  EXPECT_TRUE(s.missed[0].monitored_known);
+  EXPECT_EQ(s.missed[0].monitored_by, std::vector<int64_t>{11});
+  EXPECT_EQ(s.missed[1].gt_id, 3);
+  EXPECT_TRUE(s.missed[1].monitored_known);
+  EXPECT_TRUE(s.missed[1].monitored_by.empty());
+  EXPECT_EQ(s.missed[2].gt_id, 6);
+  EXPECT_EQ(s.missed[2].monitored_by, std::vector<int64_t>{17});
+  EXPECT_EQ(s.missed[3].session, "t2");
+  EXPECT_FALSE(s.missed[3].monitored_known);  // the instances are those of the first pass
+
+  const std::string table = reportToTable(makeReport({s}));
+  EXPECT_NE(table.find(">= 0.5, monitored      2 / 4 0.500"), std::string::npos) << table;
+  EXPECT_NE(table.find("(1 observed removals had no instance, 1 of 2 pairs)"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("no instance"), std::string::npos) << table;
+  const YAML::Node j = parseJson(reportToJson(makeReport({s})));
+  EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 4);
+  EXPECT_EQ(j["removed_observed_unmonitored"].as<int>(), 1);
+  EXPECT_DOUBLE_EQ(j["recall_removed_observed_monitored"].as<double>(), 0.5);
+
+  // Without the instances nothing is counted and the table has no such row.
+  const SceneScore plain = scoreScene(gt, events, "plain");
+  EXPECT_EQ(plain.counts.monitored_pairs, 0);
+  EXPECT_EQ(plain.counts.removed_observed_monitored, 0);
+  EXPECT_FALSE(plain.missed[0].monitored_known);
+  EXPECT_EQ(reportToTable(makeReport({plain})).find(">= 0.5, monitored"), std::string::npos);
+  EXPECT_TRUE(
+      parseJson(reportToJson(makeReport({plain})))["recall_removed_observed_monitored"].IsNull());
+}
+
 TEST(ChangeMetricsTest, AddedRecallIsSplitByTheLaterPassesVisibleFraction) {
   // Two books put down in t1: one the later pass saw well and an ADDED reported, one it barely
   // saw (behind the door) and nothing reported. Only the first is an "observed" addition.

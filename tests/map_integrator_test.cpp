@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "mapping/integration/labelled_map.h"
 #include "tests/support/box_frames.h"
+#include "tests/support/test_util.h"
 
 namespace changemon {
 namespace {
@@ -341,6 +343,53 @@ TEST(LabelledMap, InstancesJsonHasInstanceTFieldNames) {
         "\"first_session\"", "\"last_session\""})
     EXPECT_NE(json.find(key), std::string::npos) << key;
   EXPECT_NE(json.find("\"present\""), std::string::npos);
+}
+
+// instances.json reads back field for field, and a broken entry is named with its field.
+TEST(LabelledMap, InstancesJsonReadsBackAndNamesABrokenField) {
+  InstanceInfo a;
+  a.id = 7;
+  a.category = "book";
+  a.state = InstanceState::kUnverified;
+  a.bbox_min = {0.1, -0.2, 0.7};
+  a.bbox_max = {0.13, 0.05, 0.95};
+  a.voxel_count = 41;
+  a.points_seen = 1234;
+  a.frames_seen = 9;
+  a.first_seen_utime = 1700000000000000;
+  a.last_seen_utime = 1700000009000000;
+  a.first_session = "t0";
+  a.last_session = "t1";
+  InstanceInfo b;
+  b.id = 9;
+  b.category = "cup";
+  test::TempDir dir;
+  const std::string path = dir / "instances.json";
+  std::ofstream(path) << instancesToJson({a, b});
+  const std::vector<InstanceInfo> back = readInstancesJson(path);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(instancesToJson(back), instancesToJson({a, b}));
+
+  std::ofstream(path) << "[{\"id\": 3, \"category\": \"cup\", \"state\": \"present\", "
+                         "\"bbox_min\": [0, 0, 0], \"bbox_max\": [1, 1]}]";
+  try {
+    readInstancesJson(path);
+    ADD_FAILURE() << "a 2-number corner was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("instances.json: instance 0: 'bbox_max' is not a list"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(path) << "[{\"id\": 3, \"category\": \"cup\", \"state\": \"gone\"}]";
+  EXPECT_THROW(readInstancesJson(path), std::runtime_error);
+  std::ofstream(path) << "[{\"category\": \"cup\"}]";
+  try {
+    readInstancesJson(path);
+    ADD_FAILURE() << "an entry without an id was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("instance 0: missing 'id'"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

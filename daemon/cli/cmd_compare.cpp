@@ -56,6 +56,14 @@ void writeEvents(const std::string& path, const std::vector<ChangeEvent>& events
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
+// The map's confirmed instances as instances.json (nothing without a path).
+void writeInstances(const std::string& path, const LabelledMap& map) {
+  if (path.empty()) return;
+  std::ofstream out(path, std::ios::trunc);
+  out << instancesToJson(map.registry().infos(true)) << "\n";
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
 std::string visibilityDecision(const InstanceDecisionStatus& s) {
   if (s.state == MonitoredState::kRemoved) return "removed";
   if (s.added) return "added";
@@ -106,7 +114,7 @@ void printScore(const char* title, const GroundTruth& gt, const std::vector<Chan
 
 int run(int argc, char** argv) {
   std::string before, after, scene, format = "auto", detector, ground_truth, events_out,
-                                    knn_events_out, instances_out;
+                                    knn_events_out, instances_out, monitored_out;
   bool quiet = false;
   ConfigOptions config_options;
   ArgParser args(kProgram,
@@ -131,6 +139,10 @@ int run(int argc, char** argv) {
   args.option("instances-out", "FILE",
               "write the confirmed instances (instances.json form, state from the detector)",
               &instances_out);
+  args.option("monitored-out", "FILE",
+              "write the instances confirmed as scan B began (instances.json form), for "
+              "`changemon eval` to tell which missed removals had an instance to check",
+              &monitored_out);
   args.flag("quiet", "no progress on stderr", &quiet);
   config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
@@ -208,6 +220,7 @@ int run(int argc, char** argv) {
         if (totals.before_session.empty()) totals.before_session = frame.session_id;
         bool is_after = single_log ? frame.session_id != totals.before_session : part > 0;
         if (is_after) {
+          if (totals.after_frames == 0) writeInstances(monitored_out, map);
           ++totals.after_frames;
           if (totals.after_sessions.find(frame.session_id) == std::string::npos)
             totals.after_sessions += (totals.after_sessions.empty() ? "" : ",") + frame.session_id;
@@ -250,11 +263,7 @@ int run(int argc, char** argv) {
       writeEvents(events_out, vis_events);
       writeEvents(knn_events_out, knn_events);
     }
-    if (!instances_out.empty()) {
-      std::ofstream out(instances_out, std::ios::trunc);
-      out << instancesToJson(map.registry().infos(true)) << "\n";
-      if (!out) throw std::runtime_error(instances_out + ": write failed");
-    }
+    writeInstances(instances_out, map);
     if (!ground_truth.empty()) {
       GroundTruth gt = loadGroundTruth(ground_truth);
       if (which.visibility) printScore("visibility detector", gt, vis_events, scene_name);

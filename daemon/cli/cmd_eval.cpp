@@ -16,6 +16,7 @@
 #include "detection/evaluation/change_metrics.h"
 #include "detection/evaluation/eval_report.h"
 #include "detection/io/event_json.h"
+#include "mapping/instances/instance_info.h"
 #include "mapping/simulation/ground_truth.h"
 
 namespace changemon {
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 constexpr const char* kGroundTruthFile = "ground_truth.json";
 constexpr const char* kEventsJsonl = "events.jsonl";
 constexpr const char* kEventsLog = "events.lcmlog";
+constexpr const char* kMonitoredJson = "monitored.json";  // compare --monitored-out
 
 // One scene to score: its ground truth and where its events are.
 struct SceneInput {
@@ -33,6 +35,7 @@ struct SceneInput {
   std::string ground_truth;
   std::string events_jsonl;  // exactly one of these two
   std::string events_log;
+  std::string monitored;  // instances.json of the instances confirmed as the later pass began
 };
 
 std::vector<ChangeEvent> loadEvents(const SceneInput& s, const std::string& channel) {
@@ -40,7 +43,8 @@ std::vector<ChangeEvent> loadEvents(const SceneInput& s, const std::string& chan
                                 : readEventsJsonl(s.events_jsonl);
 }
 
-// The events of a scene directory: <base>/events.jsonl, else <base>/events.lcmlog.
+// The events of a scene directory: <base>/events.jsonl, else <base>/events.lcmlog; and
+// <base>/monitored.json when there is one.
 void findSceneEvents(const fs::path& base, SceneInput* s) {
   if (fs::is_regular_file(base / kEventsJsonl)) {
     s->events_jsonl = (base / kEventsJsonl).string();
@@ -50,6 +54,7 @@ void findSceneEvents(const fs::path& base, SceneInput* s) {
     throw std::runtime_error("scene " + s->name + ": neither " + (base / kEventsJsonl).string() +
                              " nor " + (base / kEventsLog).string() + " exists");
   }
+  if (fs::is_regular_file(base / kMonitoredJson)) s->monitored = (base / kMonitoredJson).string();
 }
 
 // A benchmark directory: DIR/ground_truth.json (one scene) or DIR/<scene>/ground_truth.json
@@ -81,7 +86,8 @@ std::vector<SceneInput> scenesOfDirectory(const fs::path& dir, const std::string
 }
 
 int runEval(int argc, char** argv) {
-  std::string ground_truth, events, events_log, events_dir, channel = kDefaultEventsChannel;
+  std::string ground_truth, events, events_log, events_dir, monitored,
+      channel = kDefaultEventsChannel;
   std::string min_iou_text, margin_text;
   bool json = false;
   ArgParser args("changemon eval",
@@ -96,8 +102,13 @@ int runEval(int argc, char** argv) {
   args.option("events-log", "FILE", "events as change_event_t messages in an LCM log", &events_log);
   args.option("channel", "NAME", "events channel in --events-log (default CHANGEMON_EVENTS)",
               &channel);
-  args.option("events-dir", "DIR", "with a directory of scenes: DIR/<scene>/events.jsonl",
+  args.option("events-dir", "DIR",
+              "with a directory of scenes: DIR/<scene>/events.jsonl (and monitored.json)",
               &events_dir);
+  args.option("monitored", "FILE",
+              "the instances confirmed as the later pass began (compare --monitored-out): which "
+              "missed removals had an instance to check",
+              &monitored);
   args.option("min-iou", "X", "box IoU for an event to match an object (default 0.25)",
               &min_iou_text);
   args.option("centre-margin", "M",
@@ -127,6 +138,10 @@ int runEval(int argc, char** argv) {
     const bool directory = fs::is_directory(ground_truth);
     if (directory && (!events.empty() || !events_log.empty()))
       return usageError("with a directory of scenes, give --events-dir (or none), not --events");
+    if (directory && !monitored.empty())
+      return usageError(
+          "with a directory of scenes, monitored.json is read from each scene's "
+          "events directory; --monitored is for one scene");
     if (!directory && !events_dir.empty())
       return usageError("--events-dir needs --ground-truth to be a directory of scenes");
     if (!directory && events.empty() && events_log.empty())
@@ -138,6 +153,7 @@ int runEval(int argc, char** argv) {
       s.ground_truth = ground_truth;
       s.events_jsonl = events;
       s.events_log = events_log;
+      s.monitored = monitored;
       scenes.push_back(s);
     }
 
@@ -146,8 +162,12 @@ int runEval(int argc, char** argv) {
       const GroundTruth gt = loadGroundTruth(s.ground_truth);
       if (s.name.empty()) s.name = gt.scene.empty() ? s.ground_truth : gt.scene;
       const std::vector<ChangeEvent> scene_events = loadEvents(s, channel);
+      std::vector<eval::MonitoredInstance> scene_monitored;
+      if (!s.monitored.empty())
+        scene_monitored = eval::monitoredInstances(readInstancesJson(s.monitored));
       try {
-        scores.push_back(eval::scoreScene(gt, scene_events, s.name, params));
+        scores.push_back(eval::scoreScene(gt, scene_events, s.name, params,
+                                          s.monitored.empty() ? nullptr : &scene_monitored));
       } catch (const std::runtime_error& e) {
         throw std::runtime_error(s.ground_truth + ": " + e.what());
       }

@@ -33,6 +33,10 @@ void ChangeCounts::add(const ChangeCounts& o) {
     added_by_visibility[b] += o.added_by_visibility[b];
     added_detected_by_visibility[b] += o.added_detected_by_visibility[b];
   }
+  monitored_pairs += o.monitored_pairs;
+  removed_observed_monitored += o.removed_observed_monitored;
+  removed_observed_monitored_detected += o.removed_observed_monitored_detected;
+  removed_observed_unmonitored += o.removed_observed_unmonitored;
   removed_events += o.removed_events;
   removed_events_true += o.removed_events_true;
   added_events += o.added_events;
@@ -90,6 +94,8 @@ ChangeRates ratesOf(const ChangeCounts& c) {
     r.recall_added_by_visibility[b] =
         ratio(c.added_detected_by_visibility[b], c.added_by_visibility[b]);
   }
+  r.recall_removed_observed_monitored =
+      ratio(c.removed_observed_monitored_detected, c.removed_observed_monitored);
   r.precision_removed = ratio(c.removed_events_true, c.removed_events);
   r.precision_added = ratio(c.added_events_true, c.added_events);
   r.f1_removed = f1Score(r.precision_removed, r.recall_removed);
@@ -103,7 +109,20 @@ ChangeRates ratesOf(const ChangeCounts& c) {
   return r;
 }
 
+std::vector<MonitoredInstance> monitoredInstances(const std::vector<InstanceInfo>& instances) {
+  std::vector<MonitoredInstance> out;
+  for (const InstanceInfo& info : instances) {
+    if (info.state == InstanceState::kTentative || info.state == InstanceState::kRemoved) continue;
+    out.push_back({info.id, info.category, Box{info.bbox_min, info.bbox_max}});
+  }
+  return out;
+}
+
 namespace {
+// An instance whose box holds this share of an object's box is over it, however large (a
+// keyboard's instance that also took the desk's edge): its parts can be seen gone.
+constexpr double kMonitoredShare = 0.5;
+
 std::array<double, 3> boxCentre(const Box& b) {
   return {0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1]), 0.5 * (b.min[2] + b.max[2])};
 }
@@ -120,9 +139,28 @@ void countUnmatched(ChangeCounts* c, ChangeKind kind) {
   if (kind == ChangeKind::kReturned) ++c->unmatched_returned;
 }
 
-// Scores the events of session `later` against the pair (later - 1, later).
+// The monitored instances over `target` (change_metrics.h), ascending id.
+std::vector<int64_t> monitoredOver(const Target& target,
+                                   const std::vector<MonitoredInstance>& monitored,
+                                   const MatchParams& params) {
+  std::vector<int64_t> ids;
+  const double volume = boxVolume(target.box);
+  for (const MonitoredInstance& m : monitored) {
+    if (m.category != target.category) continue;
+    if (boxIoU(m.box, target.box) >= params.min_iou ||
+        centreInGrownBox(m.box, target.box, params.centre_margin_m) ||
+        (volume > 0 && boxIntersectionVolume(m.box, target.box) >= kMonitoredShare * volume))
+      ids.push_back(m.id);
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+// Scores the events of session `later` against the pair (later - 1, later); `monitored`, when
+// given, are the instances confirmed as session `later` began.
 PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<ChangeEvent>& events,
-                    const std::string& scene, const MatchParams& params, SceneScore* notes) {
+                    const std::string& scene, const MatchParams& params,
+                    const std::vector<MonitoredInstance>* monitored, SceneScore* notes) {
   const GroundTruthSession& session = gt.sessions[later];
   PairScore ps;
   ps.reference_session = gt.sessions[later - 1].session_id;
@@ -130,6 +168,7 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
   ChangeCounts& c = ps.counts;
   c.pairs = 1;
   c.objects = scoredObjectCount(gt, later);
+  if (monitored) c.monitored_pairs = 1;
 
   const std::vector<Target> targets = scoringTargets(gt, later);
   const std::vector<EventMatch> matches = matchEvents(targets, events, params);
@@ -190,9 +229,22 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         const int bucket = visibilityBucket(tg.visible_fraction);
         ++c.removed_by_visibility[bucket];
         if (returned_by[t]) ++c.returned_on_removed;
+        std::vector<int64_t> covering;
+        if (monitored && bucket == kObserved) {
+          covering = monitoredOver(tg, *monitored, params);
+          // A removal the detector reported had something to check, whatever the boxes say (a
+          // part split off an instance that held a strip of it).
+          if (covering.empty() && !removed_by[t]) {
+            ++c.removed_observed_unmonitored;
+          } else {
+            ++c.removed_observed_monitored;
+            if (removed_by[t]) ++c.removed_observed_monitored_detected;
+          }
+        }
         if (!removed_by[t] && bucket == kObserved)
           notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "removed",
-                                   tg.visible_fraction, boxCentre(tg.box)});
+                                   tg.visible_fraction, boxCentre(tg.box), monitored != nullptr,
+                                   covering});
         if (!removed_by[t]) break;
         predicted = 1;
         ++c.removed_detected;
@@ -220,8 +272,15 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         const int bucket = visibilityBucket(tg.visible_fraction);
         ++c.added_by_visibility[bucket];
         if (!added_by[t] && bucket == kObserved)
-          notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "added",
-                                   tg.visible_fraction, boxCentre(tg.box)});
+          notes->missed.push_back({scene,
+                                   session.session_id,
+                                   tg.gt_id,
+                                   tg.category,
+                                   "added",
+                                   tg.visible_fraction,
+                                   boxCentre(tg.box),
+                                   false,
+                                   {}});
         if (added_by[t]) {
           predicted = 2;
           ++c.added_detected;
@@ -240,7 +299,8 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
 }  // namespace
 
 SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& events_in,
-                      const std::string& scene_name, const MatchParams& params) {
+                      const std::string& scene_name, const MatchParams& params,
+                      const std::vector<MonitoredInstance>* monitored) {
   std::vector<ChangeEvent> events = events_in;
   std::stable_sort(events.begin(), events.end(), [](const ChangeEvent& a, const ChangeEvent& b) {
     return std::tie(a.utime, a.event_seq) < std::tie(b.utime, b.event_seq);
@@ -269,7 +329,8 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& eve
                                0});
   }
   for (size_t i = 1; i < gt.sessions.size(); ++i) {
-    scene.pairs.push_back(scorePair(gt, i, by_session[i], scene_name, params, &scene));
+    scene.pairs.push_back(
+        scorePair(gt, i, by_session[i], scene_name, params, i == 1 ? monitored : nullptr, &scene));
     scene.counts.add(scene.pairs.back().counts);
   }
   scene.counts.add(unscored);

@@ -30,6 +30,16 @@
 //   a scene and over scenes) add the counts and recompute ratios from the sums (micro
 //   average); latency statistics pool all latencies. Events of the reference pass or of a
 //   session the ground truth does not know are unmatched false positives.
+// - monitored removals (when the instances the map had confirmed as the later pass began are
+//   given: `changemon compare --monitored-out`): an observed removal is monitored when one of
+//   those instances, of its category and not already removed, is over it: a REMOVED event with
+//   the instance's box would match it (IoU >= min_iou, or the centre rule), or the instance's
+//   box holds at least half of the object's box; a reported removal counts as monitored too (a
+//   part split off an instance that held a strip of it). A missed removal no instance is over
+//   is one the map never gave the detector to check. Boxes are coarse: an instance over a book may hold only
+//   its neighbour's voxels, so the monitored count overstates what the map gave the detector
+//   and recall over it understates the detector's share. Scored for the first pass pair only
+//   (the instances are those of the first pass's map).
 
 #include <array>
 #include <optional>
@@ -39,6 +49,7 @@
 #include "detection/core/change_event.h"
 #include "detection/evaluation/event_matching.h"
 #include "detection/evaluation/scoring_targets.h"
+#include "mapping/instances/instance_info.h"
 #include "mapping/simulation/ground_truth.h"
 
 namespace changemon::eval {
@@ -59,6 +70,11 @@ struct ChangeCounts {
   std::array<int, 3> removed_detected_by_visibility{};
   std::array<int, 3> added_by_visibility{};  // indexed by VisibilityBucket
   std::array<int, 3> added_detected_by_visibility{};
+  // Observed removals that an instance confirmed before the later pass covered (see above),
+  // and of those the detected ones; counted only for pairs given such instances.
+  int monitored_pairs = 0;
+  int removed_observed_monitored = 0, removed_observed_monitored_detected = 0;
+  int removed_observed_unmonitored = 0;  // ... and the observed removals none covered
 
   int removed_events = 0, removed_events_true = 0;
   int added_events = 0, added_events_true = 0;
@@ -90,6 +106,7 @@ struct ChangeRates {
   std::optional<double> recall_no_change, recall_removed, recall_added;
   std::array<std::optional<double>, 3> recall_removed_by_visibility;
   std::array<std::optional<double>, 3> recall_added_by_visibility;
+  std::optional<double> recall_removed_observed_monitored;
   std::optional<double> precision_removed, precision_added, f1_removed, f1_added;
   std::optional<double> latency_frames_median, latency_frames_p90;
   std::optional<double> latency_ms_median, latency_ms_p90;
@@ -113,7 +130,21 @@ struct MissedChange {
   std::string truth;  // "removed" or "added"
   double visible_fraction = 0;
   std::array<double, 3> centre{};  // of its box
+  // A missed removal: whether the instances monitored before the later pass were given, and
+  // which of them covered the object (none: the map never gave the detector an instance there).
+  bool monitored_known = false;
+  std::vector<int64_t> monitored_by;
 };
+
+// A confirmed instance of the map as the later pass began, as far as scoring needs it.
+struct MonitoredInstance {
+  int64_t id = 0;
+  std::string category;
+  Box box;
+};
+// The ones of an instances.json list (`compare --monitored-out`) the detector checks: confirmed
+// and not already removed.
+std::vector<MonitoredInstance> monitoredInstances(const std::vector<InstanceInfo>& instances);
 
 struct PairScore {
   std::string reference_session, session;
@@ -129,9 +160,11 @@ struct SceneScore {
   std::vector<MissedChange> missed;
 };
 
-// Scores all events of one scene (any order; they are sorted by utime, event_seq).
+// Scores all events of one scene (any order; they are sorted by utime, event_seq). With
+// `monitored`, also the monitored removals of the first pass pair (see above).
 SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& events,
-                      const std::string& scene_name, const MatchParams& params = {});
+                      const std::string& scene_name, const MatchParams& params = {},
+                      const std::vector<MonitoredInstance>* monitored = nullptr);
 
 struct EvaluationReport {
   std::vector<SceneScore> scenes;

@@ -53,6 +53,11 @@ void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
                     c.removed_detected_by_visibility, r.recall_removed_by_visibility);
   writeByVisibility(w, "recall_added_by_visibility", c.added_by_visibility,
                     c.added_detected_by_visibility, r.recall_added_by_visibility);
+  w.field("monitored_pairs", c.monitored_pairs);
+  w.field("removed_observed_monitored", c.removed_observed_monitored);
+  w.field("removed_observed_monitored_detected", c.removed_observed_monitored_detected);
+  w.field("removed_observed_unmonitored", c.removed_observed_unmonitored);
+  optionalField(w, "recall_removed_observed_monitored", r.recall_removed_observed_monitored);
   w.field("removed_detected", c.removed_detected);
   w.field("added_detected", c.added_detected);
   w.field("no_change_kept", c.no_change_kept);
@@ -219,6 +224,15 @@ std::string reportToTable(const EvaluationReport& report) {
                               fmt(r.recall_added_by_visibility[b]);
     appendf(&out, "  %-22s %-20s %s\n", bucket_labels[b], removed.c_str(), added.c_str());
   }
+  if (c.monitored_pairs > 0) {
+    // Over the removals an instance was over; the rest had none for the detector to check.
+    const std::string monitored = std::to_string(c.removed_observed_monitored_detected) + " / " +
+                                  std::to_string(c.removed_observed_monitored) + " " +
+                                  fmt(r.recall_removed_observed_monitored);
+    appendf(&out, "  %-22s %-20s (%d observed removals had no instance, %d of %d pairs)\n",
+            ">= 0.5, monitored", monitored.c_str(), c.removed_observed_unmonitored,
+            c.monitored_pairs, c.pairs);
+  }
   out += "\n";
 
   out += "False alarms\n";
@@ -276,13 +290,20 @@ std::string reportToTable(const EvaluationReport& report) {
           "Changes the later pass saw (visible fraction >= 0.5) that no event reported: %zu\n",
           n_missed);
   if (n_missed) {
-    appendf(&out, "  %-18s %-8s %6s  %-8s %-11s %7s  %s\n", "scene", "session", "object", "truth",
-            "category", "visible", "centre");
+    appendf(&out, "  %-18s %-8s %6s  %-8s %-11s %7s  %-20s %s\n", "scene", "session", "object",
+            "truth", "category", "visible", "centre", "monitored by");
     for (const SceneScore& s : report.scenes)
-      for (const MissedChange& m : s.missed)
-        appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f  (%.2f, %.2f, %.2f)\n", m.scene.c_str(),
+      for (const MissedChange& m : s.missed) {
+        std::string by = m.monitored_known ? "" : "-";
+        for (int64_t id : m.monitored_by) by += (by.empty() ? "" : ",") + std::to_string(id);
+        if (m.monitored_known && m.monitored_by.empty()) by = "no instance";
+        char centre[64];
+        std::snprintf(centre, sizeof centre, "(%.2f, %.2f, %.2f)", m.centre[0], m.centre[1],
+                      m.centre[2]);
+        appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f  %-20s %s\n", m.scene.c_str(),
                 m.session.c_str(), m.gt_id, m.truth.c_str(), m.category.c_str(), m.visible_fraction,
-                m.centre[0], m.centre[1], m.centre[2]);
+                centre, m.truth == "removed" ? by.c_str() : "-");
+      }
   }
   appendf(&out, "Events that match nothing: %zu\n", n_unmatched);
   if (n_unmatched) {

@@ -42,5 +42,8 @@ struct InstanceInfo {
 void writeInstanceJson(JsonWriter& w, const InstanceInfo& info);
 // The instances.json document: a JSON list of such objects.
 std::string instancesToJson(const std::vector<InstanceInfo>& instances, bool pretty = true);
+// Reads an instances.json document back (the fields above; unknown ones are ignored). Throws
+// std::runtime_error naming the file, the entry and the field that is missing or wrong.
+std::vector<InstanceInfo> readInstancesJson(const std::string& path);
 
 }  // namespace changemon
