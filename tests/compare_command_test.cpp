@@ -4,8 +4,8 @@
 
 #include <fstream>
 
+#include "detection/evaluation/monitored_map.h"
 #include "detection/io/event_json.h"
-#include "mapping/instances/instance_info.h"
 #include "mapping/io/json_reader.h"
 #include "tests/support/daemon_process.h"
 #include "tests/support/test_util.h"
@@ -61,14 +61,22 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   YAML::Node instances = loadJsonFile(inst);
   ASSERT_TRUE(instances.IsSequence());
   EXPECT_GT(instances.size(), 0u);
-  // The instances as t1 began: confirmed by t0 alone, none yet seen by t1.
-  const std::vector<InstanceInfo> before = readInstancesJson(monitored);
-  ASSERT_FALSE(before.empty());
-  EXPECT_LE(before.size(), instances.size());
-  for (const InstanceInfo& i : before) {
-    EXPECT_EQ(i.first_session, "t0") << i.id;
-    EXPECT_EQ(i.last_session, "t0") << i.id;
-    EXPECT_NE(i.state, InstanceState::kTentative) << i.id;
+  // The map as t1 began: instances confirmed by t0 alone, none yet seen by t1, each with its
+  // footprint inside its box.
+  const eval::MonitoredMap before = eval::readMonitoredMap(monitored);
+  EXPECT_EQ(before.session, "t1");
+  EXPECT_DOUBLE_EQ(before.resolution, 0.02);
+  ASSERT_FALSE(before.instances.empty());
+  for (const eval::MonitoredInstance& m : before.instances) {
+    EXPECT_EQ(m.info.first_session, "t0") << m.info.id;
+    EXPECT_EQ(m.info.last_session, "t0") << m.info.id;
+    EXPECT_NE(m.info.state, InstanceState::kTentative) << m.info.id;
+    ASSERT_EQ(m.voxel_centers.size(), static_cast<size_t>(m.info.voxel_count)) << m.info.id;
+    for (const Eigen::Vector3d& c : m.voxel_centers)
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_GT(c[a], m.info.bbox_min[a]) << m.info.id;
+        EXPECT_LT(c[a], m.info.bbox_max[a]) << m.info.id;
+      }
   }
 }
 

@@ -9,8 +9,8 @@
 
 #include "daemon/lcm/event_message.h"
 #include "daemon/lcm/lcm_log.h"
+#include "detection/evaluation/monitored_map.h"
 #include "detection/io/event_json.h"
-#include "mapping/instances/instance_info.h"
 #include "mapping/io/json_reader.h"
 #include "mapping/simulation/ground_truth.h"
 #include "tests/support/test_util.h"
@@ -153,26 +153,31 @@ TEST(EvalCli, ScoresADirectoryOfScenesAndReportsTotals) {
 }
 
 // monitored.json beside a scene's events (compare --monitored-out) says which missed removals
-// had an instance over them; a broken one is an error naming the file and the entry.
-TEST(EvalCli, ReadsTheMonitoredInstancesBesideEachScenesEvents) {
+// the map had an instance for; a broken one is an error naming the file and the entry.
+TEST(EvalCli, ReadsTheMonitoredMapBesideEachScenesEvents) {
   test::TempDir gt_dir, events_dir;
   std::filesystem::create_directories(gt_dir / "s");
   std::filesystem::create_directories(events_dir / "s");
   saveGroundTruth(scene("s"), gt_dir / "s/ground_truth.json");
   writeJsonl(events_dir / "s/events.jsonl", removals(1, 2));  // the first cup only
-  InstanceInfo first_cup, second_cup;
-  first_cup.id = 4;
-  second_cup.id = 5;
-  for (InstanceInfo* i : {&first_cup, &second_cup}) {
-    i->category = "cup";
-    i->state = InstanceState::kPresent;
-  }
-  first_cup.bbox_max = {0.1, 0.1, 0.1};
-  second_cup.bbox_min = {1, 0, 0};
-  second_cup.bbox_max = {1.1, 0.1, 0.1};
+  // One instance on each cup's front face (5 x 5 voxels of 2 cm).
+  auto cupInstance = [](int64_t id, double x) {
+    eval::MonitoredInstance m;
+    m.info.id = id;
+    m.info.category = "cup";
+    m.info.state = InstanceState::kPresent;
+    for (int a = 0; a < 5; ++a)
+      for (int b = 0; b < 5; ++b)
+        m.voxel_centers.emplace_back(x + 0.01 + 0.02 * a, 0.01, 0.01 + 0.02 * b);
+    return m;
+  };
+  eval::MonitoredMap map;
+  map.session = "t1";
+  map.resolution = 0.02;
+  map.instances = {cupInstance(4, 0), cupInstance(5, 1)};
   const std::string dirs = "--ground-truth " + shellQuote(gt_dir.path()) + " --events-dir " +
                            shellQuote(events_dir.path());
-  std::ofstream(events_dir / "s/monitored.json") << instancesToJson({first_cup, second_cup});
+  std::ofstream(events_dir / "s/monitored.json") << eval::monitoredMapToJson(map);
   YAML::Node j = evalJson(dirs);
   EXPECT_EQ(j["monitored_pairs"].as<int>(), 1);
   EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 2);
@@ -181,14 +186,16 @@ TEST(EvalCli, ReadsTheMonitoredInstancesBesideEachScenesEvents) {
   EXPECT_NE(table.output.find("  s                  t1            2  removed  cup"),
             std::string::npos)
       << table.output;
-  EXPECT_NE(table.output.find(" 5\n"), std::string::npos) << table.output;  // monitored by 5
+  EXPECT_NE(table.output.find(" 5\n"), std::string::npos) << table.output;  // held by 5
 
-  std::ofstream(events_dir / "s/monitored.json") << instancesToJson({first_cup});
+  map.instances.pop_back();
+  std::ofstream(events_dir / "s/monitored.json") << eval::monitoredMapToJson(map);
   j = evalJson(dirs);
   EXPECT_EQ(j["removed_observed_unmonitored"].as<int>(), 1);  // the second cup had none
   EXPECT_NE(runCommand(eval(dirs)).output.find("no instance"), std::string::npos);
 
-  std::ofstream(events_dir / "s/monitored.json") << "[{\"id\": 4}]";
+  std::ofstream(events_dir / "s/monitored.json")
+      << "{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [{\"id\": 4}]}";
   test::CommandResult r = runCommand(eval(dirs));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("monitored.json: instance 0: missing 'category'"), std::string::npos)

@@ -3,12 +3,15 @@
 // rule, moved objects, IoU versus centre matching, one event per object and kind, categories.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <string>
 
 #include "detection/evaluation/change_metrics.h"
 #include "detection/evaluation/eval_report.h"
 #include "detection/evaluation/event_matching.h"
+#include "detection/evaluation/monitored_map.h"
 #include "mapping/io/json_reader.h"
+#include "tests/support/test_util.h"
 
 namespace changemon::eval {
 namespace {
@@ -368,13 +371,25 @@ TEST(ChangeMetricsTest, TotalsAddScenesAndRecomputeRatios) {
   EXPECT_DOUBLE_EQ(*ratesOf(report.totals).precision_removed, 5.0 / 11);
 }
 
-// Which missed removals had an instance for the detector to check: the cup was monitored and
-// found; the book was monitored by an instance whose box reaches it by the centre rule only,
-// the keyboard by one whose box holds all of it and more (neither rule), and both missed; a
-// second cup, reported by an event although no instance's box is over it, counts as monitored; the
-// laptop had only a cup's instance and a removed laptop instance over it, so no instance: the map's
-// miss, not the detector's. The partly seen bottle, and a removal of a later pass pair, are not
-// counted.
+// An instance of the map as t1 began whose voxels lie on the front face (y = 0.01) of the box
+// [x0, x1] x [0, 0.2] x [0.7, 0.9], one every 2 cm.
+MonitoredInstance faceInstance(int64_t id, const std::string& category, double x0, double x1,
+                               InstanceState state = InstanceState::kPresent) {
+  MonitoredInstance m;
+  m.info.id = id;
+  m.info.category = category;
+  m.info.state = state;
+  for (double x = x0 + 0.01; x < x1; x += 0.02)
+    for (double z = 0.71; z < 0.9; z += 0.02) m.voxel_centers.emplace_back(x, 0.01, z);
+  return m;
+}
+
+// Which missed removals the map had an instance for: the cup at 3 was held and found, the book
+// held (by issue 4's coverage rule) and missed, the laptop held by no instance (a cup's
+// instance over it is of another class, a laptop instance already removed and a tentative one
+// do not count, and a laptop instance with 2 of its voxels there is too little), so the map's
+// miss. A cup reported by an event though no instance held it counts as monitored; the partly
+// seen bottle, and a removal of the later pass pair, are not counted.
 TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) {
   GroundTruth gt = twoSessions();
   gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
@@ -382,66 +397,68 @@ TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) 
   gt.objects.push_back(object(2, "book", 0, "removed", 0.9));
   gt.objects.push_back(object(3, "laptop", 5, "removed", 0.9));
   gt.objects.push_back(object(4, "bottle", 7, "removed", 0.3));
-  gt.objects.push_back(object(6, "keyboard", 6, "removed", 0.9));
   gt.objects.push_back(object(7, "cup", 11, "removed", 0.9));
   GroundTruthObject late = object(5, "cup", 9, "removed", 0.9);
   late.present_in = {"t0", "t1"};
-  late.visible_fraction["t2"] = 0.9;
   gt.objects.push_back(late);
+  // Another book put down in t1 where book 2 stood, a little forward: its box holds the
+  // instance's voxels deeper, but only the objects of t0 may take them.
+  gt.objects.push_back(object(8, "book", 0, "added", 0.9));
+  gt.objects.back().bbox_min[1] = -0.05;
+  gt.objects.back().bbox_max[1] = 0.15;
+  gt.objects.back().present_in = {"t1", "t2"};
   for (GroundTruthObject& o : gt.objects) o.visible_fraction["t2"] = 0.9;
 
-  auto instance = [](int64_t id, const std::string& category, double x0, double x1,
-                     InstanceState state = InstanceState::kPresent) {
-    InstanceInfo info;
-    info.id = id;
-    info.category = category;
-    info.state = state;
-    info.bbox_min = {x0, 0, 0.7};
-    info.bbox_max = {x1, 0.2, 0.9};
-    return info;
-  };
-  const std::vector<MonitoredInstance> monitored = monitoredInstances({
-      instance(10, "cup", 3, 3.2),
-      instance(11, "book", 0.18, 0.3),  // IoU 0.07; its centre (0.24) inside the grown box
-      instance(12, "cup", 5, 5.2), instance(13, "laptop", 5, 5.2, InstanceState::kRemoved),
-      instance(14, "laptop", 5, 5.2, InstanceState::kTentative), instance(15, "bottle", 7, 7.2),
-      instance(16, "cup", 9, 9.2),
-      instance(17, "keyboard", 5.9, 7.0),  // IoU 0.18, centre outside; holds all of it
-  });
-  ASSERT_EQ(monitored.size(), 6u);  // the removed and the tentative instance are not checked
+  MonitoredMap map;
+  map.session = "t1";
+  map.resolution = 0.02;
+  map.instances = {faceInstance(10, "cup", 3, 3.2),
+                   faceInstance(11, "book", 0, 0.2),
+                   faceInstance(12, "cup", 5, 5.2),
+                   faceInstance(13, "laptop", 5, 5.2, InstanceState::kRemoved),
+                   faceInstance(14, "laptop", 5, 5.2, InstanceState::kTentative),
+                   faceInstance(15, "bottle", 7, 7.2),
+                   faceInstance(16, "cup", 9, 9.2)};
+  MonitoredInstance sliver = faceInstance(18, "laptop", 5.16, 5.2);  // 2 x 10 voxels...
+  sliver.voxel_centers.resize(2);                                    // ... of which 2 are kept
+  for (int k = 0; k < 40; ++k) sliver.voxel_centers.emplace_back(6.0 + 0.02 * k, 0.5, 0.5);
+  map.instances.push_back(sliver);
   const std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "cup", 3, 51000000),
                                            event(ChangeKind::kRemoved, "cup", 11, 51000000)};
 
-  const SceneScore s = scoreScene(gt, events, "monitored", {}, &monitored);
+  const SceneScore s = scoreScene(gt, events, "monitored", {}, &map);
   EXPECT_EQ(s.counts.monitored_pairs, 1);
-  EXPECT_EQ(s.counts.removed_observed_monitored, 4);
+  EXPECT_EQ(s.counts.removed_observed_monitored, 3);
   EXPECT_EQ(s.counts.removed_observed_monitored_detected, 2);
   EXPECT_EQ(s.counts.removed_observed_unmonitored, 1);
-  EXPECT_DOUBLE_EQ(*ratesOf(s.counts).recall_removed_observed_monitored, 0.5);
-  // The book, the laptop and the keyboard in t1, the late cup in t2.
+  EXPECT_DOUBLE_EQ(*ratesOf(s.counts).recall_removed_observed_monitored, 2.0 / 3);
+  // The book and the laptop removed and the book added in t1, the late cup in t2.
   ASSERT_EQ(s.missed.size(), 4u);
   EXPECT_EQ(s.missed[0].gt_id, 2);
   EXPECT_TRUE(s.missed[0].monitored_known);
-  EXPECT_EQ(s.missed[0].monitored_by, std::vector<int64_t>{11});
+  EXPECT_EQ(s.missed[0].holders.covering, std::vector<int64_t>{11});
   EXPECT_EQ(s.missed[1].gt_id, 3);
   EXPECT_TRUE(s.missed[1].monitored_known);
-  EXPECT_TRUE(s.missed[1].monitored_by.empty());
-  EXPECT_EQ(s.missed[2].gt_id, 6);
-  EXPECT_EQ(s.missed[2].monitored_by, std::vector<int64_t>{17});
+  EXPECT_TRUE(s.missed[1].holders.covering.empty());
+  ASSERT_EQ(s.missed[1].holders.partial.size(), 1u);
+  EXPECT_EQ(s.missed[1].holders.partial[0].id, 18);
+  EXPECT_EQ(s.missed[1].holders.partial[0].voxels_in, 2);
+  EXPECT_EQ(s.missed[1].holders.partial[0].voxels, 42);
+  EXPECT_EQ(s.missed[2].truth, "added");
   EXPECT_EQ(s.missed[3].session, "t2");
-  EXPECT_FALSE(s.missed[3].monitored_known);  // the instances are those of the first pass
+  EXPECT_FALSE(s.missed[3].monitored_known);  // the map is the one t1 began with
 
   const std::string table = reportToTable(makeReport({s}));
-  EXPECT_NE(table.find(">= 0.5, monitored      2 / 4 0.500"), std::string::npos) << table;
+  EXPECT_NE(table.find(">= 0.5, monitored      2 / 3 0.667"), std::string::npos) << table;
   EXPECT_NE(table.find("(1 observed removals had no instance, 1 of 2 pairs)"), std::string::npos)
       << table;
-  EXPECT_NE(table.find("no instance"), std::string::npos) << table;
+  EXPECT_NE(table.find("no instance (2 voxels in 18 of 42)"), std::string::npos) << table;
   const YAML::Node j = parseJson(reportToJson(makeReport({s})));
-  EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 4);
+  EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 3);
   EXPECT_EQ(j["removed_observed_unmonitored"].as<int>(), 1);
-  EXPECT_DOUBLE_EQ(j["recall_removed_observed_monitored"].as<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["recall_removed_observed_monitored"].as<double>(), 2.0 / 3);
 
-  // Without the instances nothing is counted and the table has no such row.
+  // Without the map nothing is counted and the table has no such row.
   const SceneScore plain = scoreScene(gt, events, "plain");
   EXPECT_EQ(plain.counts.monitored_pairs, 0);
   EXPECT_EQ(plain.counts.removed_observed_monitored, 0);
@@ -449,6 +466,52 @@ TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) 
   EXPECT_EQ(reportToTable(makeReport({plain})).find(">= 0.5, monitored"), std::string::npos);
   EXPECT_TRUE(
       parseJson(reportToJson(makeReport({plain})))["recall_removed_observed_monitored"].IsNull());
+}
+
+// monitored.json reads back what was written, and names the instance and field that are wrong.
+TEST(MonitoredMapTest, ReadsBackAndNamesWhatIsWrong) {
+  MonitoredMap map;
+  map.session = "t1";
+  map.resolution = 0.02;
+  map.instances = {faceInstance(3, "book", 0, 0.04), faceInstance(8, "cup", 1, 1.02)};
+  map.instances[1].info.state = InstanceState::kUnverified;
+  test::TempDir dir;
+  const std::string path = dir / "monitored.json";
+  std::ofstream(path) << monitoredMapToJson(map);
+  const MonitoredMap back = readMonitoredMap(path);
+  EXPECT_EQ(back.session, "t1");
+  EXPECT_DOUBLE_EQ(back.resolution, 0.02);
+  ASSERT_EQ(back.instances.size(), 2u);
+  EXPECT_EQ(instancesToJson({back.instances[1].info}), instancesToJson({map.instances[1].info}));
+  ASSERT_EQ(back.instances[0].voxel_centers.size(), map.instances[0].voxel_centers.size());
+  EXPECT_TRUE(back.instances[0].voxel_centers[3].isApprox(map.instances[0].voxel_centers[3]));
+
+  auto errorOf = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    try {
+      readMonitoredMap(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string entry =
+      "{\"id\": 3, \"category\": \"cup\", \"state\": \"present\", \"bbox_min\": [0, 0, 0], "
+      "\"bbox_max\": [1, 1, 1]";
+  EXPECT_NE(errorOf("[]").find("monitored.json: expected a JSON object"), std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0, \"instances\": []}")
+                .find("'resolution' must be positive"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry + "}]}")
+                .find("monitored.json: instance 0: 'voxel_centers' is missing"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry +
+                    ", \"voxel_centers\": [[1, 2]]}]}")
+                .find("instance 0: a voxel centre is not a list of 3 numbers"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [{\"id\": 1}]}")
+                .find("instance 0: missing 'category'"),
+            std::string::npos);
 }
 
 TEST(ChangeMetricsTest, AddedRecallIsSplitByTheLaterPassesVisibleFraction) {

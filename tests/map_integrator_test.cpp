@@ -1,12 +1,11 @@
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <set>
 #include <sstream>
 
 #include "mapping/integration/labelled_map.h"
+#include "mapping/io/json_reader.h"
 #include "tests/support/box_frames.h"
-#include "tests/support/test_util.h"
 
 namespace changemon {
 namespace {
@@ -345,8 +344,8 @@ TEST(LabelledMap, InstancesJsonHasInstanceTFieldNames) {
   EXPECT_NE(json.find("\"present\""), std::string::npos);
 }
 
-// instances.json reads back field for field, and a broken entry is named with its field.
-TEST(LabelledMap, InstancesJsonReadsBackAndNamesABrokenField) {
+// An instance's JSON object reads back field for field, and a broken one names its field.
+TEST(LabelledMap, InstanceJsonReadsBackAndNamesABrokenField) {
   InstanceInfo a;
   a.id = 7;
   a.category = "book";
@@ -360,36 +359,26 @@ TEST(LabelledMap, InstancesJsonReadsBackAndNamesABrokenField) {
   a.last_seen_utime = 1700000009000000;
   a.first_session = "t0";
   a.last_session = "t1";
-  InstanceInfo b;
-  b.id = 9;
-  b.category = "cup";
-  test::TempDir dir;
-  const std::string path = dir / "instances.json";
-  std::ofstream(path) << instancesToJson({a, b});
-  const std::vector<InstanceInfo> back = readInstancesJson(path);
-  ASSERT_EQ(back.size(), 2u);
-  EXPECT_EQ(instancesToJson(back), instancesToJson({a, b}));
+  const YAML::Node list = parseJson(instancesToJson({a}));
+  ASSERT_TRUE(list.IsSequence());
+  EXPECT_EQ(instancesToJson({instanceFromJson(list[0])}), instancesToJson({a}));
 
-  std::ofstream(path) << "[{\"id\": 3, \"category\": \"cup\", \"state\": \"present\", "
-                         "\"bbox_min\": [0, 0, 0], \"bbox_max\": [1, 1]}]";
-  try {
-    readInstancesJson(path);
-    ADD_FAILURE() << "a 2-number corner was accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("instances.json: instance 0: 'bbox_max' is not a list"),
-              std::string::npos)
-        << e.what();
-  }
-  std::ofstream(path) << "[{\"id\": 3, \"category\": \"cup\", \"state\": \"gone\"}]";
-  EXPECT_THROW(readInstancesJson(path), std::runtime_error);
-  std::ofstream(path) << "[{\"category\": \"cup\"}]";
-  try {
-    readInstancesJson(path);
-    ADD_FAILURE() << "an entry without an id was accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("instance 0: missing 'id'"), std::string::npos)
-        << e.what();
-  }
+  auto errorOf = [](const std::string& text) {
+    try {
+      instanceFromJson(parseJson(text));
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string head = "{\"id\": 3, \"category\": \"cup\", ";
+  EXPECT_EQ(errorOf(head + "\"state\": \"present\", \"bbox_min\": [0, 0, 0], "
+                           "\"bbox_max\": [1, 1]}"),
+            "'bbox_max' is not a list of 3 numbers");
+  EXPECT_EQ(errorOf(head + "\"state\": \"gone\"}"), "unknown state 'gone'");
+  EXPECT_EQ(errorOf("{\"category\": \"cup\"}"), "missing 'id'");
+  EXPECT_NE(errorOf("{\"id\": \"seven\", \"category\": \"cup\"}").find("wrong type"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -22,6 +22,7 @@
 #include "detection/detection_loop.h"
 #include "detection/evaluation/change_metrics.h"
 #include "detection/evaluation/eval_report.h"
+#include "detection/evaluation/monitored_map.h"
 #include "detection/io/event_json.h"
 #include "mapping/core/frame_decoder.h"
 #include "mapping/integration/labelled_map.h"
@@ -61,6 +62,27 @@ void writeInstances(const std::string& path, const LabelledMap& map) {
   if (path.empty()) return;
   std::ofstream out(path, std::ios::trunc);
   out << instancesToJson(map.registry().infos(true)) << "\n";
+  if (!out) throw std::runtime_error(path + ": write failed");
+}
+
+// The confirmed instances with their footprints as `session` begins, for `changemon eval`
+// (detection/evaluation/monitored_map.h).
+void writeMonitored(const std::string& path, const LabelledMap& map, const std::string& session) {
+  if (path.empty()) return;
+  const InstanceRegistry& registry = map.registry();
+  eval::MonitoredMap monitored;
+  monitored.session = session;
+  monitored.resolution = map.config().resolution;
+  for (const InstanceInfo& info : registry.infos(true)) {
+    eval::MonitoredInstance m;
+    m.info = info;
+    const auto* rec = registry.instance(static_cast<uint32_t>(info.id));
+    if (rec)
+      for (const auto& key : rec->footprint) m.voxel_centers.push_back(registry.voxelCenter(key));
+    monitored.instances.push_back(std::move(m));
+  }
+  std::ofstream out(path, std::ios::trunc);
+  out << eval::monitoredMapToJson(monitored) << "\n";
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
@@ -140,8 +162,8 @@ int run(int argc, char** argv) {
               "write the confirmed instances (instances.json form, state from the detector)",
               &instances_out);
   args.option("monitored-out", "FILE",
-              "write the instances confirmed as scan B began (instances.json form), for "
-              "`changemon eval` to tell which missed removals had an instance to check",
+              "write the confirmed instances and their footprints as scan B began, for "
+              "`changemon eval` to tell which missed removals the map had an instance for",
               &monitored_out);
   args.flag("quiet", "no progress on stderr", &quiet);
   config_options.addTo(args);
@@ -220,7 +242,7 @@ int run(int argc, char** argv) {
         if (totals.before_session.empty()) totals.before_session = frame.session_id;
         bool is_after = single_log ? frame.session_id != totals.before_session : part > 0;
         if (is_after) {
-          if (totals.after_frames == 0) writeInstances(monitored_out, map);
+          if (totals.after_frames == 0) writeMonitored(monitored_out, map, frame.session_id);
           ++totals.after_frames;
           if (totals.after_sessions.find(frame.session_id) == std::string::npos)
             totals.after_sessions += (totals.after_sessions.empty() ? "" : ",") + frame.session_id;

@@ -16,7 +16,6 @@
 #include "detection/evaluation/change_metrics.h"
 #include "detection/evaluation/eval_report.h"
 #include "detection/io/event_json.h"
-#include "mapping/instances/instance_info.h"
 #include "mapping/simulation/ground_truth.h"
 
 namespace changemon {
@@ -35,7 +34,7 @@ struct SceneInput {
   std::string ground_truth;
   std::string events_jsonl;  // exactly one of these two
   std::string events_log;
-  std::string monitored;  // instances.json of the instances confirmed as the later pass began
+  std::string monitored;  // the map as the later pass began (eval/monitored_map.h)
 };
 
 std::vector<ChangeEvent> loadEvents(const SceneInput& s, const std::string& channel) {
@@ -106,8 +105,8 @@ int runEval(int argc, char** argv) {
               "with a directory of scenes: DIR/<scene>/events.jsonl (and monitored.json)",
               &events_dir);
   args.option("monitored", "FILE",
-              "the instances confirmed as the later pass began (compare --monitored-out): which "
-              "missed removals had an instance to check",
+              "the map's instances as the later pass began (compare --monitored-out): which "
+              "missed removals it had an instance for",
               &monitored);
   args.option("min-iou", "X", "box IoU for an event to match an object (default 0.25)",
               &min_iou_text);
@@ -162,9 +161,8 @@ int runEval(int argc, char** argv) {
       const GroundTruth gt = loadGroundTruth(s.ground_truth);
       if (s.name.empty()) s.name = gt.scene.empty() ? s.ground_truth : gt.scene;
       const std::vector<ChangeEvent> scene_events = loadEvents(s, channel);
-      std::vector<eval::MonitoredInstance> scene_monitored;
-      if (!s.monitored.empty())
-        scene_monitored = eval::monitoredInstances(readInstancesJson(s.monitored));
+      eval::MonitoredMap scene_monitored;
+      if (!s.monitored.empty()) scene_monitored = eval::readMonitoredMap(s.monitored);
       try {
         scores.push_back(eval::scoreScene(gt, scene_events, s.name, params,
                                           s.monitored.empty() ? nullptr : &scene_monitored));

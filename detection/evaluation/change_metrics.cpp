@@ -109,20 +109,7 @@ ChangeRates ratesOf(const ChangeCounts& c) {
   return r;
 }
 
-std::vector<MonitoredInstance> monitoredInstances(const std::vector<InstanceInfo>& instances) {
-  std::vector<MonitoredInstance> out;
-  for (const InstanceInfo& info : instances) {
-    if (info.state == InstanceState::kTentative || info.state == InstanceState::kRemoved) continue;
-    out.push_back({info.id, info.category, Box{info.bbox_min, info.bbox_max}});
-  }
-  return out;
-}
-
 namespace {
-// An instance whose box holds this share of an object's box is over it, however large (a
-// keyboard's instance that also took the desk's edge): its parts can be seen gone.
-constexpr double kMonitoredShare = 0.5;
-
 std::array<double, 3> boxCentre(const Box& b) {
   return {0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1]), 0.5 * (b.min[2] + b.max[2])};
 }
@@ -139,28 +126,11 @@ void countUnmatched(ChangeCounts* c, ChangeKind kind) {
   if (kind == ChangeKind::kReturned) ++c->unmatched_returned;
 }
 
-// The monitored instances over `target` (change_metrics.h), ascending id.
-std::vector<int64_t> monitoredOver(const Target& target,
-                                   const std::vector<MonitoredInstance>& monitored,
-                                   const MatchParams& params) {
-  std::vector<int64_t> ids;
-  const double volume = boxVolume(target.box);
-  for (const MonitoredInstance& m : monitored) {
-    if (m.category != target.category) continue;
-    if (boxIoU(m.box, target.box) >= params.min_iou ||
-        centreInGrownBox(m.box, target.box, params.centre_margin_m) ||
-        (volume > 0 && boxIntersectionVolume(m.box, target.box) >= kMonitoredShare * volume))
-      ids.push_back(m.id);
-  }
-  std::sort(ids.begin(), ids.end());
-  return ids;
-}
-
-// Scores the events of session `later` against the pair (later - 1, later); `monitored`, when
-// given, are the instances confirmed as session `later` began.
+// Scores the events of session `later` against the pair (later - 1, later); `holders`, when
+// given, says which instances of the map as session `later` began held each object.
 PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<ChangeEvent>& events,
                     const std::string& scene, const MatchParams& params,
-                    const std::vector<MonitoredInstance>* monitored, SceneScore* notes) {
+                    const std::map<int32_t, ObjectHolders>* holders, SceneScore* notes) {
   const GroundTruthSession& session = gt.sessions[later];
   PairScore ps;
   ps.reference_session = gt.sessions[later - 1].session_id;
@@ -168,7 +138,7 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
   ChangeCounts& c = ps.counts;
   c.pairs = 1;
   c.objects = scoredObjectCount(gt, later);
-  if (monitored) c.monitored_pairs = 1;
+  if (holders) c.monitored_pairs = 1;
 
   const std::vector<Target> targets = scoringTargets(gt, later);
   const std::vector<EventMatch> matches = matchEvents(targets, events, params);
@@ -229,12 +199,13 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         const int bucket = visibilityBucket(tg.visible_fraction);
         ++c.removed_by_visibility[bucket];
         if (returned_by[t]) ++c.returned_on_removed;
-        std::vector<int64_t> covering;
-        if (monitored && bucket == kObserved) {
-          covering = monitoredOver(tg, *monitored, params);
-          // A removal the detector reported had something to check, whatever the boxes say (a
-          // part split off an instance that held a strip of it).
-          if (covering.empty() && !removed_by[t]) {
+        ObjectHolders held;
+        if (holders && bucket == kObserved) {
+          auto it = holders->find(tg.gt_id);
+          if (it != holders->end()) held = it->second;
+          // A removal the detector reported had something to check, whatever the coverage
+          // rule says (a part split off an instance that held a strip of it).
+          if (held.covering.empty() && !removed_by[t]) {
             ++c.removed_observed_unmonitored;
           } else {
             ++c.removed_observed_monitored;
@@ -243,8 +214,8 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         }
         if (!removed_by[t] && bucket == kObserved)
           notes->missed.push_back({scene, session.session_id, tg.gt_id, tg.category, "removed",
-                                   tg.visible_fraction, boxCentre(tg.box), monitored != nullptr,
-                                   covering});
+                                   tg.visible_fraction, tg.reference_visible_fraction,
+                                   boxCentre(tg.box), holders != nullptr, held});
         if (!removed_by[t]) break;
         predicted = 1;
         ++c.removed_detected;
@@ -278,6 +249,7 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
                                    tg.category,
                                    "added",
                                    tg.visible_fraction,
+                                   tg.reference_visible_fraction,
                                    boxCentre(tg.box),
                                    false,
                                    {}});
@@ -300,7 +272,7 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
 
 SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& events_in,
                       const std::string& scene_name, const MatchParams& params,
-                      const std::vector<MonitoredInstance>* monitored) {
+                      const MonitoredMap* monitored) {
   std::vector<ChangeEvent> events = events_in;
   std::stable_sort(events.begin(), events.end(), [](const ChangeEvent& a, const ChangeEvent& b) {
     return std::tie(a.utime, a.event_seq) < std::tie(b.utime, b.event_seq);
@@ -329,8 +301,11 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& eve
                                0});
   }
   for (size_t i = 1; i < gt.sessions.size(); ++i) {
-    scene.pairs.push_back(
-        scorePair(gt, i, by_session[i], scene_name, params, i == 1 ? monitored : nullptr, &scene));
+    std::map<int32_t, ObjectHolders> holders;
+    const bool monitored_here = monitored && monitored->session == gt.sessions[i].session_id;
+    if (monitored_here) holders = objectHolders(gt, gt.sessions[i - 1].session_id, *monitored);
+    scene.pairs.push_back(scorePair(gt, i, by_session[i], scene_name, params,
+                                    monitored_here ? &holders : nullptr, &scene));
     scene.counts.add(scene.pairs.back().counts);
   }
   scene.counts.add(unscored);

@@ -30,16 +30,11 @@
 //   a scene and over scenes) add the counts and recompute ratios from the sums (micro
 //   average); latency statistics pool all latencies. Events of the reference pass or of a
 //   session the ground truth does not know are unmatched false positives.
-// - monitored removals (when the instances the map had confirmed as the later pass began are
-//   given: `changemon compare --monitored-out`): an observed removal is monitored when one of
-//   those instances, of its category and not already removed, is over it: a REMOVED event with
-//   the instance's box would match it (IoU >= min_iou, or the centre rule), or the instance's
-//   box holds at least half of the object's box; a reported removal counts as monitored too (a
-//   part split off an instance that held a strip of it). A missed removal no instance is over
-//   is one the map never gave the detector to check. Boxes are coarse: an instance over a book may hold only
-//   its neighbour's voxels, so the monitored count overstates what the map gave the detector
-//   and recall over it understates the detector's share. Scored for the first pass pair only
-//   (the instances are those of the first pass's map).
+// - monitored removals (when the map's instances as the later pass began are given:
+//   `changemon compare --monitored-out`, monitored_map.h): an observed removal is monitored
+//   when a confirmed instance of that map covered the object by issue 4's rule, or an event
+//   reported it. A missed removal no instance covered is the map's miss: the detector had no
+//   instance for it. Scored for the pass pair whose later pass is the file's session.
 
 #include <array>
 #include <optional>
@@ -48,8 +43,8 @@
 
 #include "detection/core/change_event.h"
 #include "detection/evaluation/event_matching.h"
+#include "detection/evaluation/monitored_map.h"
 #include "detection/evaluation/scoring_targets.h"
-#include "mapping/instances/instance_info.h"
 #include "mapping/simulation/ground_truth.h"
 
 namespace changemon::eval {
@@ -70,11 +65,11 @@ struct ChangeCounts {
   std::array<int, 3> removed_detected_by_visibility{};
   std::array<int, 3> added_by_visibility{};  // indexed by VisibilityBucket
   std::array<int, 3> added_detected_by_visibility{};
-  // Observed removals that an instance confirmed before the later pass covered (see above),
-  // and of those the detected ones; counted only for pairs given such instances.
+  // Observed removals that an instance of the map as the later pass began covered, or that
+  // were reported (see above), and of those the reported ones; only for pairs given that map.
   int monitored_pairs = 0;
   int removed_observed_monitored = 0, removed_observed_monitored_detected = 0;
-  int removed_observed_unmonitored = 0;  // ... and the observed removals none covered
+  int removed_observed_unmonitored = 0;  // ... and the missed ones no instance covered
 
   int removed_events = 0, removed_events_true = 0;
   int added_events = 0, added_events_true = 0;
@@ -129,22 +124,13 @@ struct MissedChange {
   std::string category;
   std::string truth;  // "removed" or "added"
   double visible_fraction = 0;
-  std::array<double, 3> centre{};  // of its box
-  // A missed removal: whether the instances monitored before the later pass were given, and
-  // which of them covered the object (none: the map never gave the detector an instance there).
+  double reference_visible_fraction = 0;  // how well the pass before saw it
+  std::array<double, 3> centre{};         // of its box
+  // A missed removal: whether the map's instances as the later pass began were given, and
+  // which of them held the object (none covering it: the map's miss).
   bool monitored_known = false;
-  std::vector<int64_t> monitored_by;
+  ObjectHolders holders;
 };
-
-// A confirmed instance of the map as the later pass began, as far as scoring needs it.
-struct MonitoredInstance {
-  int64_t id = 0;
-  std::string category;
-  Box box;
-};
-// The ones of an instances.json list (`compare --monitored-out`) the detector checks: confirmed
-// and not already removed.
-std::vector<MonitoredInstance> monitoredInstances(const std::vector<InstanceInfo>& instances);
 
 struct PairScore {
   std::string reference_session, session;
@@ -161,10 +147,10 @@ struct SceneScore {
 };
 
 // Scores all events of one scene (any order; they are sorted by utime, event_seq). With
-// `monitored`, also the monitored removals of the first pass pair (see above).
+// `monitored`, also the monitored removals of its pass pair (see above).
 SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& events,
                       const std::string& scene_name, const MatchParams& params = {},
-                      const std::vector<MonitoredInstance>* monitored = nullptr);
+                      const MonitoredMap* monitored = nullptr);
 
 struct EvaluationReport {
   std::vector<SceneScore> scenes;

@@ -225,7 +225,7 @@ std::string reportToTable(const EvaluationReport& report) {
     appendf(&out, "  %-22s %-20s %s\n", bucket_labels[b], removed.c_str(), added.c_str());
   }
   if (c.monitored_pairs > 0) {
-    // Over the removals an instance was over; the rest had none for the detector to check.
+    // Over the removals the map held in an instance; the rest had none for the detector.
     const std::string monitored = std::to_string(c.removed_observed_monitored_detected) + " / " +
                                   std::to_string(c.removed_observed_monitored) + " " +
                                   fmt(r.recall_removed_observed_monitored);
@@ -290,19 +290,27 @@ std::string reportToTable(const EvaluationReport& report) {
           "Changes the later pass saw (visible fraction >= 0.5) that no event reported: %zu\n",
           n_missed);
   if (n_missed) {
-    appendf(&out, "  %-18s %-8s %6s  %-8s %-11s %7s  %-20s %s\n", "scene", "session", "object",
-            "truth", "category", "visible", "centre", "monitored by");
+    appendf(&out, "  %-18s %-8s %6s  %-8s %-11s %7s %7s  %-20s %s\n", "scene", "session", "object",
+            "truth", "category", "visible", "before", "centre", "held by");
     for (const SceneScore& s : report.scenes)
       for (const MissedChange& m : s.missed) {
         std::string by = m.monitored_known ? "" : "-";
-        for (int64_t id : m.monitored_by) by += (by.empty() ? "" : ",") + std::to_string(id);
-        if (m.monitored_known && m.monitored_by.empty()) by = "no instance";
+        for (int64_t id : m.holders.covering) by += (by.empty() ? "" : ",") + std::to_string(id);
+        if (m.monitored_known && m.holders.covering.empty()) {
+          // The map's miss: say where the object's voxels went.
+          by = "no instance";
+          if (!m.holders.partial.empty()) {
+            const auto& p = m.holders.partial.front();
+            by += " (" + std::to_string(p.voxels_in) + " voxels in " + std::to_string(p.id) +
+                  " of " + std::to_string(p.voxels) + ")";
+          }
+        }
         char centre[64];
         std::snprintf(centre, sizeof centre, "(%.2f, %.2f, %.2f)", m.centre[0], m.centre[1],
                       m.centre[2]);
-        appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f  %-20s %s\n", m.scene.c_str(),
+        appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f %7.2f  %-20s %s\n", m.scene.c_str(),
                 m.session.c_str(), m.gt_id, m.truth.c_str(), m.category.c_str(), m.visible_fraction,
-                centre, m.truth == "removed" ? by.c_str() : "-");
+                m.reference_visible_fraction, centre, m.truth == "removed" ? by.c_str() : "-");
       }
   }
   appendf(&out, "Events that match nothing: %zu\n", n_unmatched);

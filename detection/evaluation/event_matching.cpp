@@ -5,20 +5,14 @@
 
 namespace changemon::eval {
 
-double boxIntersectionVolume(const Box& a, const Box& b) {
-  double inter = 1;
-  for (int i = 0; i < 3; ++i)
-    inter *= std::max(0.0, std::min(a.max[i], b.max[i]) - std::max(a.min[i], b.min[i]));
-  return inter;
-}
-
-double boxVolume(const Box& b) {
-  return (b.max[0] - b.min[0]) * (b.max[1] - b.min[1]) * (b.max[2] - b.min[2]);
-}
-
 double boxIoU(const Box& a, const Box& b) {
-  const double inter = boxIntersectionVolume(a, b);
-  const double uni = boxVolume(a) + boxVolume(b) - inter;
+  double inter = 1, va = 1, vb = 1;
+  for (int i = 0; i < 3; ++i) {
+    inter *= std::max(0.0, std::min(a.max[i], b.max[i]) - std::max(a.min[i], b.min[i]));
+    va *= a.max[i] - a.min[i];
+    vb *= b.max[i] - b.min[i];
+  }
+  const double uni = va + vb - inter;
   return uni > 0 ? inter / uni : 0.0;
 }
 

@@ -22,8 +22,6 @@ struct MatchParams {
   double centre_margin_m = 0.05;
 };
 
-double boxIntersectionVolume(const Box& a, const Box& b);
-double boxVolume(const Box& b);
 double boxIoU(const Box& a, const Box& b);  // 0 for boxes without volume
 // The centre of `inner` lies inside `outer` grown by `margin` on every side (inclusive).
 bool centreInGrownBox(const Box& inner, const Box& outer, double margin);

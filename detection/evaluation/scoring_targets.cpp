@@ -67,6 +67,7 @@ std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
   if (later == 0 || later >= gt.sessions.size())
     throw std::runtime_error("scoringTargets: session index out of range");
   const std::string& session = gt.sessions[later].session_id;
+  const std::string& reference = gt.sessions[later - 1].session_id;
   std::vector<Target> targets;
   for (const GroundTruthObject& o : gt.objects) {
     if (!o.monitored) continue;
@@ -91,6 +92,7 @@ std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
       const auto& fu = new_place ? o.moved_to_first_observed_utime : o.first_observed_utime;
       const auto& ff = new_place ? o.moved_to_first_observed_frame : o.first_observed_frame;
       if (auto it = vis.find(session); it != vis.end()) t.visible_fraction = it->second;
+      if (auto it = vis.find(reference); it != vis.end()) t.reference_visible_fraction = it->second;
       if (auto it = fu.find(session); it != fu.end()) t.first_observed_utime = it->second;
       if (auto it = ff.find(session); it != ff.end()) t.first_observed_frame = it->second;
       targets.push_back(t);

@@ -33,6 +33,7 @@ struct Target {
   // The later pass's measures of this object (see GroundTruthObject); a missing
   // visible_fraction counts as 0 (no frame saw it).
   double visible_fraction = 0;
+  double reference_visible_fraction = 0;  // the reference pass's of the same place (0: none)
   std::optional<int64_t> first_observed_utime;
   std::optional<int32_t> first_observed_frame;
 };

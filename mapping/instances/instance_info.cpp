@@ -2,8 +2,6 @@
 
 #include <stdexcept>
 
-#include "mapping/io/json_reader.h"
-
 namespace changemon {
 
 const char* instanceStateName(InstanceState state) {
@@ -33,6 +31,11 @@ bool parseInstanceState(const std::string& name, InstanceState* out) {
 
 void writeInstanceJson(JsonWriter& w, const InstanceInfo& info) {
   w.beginObject();
+  writeInstanceFields(w, info);
+  w.endObject();
+}
+
+void writeInstanceFields(JsonWriter& w, const InstanceInfo& info) {
   w.field("id", info.id);
   w.field("category", info.category);
   w.field("state", instanceStateName(info.state));
@@ -49,7 +52,6 @@ void writeInstanceJson(JsonWriter& w, const InstanceInfo& info) {
   w.field("last_seen_utime", info.last_seen_utime);
   w.field("first_session", info.first_session);
   w.field("last_session", info.last_session);
-  w.endObject();
 }
 
 std::string instancesToJson(const std::vector<InstanceInfo>& instances, bool pretty) {
@@ -60,46 +62,36 @@ std::string instancesToJson(const std::vector<InstanceInfo>& instances, bool pre
   return w.str();
 }
 
-std::vector<InstanceInfo> readInstancesJson(const std::string& path) {
-  const YAML::Node doc = loadJsonFile(path);
-  if (!doc.IsSequence()) throw std::runtime_error(path + ": expected a JSON list of instances");
-  std::vector<InstanceInfo> out;
-  for (size_t i = 0; i < doc.size(); ++i) {
-    const YAML::Node n = doc[i];
-    const std::string where = path + ": instance " + std::to_string(i);
-    auto need = [&](const char* key) {
-      if (!n[key]) throw std::runtime_error(std::string("missing '") + key + "'");
-      return n[key];
-    };
-    InstanceInfo info;
-    try {
-      info.id = need("id").as<int64_t>();
-      info.category = need("category").as<std::string>();
-      if (!parseInstanceState(need("state").as<std::string>(), &info.state))
-        throw std::runtime_error("unknown state '" + n["state"].as<std::string>() + "'");
-      auto readCorner = [&](const char* key, std::array<double, 3>* corner) {
-        const YAML::Node v = need(key);
-        if (!v.IsSequence() || v.size() != 3)
-          throw std::runtime_error(std::string("'") + key + "' is not a list of 3 numbers");
-        for (size_t a = 0; a < 3; ++a) (*corner)[a] = v[a].as<double>();
-      };
-      readCorner("bbox_min", &info.bbox_min);
-      readCorner("bbox_max", &info.bbox_max);
-      if (n["voxel_count"]) info.voxel_count = n["voxel_count"].as<int32_t>();
-      if (n["points_seen"]) info.points_seen = n["points_seen"].as<int64_t>();
-      if (n["frames_seen"]) info.frames_seen = n["frames_seen"].as<int32_t>();
-      if (n["first_seen_utime"]) info.first_seen_utime = n["first_seen_utime"].as<int64_t>();
-      if (n["last_seen_utime"]) info.last_seen_utime = n["last_seen_utime"].as<int64_t>();
-      if (n["first_session"]) info.first_session = n["first_session"].as<std::string>();
-      if (n["last_session"]) info.last_session = n["last_session"].as<std::string>();
-    } catch (const YAML::Exception& e) {
-      throw std::runtime_error(where + ": a field has the wrong type (" + e.msg + ")");
-    } catch (const std::runtime_error& e) {  // after YAML::Exception, which is one too
-      throw std::runtime_error(where + ": " + e.what());
-    }
-    out.push_back(std::move(info));
+InstanceInfo instanceFromJson(const YAML::Node& n) {
+  auto need = [&](const char* key) {
+    if (!n[key]) throw std::runtime_error(std::string("missing '") + key + "'");
+    return n[key];
+  };
+  auto readCorner = [&](const char* key, std::array<double, 3>* corner) {
+    const YAML::Node v = need(key);
+    if (!v.IsSequence() || v.size() != 3)
+      throw std::runtime_error(std::string("'") + key + "' is not a list of 3 numbers");
+    for (size_t a = 0; a < 3; ++a) (*corner)[a] = v[a].as<double>();
+  };
+  InstanceInfo info;
+  try {
+    info.id = need("id").as<int64_t>();
+    info.category = need("category").as<std::string>();
+    if (!parseInstanceState(need("state").as<std::string>(), &info.state))
+      throw std::runtime_error("unknown state '" + n["state"].as<std::string>() + "'");
+    readCorner("bbox_min", &info.bbox_min);
+    readCorner("bbox_max", &info.bbox_max);
+    if (n["voxel_count"]) info.voxel_count = n["voxel_count"].as<int32_t>();
+    if (n["points_seen"]) info.points_seen = n["points_seen"].as<int64_t>();
+    if (n["frames_seen"]) info.frames_seen = n["frames_seen"].as<int32_t>();
+    if (n["first_seen_utime"]) info.first_seen_utime = n["first_seen_utime"].as<int64_t>();
+    if (n["last_seen_utime"]) info.last_seen_utime = n["last_seen_utime"].as<int64_t>();
+    if (n["first_session"]) info.first_session = n["first_session"].as<std::string>();
+    if (n["last_session"]) info.last_session = n["last_session"].as<std::string>();
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error("a field has the wrong type (" + e.msg + ")");
   }
-  return out;
+  return info;
 }
 
 }  // namespace changemon

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <yaml-cpp/yaml.h>
+
 #include "mapping/io/json_writer.h"
 
 namespace changemon {
@@ -40,10 +42,12 @@ struct InstanceInfo {
 
 // One JSON object with instance_t's field names; state as its name.
 void writeInstanceJson(JsonWriter& w, const InstanceInfo& info);
+// The same fields into an object the caller opened (to add fields of its own).
+void writeInstanceFields(JsonWriter& w, const InstanceInfo& info);
+// One such object read back (unknown fields are ignored); throws std::runtime_error naming the
+// field that is missing or wrong.
+InstanceInfo instanceFromJson(const YAML::Node& node);
 // The instances.json document: a JSON list of such objects.
 std::string instancesToJson(const std::vector<InstanceInfo>& instances, bool pretty = true);
-// Reads an instances.json document back (the fields above; unknown ones are ignored). Throws
-// std::runtime_error naming the file, the entry and the field that is missing or wrong.
-std::vector<InstanceInfo> readInstancesJson(const std::string& path);
 
 }  // namespace changemon
