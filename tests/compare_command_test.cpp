@@ -61,16 +61,16 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   YAML::Node instances = loadJsonFile(inst);
   ASSERT_TRUE(instances.IsSequence());
   EXPECT_GT(instances.size(), 0u);
-  // The map as t1 began: instances confirmed by t0 alone, none yet seen by t1, each with its
-  // footprint inside its box.
+  // The map as t1 began: instances of t0 alone, none yet seen by t1, confirmed and tentative,
+  // each with its footprint inside its box.
   const eval::MonitoredMap before = eval::readMonitoredMap(monitored);
   EXPECT_EQ(before.session, "t1");
   EXPECT_DOUBLE_EQ(before.resolution, 0.02);
-  ASSERT_FALSE(before.instances.empty());
+  int confirmed = 0;
   for (const eval::MonitoredInstance& m : before.instances) {
+    confirmed += m.info.state != InstanceState::kTentative ? 1 : 0;
     EXPECT_EQ(m.info.first_session, "t0") << m.info.id;
     EXPECT_EQ(m.info.last_session, "t0") << m.info.id;
-    EXPECT_NE(m.info.state, InstanceState::kTentative) << m.info.id;
     ASSERT_EQ(m.voxel_centers.size(), static_cast<size_t>(m.info.voxel_count)) << m.info.id;
     for (const Eigen::Vector3d& c : m.voxel_centers)
       for (int a = 0; a < 3; ++a) {
@@ -78,6 +78,8 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
         EXPECT_LT(c[a], m.info.bbox_max[a]) << m.info.id;
       }
   }
+  EXPECT_GT(confirmed, 0);
+  EXPECT_LT(confirmed, static_cast<int>(before.instances.size()));  // and tentative ones
 }
 
 // compare scores what the service would report: on the same scan, the events changemond

@@ -388,8 +388,9 @@ MonitoredInstance faceInstance(int64_t id, const std::string& category, double x
 // held (by issue 4's coverage rule) and missed, the laptop held by no instance (a cup's
 // instance over it is of another class, a laptop instance already removed and a tentative one
 // do not count, and a laptop instance with 2 of its voxels there is too little), so the map's
-// miss. A cup reported by an event though no instance held it counts as monitored; the partly
-// seen bottle, and a removal of the later pass pair, are not counted.
+// miss; the tentative one is named, as the object was found but not confirmed. A cup reported by an
+// event though no instance held it counts as monitored; the partly seen bottle, and a removal of
+// the later pass pair, are not counted.
 TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) {
   GroundTruth gt = twoSessions();
   gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
@@ -423,6 +424,8 @@ TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) 
   sliver.voxel_centers.resize(2);                                    // ... of which 2 are kept
   for (int k = 0; k < 40; ++k) sliver.voxel_centers.emplace_back(6.0 + 0.02 * k, 0.5, 0.5);
   map.instances.push_back(sliver);
+  map.instances[4].info.points_seen = 300;  // the tentative laptop instance
+  map.instances[4].info.frames_seen = 4;
   const std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "cup", 3, 51000000),
                                            event(ChangeKind::kRemoved, "cup", 11, 51000000)};
 
@@ -431,6 +434,7 @@ TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) 
   EXPECT_EQ(s.counts.removed_observed_monitored, 3);
   EXPECT_EQ(s.counts.removed_observed_monitored_detected, 2);
   EXPECT_EQ(s.counts.removed_observed_unmonitored, 1);
+  EXPECT_EQ(s.counts.removed_observed_only_tentative, 1);
   EXPECT_DOUBLE_EQ(*ratesOf(s.counts).recall_removed_observed_monitored, 2.0 / 3);
   // The book and the laptop removed and the book added in t1, the late cup in t2.
   ASSERT_EQ(s.missed.size(), 4u);
@@ -444,15 +448,22 @@ TEST(ChangeMetricsTest, MonitoredRemovalsTellTheDetectorsMissesFromTheMapsOnes) 
   EXPECT_EQ(s.missed[1].holders.partial[0].id, 18);
   EXPECT_EQ(s.missed[1].holders.partial[0].voxels_in, 2);
   EXPECT_EQ(s.missed[1].holders.partial[0].voxels, 42);
+  ASSERT_EQ(s.missed[1].holders.tentative.size(), 1u);  // found, not confirmed
+  EXPECT_EQ(s.missed[1].holders.tentative[0].id, 14);
+  EXPECT_TRUE(s.missed[0].holders.tentative.empty());
   EXPECT_EQ(s.missed[2].truth, "added");
   EXPECT_EQ(s.missed[3].session, "t2");
   EXPECT_FALSE(s.missed[3].monitored_known);  // the map is the one t1 began with
 
   const std::string table = reportToTable(makeReport({s}));
   EXPECT_NE(table.find(">= 0.5, monitored      2 / 3 0.667"), std::string::npos) << table;
-  EXPECT_NE(table.find("(1 observed removals had no instance, 1 of 2 pairs)"), std::string::npos)
+  EXPECT_NE(table.find("(1 observed removals had no instance, 1 of them a tentative one; 1 of 2 "
+                       "pairs)"),
+            std::string::npos)
       << table;
-  EXPECT_NE(table.find("no instance (2 voxels in 18 of 42)"), std::string::npos) << table;
+  EXPECT_NE(table.find("no instance (2 voxels in 18 of 42); tentative 14 (300 points, 4 frames)"),
+            std::string::npos)
+      << table;
   const YAML::Node j = parseJson(reportToJson(makeReport({s})));
   EXPECT_EQ(j["removed_observed_monitored"].as<int>(), 3);
   EXPECT_EQ(j["removed_observed_unmonitored"].as<int>(), 1);

@@ -65,15 +65,15 @@ void writeInstances(const std::string& path, const LabelledMap& map) {
   if (!out) throw std::runtime_error(path + ": write failed");
 }
 
-// The confirmed instances with their footprints as `session` begins, for `changemon eval`
-// (detection/evaluation/monitored_map.h).
+// The instances, confirmed and tentative, with their footprints as `session` begins, for
+// `changemon eval` (detection/evaluation/monitored_map.h).
 void writeMonitored(const std::string& path, const LabelledMap& map, const std::string& session) {
   if (path.empty()) return;
   const InstanceRegistry& registry = map.registry();
   eval::MonitoredMap monitored;
   monitored.session = session;
   monitored.resolution = map.config().resolution;
-  for (const InstanceInfo& info : registry.infos(true)) {
+  for (const InstanceInfo& info : registry.infos(false)) {
     eval::MonitoredInstance m;
     m.info = info;
     const auto* rec = registry.instance(static_cast<uint32_t>(info.id));
@@ -162,7 +162,7 @@ int run(int argc, char** argv) {
               "write the confirmed instances (instances.json form, state from the detector)",
               &instances_out);
   args.option("monitored-out", "FILE",
-              "write the confirmed instances and their footprints as scan B began, for "
+              "write the instances and their footprints as scan B began, for "
               "`changemon eval` to tell which missed removals the map had an instance for",
               &monitored_out);
   args.flag("quiet", "no progress on stderr", &quiet);

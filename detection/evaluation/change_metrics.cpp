@@ -37,6 +37,7 @@ void ChangeCounts::add(const ChangeCounts& o) {
   removed_observed_monitored += o.removed_observed_monitored;
   removed_observed_monitored_detected += o.removed_observed_monitored_detected;
   removed_observed_unmonitored += o.removed_observed_unmonitored;
+  removed_observed_only_tentative += o.removed_observed_only_tentative;
   removed_events += o.removed_events;
   removed_events_true += o.removed_events_true;
   added_events += o.added_events;
@@ -207,6 +208,7 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
           // rule says (a part split off an instance that held a strip of it).
           if (held.covering.empty() && !removed_by[t]) {
             ++c.removed_observed_unmonitored;
+            if (!held.tentative.empty()) ++c.removed_observed_only_tentative;
           } else {
             ++c.removed_observed_monitored;
             if (removed_by[t]) ++c.removed_observed_monitored_detected;

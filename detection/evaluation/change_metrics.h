@@ -69,7 +69,8 @@ struct ChangeCounts {
   // were reported (see above), and of those the reported ones; only for pairs given that map.
   int monitored_pairs = 0;
   int removed_observed_monitored = 0, removed_observed_monitored_detected = 0;
-  int removed_observed_unmonitored = 0;  // ... and the missed ones no instance covered
+  int removed_observed_unmonitored = 0;     // ... and the missed ones no instance covered,
+  int removed_observed_only_tentative = 0;  // ... of which a tentative instance covered
 
   int removed_events = 0, removed_events_true = 0;
   int added_events = 0, added_events_true = 0;

@@ -57,6 +57,7 @@ void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
   w.field("removed_observed_monitored", c.removed_observed_monitored);
   w.field("removed_observed_monitored_detected", c.removed_observed_monitored_detected);
   w.field("removed_observed_unmonitored", c.removed_observed_unmonitored);
+  w.field("removed_observed_only_tentative", c.removed_observed_only_tentative);
   optionalField(w, "recall_removed_observed_monitored", r.recall_removed_observed_monitored);
   w.field("removed_detected", c.removed_detected);
   w.field("added_detected", c.added_detected);
@@ -229,9 +230,11 @@ std::string reportToTable(const EvaluationReport& report) {
     const std::string monitored = std::to_string(c.removed_observed_monitored_detected) + " / " +
                                   std::to_string(c.removed_observed_monitored) + " " +
                                   fmt(r.recall_removed_observed_monitored);
-    appendf(&out, "  %-22s %-20s (%d observed removals had no instance, %d of %d pairs)\n",
+    appendf(&out,
+            "  %-22s %-20s (%d observed removals had no instance, %d of them a tentative one; "
+            "%d of %d pairs)\n",
             ">= 0.5, monitored", monitored.c_str(), c.removed_observed_unmonitored,
-            c.monitored_pairs, c.pairs);
+            c.removed_observed_only_tentative, c.monitored_pairs, c.pairs);
   }
   out += "\n";
 
@@ -303,6 +306,11 @@ std::string reportToTable(const EvaluationReport& report) {
             const auto& p = m.holders.partial.front();
             by += " (" + std::to_string(p.voxels_in) + " voxels in " + std::to_string(p.id) +
                   " of " + std::to_string(p.voxels) + ")";
+          }
+          if (!m.holders.tentative.empty()) {
+            const auto& t = m.holders.tentative.front();
+            by += "; tentative " + std::to_string(t.id) + " (" + std::to_string(t.points_seen) +
+                  " points, " + std::to_string(t.frames_seen) + " frames)";
           }
         }
         char centre[64];

@@ -78,21 +78,37 @@ std::map<int32_t, ObjectHolders> objectHolders(const GroundTruth& gt,
   std::vector<MetricObject> objects;
   for (MetricObject& o : metricObjects(gt))
     if (o.presentIn(reference_session)) objects.push_back(std::move(o));
-  std::vector<MetricInstance> instances;
+  // The confirmed instances the detector checks, and apart from them the tentative ones.
+  std::vector<MetricInstance> confirmed, tentative;
+  std::map<int64_t, const InstanceInfo*> tentative_info;
   for (const MonitoredInstance& m : map.instances) {
-    if (m.info.state == InstanceState::kTentative || m.info.state == InstanceState::kRemoved)
-      continue;
+    if (m.info.state == InstanceState::kRemoved) continue;
     MetricInstance mi;
     mi.id = m.info.id;
     mi.category = m.info.category;
     mi.voxel_centers = m.voxel_centers;
-    instances.push_back(std::move(mi));
+    const bool is_tentative = m.info.state == InstanceState::kTentative;
+    if (is_tentative) tentative_info[m.info.id] = &m.info;
+    (is_tentative ? tentative : confirmed).push_back(std::move(mi));
   }
   InstanceMetricsParams params;
   params.voxel = map.resolution;
   params.min_observed_points = 0;  // every object, however little the map saw of it
-  const InstanceMetrics metrics = computeInstanceMetrics(objects, instances, params);
+  const InstanceMetrics metrics = computeInstanceMetrics(objects, confirmed, params);
   std::map<int32_t, ObjectHolders> out;
+  for (const InstanceMetrics::ObjectCoverage& c :
+       computeInstanceMetrics(objects, tentative, params).evaluated) {
+    if (c.covering.empty()) continue;
+    ObjectHolders& h = out[c.gt_id];
+    for (int64_t id : c.covering) {
+      const InstanceInfo& info = *tentative_info.at(id);
+      h.tentative.push_back({id, info.points_seen, info.frames_seen});
+    }
+    std::sort(h.tentative.begin(), h.tentative.end(),
+              [](const ObjectHolders::Tentative& a, const ObjectHolders::Tentative& b) {
+                return a.points_seen != b.points_seen ? a.points_seen > b.points_seen : a.id < b.id;
+              });
+  }
   for (const InstanceMetrics::ObjectCoverage& c : metrics.evaluated) {
     ObjectHolders& h = out[c.gt_id];
     h.covering = c.covering;

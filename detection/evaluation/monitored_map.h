@@ -5,7 +5,8 @@
 // miss (issue 4), the first the detector's (issue 5).
 //
 // monitored.json: {"session": the later pass, "resolution": voxel size (m), "instances": [each
-// instance's instance_t fields (instance_info.h) plus "voxel_centers": [[x, y, z], ...]]}.
+// instance's instance_t fields (instance_info.h) plus "voxel_centers": [[x, y, z], ...]]}, the
+// tentative instances too.
 //
 // An object counts as held by an instance as issue 4's metric covers it
 // (mapping/simulation/instance_metrics.h: enough of the instance's voxels assigned to it, among
@@ -38,8 +39,10 @@ std::string monitoredMapToJson(const MonitoredMap& map);
 // Throws std::runtime_error naming the file, and the instance and field that are wrong.
 MonitoredMap readMonitoredMap(const std::string& path);
 
-// Per object of the reference pass, which of the map's instances (confirmed, not removed) held
-// it: those covering it by issue 4's rule, and the ones with some of its voxels, too few.
+// Per object of the reference pass, which of the map's instances held it: the confirmed ones
+// (not removed) covering it by issue 4's rule, the confirmed ones with some of its voxels, too
+// few, and the tentative ones covering it by the same rule (among the tentative instances): an
+// object with only those was found but not confirmed.
 struct ObjectHolders {
   std::vector<int64_t> covering;  // ascending id
   struct Partial {
@@ -47,6 +50,12 @@ struct ObjectHolders {
     int voxels_in = 0, voxels = 0;  // its voxels assigned to the object, all its voxels
   };
   std::vector<Partial> partial;  // most voxels in the object first
+  struct Tentative {
+    int64_t id = 0;
+    int64_t points_seen = 0;
+    int32_t frames_seen = 0;
+  };
+  std::vector<Tentative> tentative;  // most points first
 };
 // Keyed by gt_id: the objects present in `reference_session` (a moved object at the box it had
 // there).
