@@ -1,8 +1,8 @@
 #pragma once
-// The instances the map had confirmed as a later pass began (`changemon compare
-// --monitored-out`), with their footprints, so `changemon eval` can tell a missed removal the
-// detector had an instance for from one the map never gave it: the second is the mapping's
-// miss (issue 4), the first the detector's (issue 5).
+// The map's instances as a later pass began (`changemon compare --monitored-out`), with their
+// footprints, so `changemon eval` can tell a missed removal the detector had an instance for
+// from one the map never gave it: the second is the mapping's miss (issue 4), the first the
+// detector's (issue 5).
 //
 // monitored.json: {"session": the later pass, "resolution": voxel size (m), "instances": [each
 // instance's instance_t fields (instance_info.h) plus "voxel_centers": [[x, y, z], ...]]}, the
