@@ -510,6 +510,19 @@ TEST(MonitoredMapTest, ReadsBackAndNamesWhatIsWrong) {
       "{\"id\": 3, \"category\": \"cup\", \"state\": \"present\", \"bbox_min\": [0, 0, 0], "
       "\"bbox_max\": [1, 1, 1]";
   EXPECT_NE(errorOf("[]").find("monitored.json: expected a JSON object"), std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"instances\": []}")
+                .find("needs 'session', 'resolution' and 'instances'"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": [1], \"resolution\": 0.02, \"instances\": []}")
+                .find("monitored.json: a field has the wrong type"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": 4}")
+                .find("'instances' is not a list"),
+            std::string::npos);
+  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry +
+                    ", \"voxel_centers\": [[1, 2, \"x\"]]}]}")
+                .find("instance 0: a voxel centre is not a number"),
+            std::string::npos);
   EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0, \"instances\": []}")
                 .find("'resolution' must be positive"),
             std::string::npos);

@@ -297,7 +297,7 @@ std::string reportToTable(const EvaluationReport& report) {
             "truth", "category", "visible", "before", "centre", "held by");
     for (const SceneScore& s : report.scenes)
       for (const MissedChange& m : s.missed) {
-        std::string by = m.monitored_known ? "" : "-";
+        std::string by = m.monitored_known ? "" : "-";  // additions are never "known"
         for (int64_t id : m.holders.covering) by += (by.empty() ? "" : ",") + std::to_string(id);
         if (m.monitored_known && m.holders.covering.empty()) {
           // The map's miss: say where the object's voxels went.
@@ -318,7 +318,7 @@ std::string reportToTable(const EvaluationReport& report) {
                       m.centre[2]);
         appendf(&out, "  %-18s %-8s %6d  %-8s %-11s %7.2f %7.2f  %-20s %s\n", m.scene.c_str(),
                 m.session.c_str(), m.gt_id, m.truth.c_str(), m.category.c_str(), m.visible_fraction,
-                m.reference_visible_fraction, centre, m.truth == "removed" ? by.c_str() : "-");
+                m.reference_visible_fraction, centre, by.c_str());
       }
   }
   appendf(&out, "Events that match nothing: %zu\n", n_unmatched);
