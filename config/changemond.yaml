@@ -93,6 +93,13 @@ mapping:
   registration_every_frames: 10
   # point pairs farther apart than this are outliers in the alignment (m, 0.005 .. 1)
   registration_max_distance: 0.05
+  # a solve that moves a point 2 m in front of the camera by more than this leaves the pass
+  # unsettled for registration_settle_frames frames, as are its frames before the first solve: the
+  # detector takes no evidence from them, since a present object seen through a pose still
+  # centimetres off reads as gone (0: off) (m, 0 .. 1)
+  registration_settle_step: 0.005
+  # frames (the solve's own and the next) that such a solve leaves unsettled (frames, 1 .. 100000)
+  registration_settle_frames: 3
   # votes at which a voxel's label saturates (contrary votes needed to relabel it)
   # (votes, 1 .. 65535)
   label_weight_cap: 16

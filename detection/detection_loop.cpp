@@ -136,7 +136,12 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
   for (uint32_t raw : seen)
     if (raw != 0) sync(reg.root(raw));
-  if (visibility_) {
+  // While a later pass's correction still moves, its pose can be centimetres off: a present
+  // object seen through there would read as gone. Such frames give no evidence (the map still
+  // integrates them, and the k-NN baseline, the paper's method, still gathers their points).
+  out.unsettled = !map_->aligner().settled(frame);
+  if (out.unsettled) ++unsettled_frames_;
+  if (visibility_ && !out.unsettled) {
     const InstanceRegistry* registry = &map_->registry();
     out.visibility = visibility_->processFrame(
         frame, &map_->lastSegmentOwners(),

@@ -45,6 +45,9 @@ class DetectionLoop {
     std::vector<ChangeEvent> visibility;
     std::vector<ChangeEvent> knn;
     std::vector<Split> splits;
+    // The frame's pass was still being registered (SessionAligner::settled): the visibility
+    // detector took no evidence from it.
+    bool unsettled = false;
   };
   // Call right after map->integrate(frame) for the same frame.
   Events afterIntegrate(const DecodedFrame& frame);
@@ -53,6 +56,8 @@ class DetectionLoop {
 
   const VisibilityDetector* visibility() const { return visibility_.get(); }
   const KnnChangeClassifier* knn() const { return knn_.get(); }
+  // Frames the visibility detector skipped because their pass's registration had not settled.
+  int64_t unsettledFrames() const { return unsettled_frames_; }
 
   // The loop's own bookkeeping (which instances were synced at what size) and the visibility
   // detector's decision state, for snapshots taken between frames: a loop restored on the
@@ -87,6 +92,7 @@ class DetectionLoop {
   uint64_t records_erased_seen_ = kNeverChecked;
   std::string knn_session_;
   DecodedFrame last_frame_;  // time, rig and session of the last frame (for finish())
+  int64_t unsettled_frames_ = 0;
 };
 
 }  // namespace changemon

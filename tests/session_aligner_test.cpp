@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <random>
 #include <sstream>
 
+#include "detection/detection_loop.h"
 #include "mapping/integration/labelled_map.h"
 #include "mapping/io/map_state.h"
 #include "tests/support/box_frames.h"
@@ -91,6 +94,26 @@ void rejects(const std::string& broken, const std::string& why) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
   }
+}
+
+// A section as an older version wrote it: without each session's solved flag and unsettled
+// frame count (version 5), under `version`.
+std::string asVersion(const std::string& v5, uint32_t version) {
+  std::string out = v5.substr(0, 8);
+  std::memcpy(&out[0], &version, sizeof version);
+  uint32_t count = 0;
+  std::memcpy(&count, &v5[4], sizeof count);
+  size_t at = 8;
+  for (uint32_t i = 0; i < count; ++i) {
+    uint32_t key_len = 0;
+    std::memcpy(&key_len, &v5[at], sizeof key_len);
+    const size_t head = 4 + key_len + 8 + 1;  // key, frames, converged
+    out += v5.substr(at, head);
+    at += head + 1 + 8;  // solved, unsettled until: dropped
+    out += v5.substr(at, 12 * sizeof(double));
+    at += 12 * sizeof(double);
+  }
+  return out + v5.substr(at);
 }
 
 TEST(SessionAligner, CorrectsALaterPassToTheMap) {
@@ -252,9 +275,11 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
     EXPECT_NE(std::string(e.what()).find("alignment"), std::string::npos) << e.what();
   }
   // Layout: version, count, then per session key (u32 length + bytes), frames (i64), converged
-  // (u8), 3x4 pose doubles; then the reference's key and points (the session still aligns).
+  // (u8), solved (u8), unsettled until (i64), 3x4 pose doubles; then the reference's key and
+  // points (the session still aligns).
   const size_t key_len = std::string("rig/t1").size();
-  const size_t pose_at = 4 + 4 + 4 + key_len + 8 + 1;
+  const size_t unsettled_at = 4 + 4 + 4 + key_len + 8 + 1 + 1;
+  const size_t pose_at = unsettled_at + 8;
   const size_t reference_key_at = pose_at + 12 * sizeof(double) + 4;
   ASSERT_EQ(bytes.substr(reference_key_at, key_len), "rig/t1");
   std::string stretched = bytes;
@@ -264,6 +289,62 @@ TEST(SessionAligner, CorrectionsSurviveASnapshotAndCorruptOnesAreNamed) {
   std::string orphan = bytes;
   orphan[reference_key_at + key_len - 1] = 'X';
   rejects(orphan, "unknown session");
+  std::string before_time = bytes;
+  const int64_t minus_one = -1;
+  std::memcpy(&before_time[unsettled_at], &minus_one, sizeof minus_one);
+  rejects(before_time, "is unsettled until frame -1 of");
+  // Whether the pass has settled survives the snapshot too.
+  const SessionCorrection& a = map.aligner().corrections().at("rig/t1");
+  const SessionCorrection& b = restored->aligner().corrections().at("rig/t1");
+  EXPECT_TRUE(a.solved);
+  EXPECT_EQ(b.solved, a.solved);
+  EXPECT_GE(a.unsettled_until, 3);
+  EXPECT_EQ(b.unsettled_until, a.unsettled_until);
+  // A version-4 section (before the settling was kept) loads with its sessions settled.
+  std::istringstream v4(asVersion(bytes, 4), std::ios::binary);
+  const SessionAligner::State old = SessionAligner::readState(v4);
+  EXPECT_TRUE(old.sessions.at("rig/t1").solved);
+  EXPECT_EQ(old.sessions.at("rig/t1").unsettled_until, 0);
+  EXPECT_TRUE(old.sessions.at("rig/t1").pose.isApprox(c));
+}
+
+// The first solves of a later pass move its correction by centimetres; until they stop, the
+// pass is unsettled (the detector takes no evidence from it). The first pass, a pass without
+// error and an aligner with settling off are settled throughout.
+TEST(SessionAligner, ALaterPassIsUnsettledUntilItsCorrectionStopsMoving) {
+  const auto later_pass = [](const MappingConfig& c, const Eigen::Isometry3d& error) {
+    LabelledMap map(c);
+    for (int i = 0; i < 30; ++i) {
+      DecodedFrame f = frameOf(i, "t0", Eigen::Isometry3d::Identity());
+      map.alignToMap(&f);
+      EXPECT_TRUE(map.aligner().settled(f)) << "first pass, frame " << i;
+      map.integrate(f);
+    }
+    std::vector<bool> settled;
+    for (int i = 0; i < 22; ++i) {
+      DecodedFrame f = frameOf(i + 3, "t1", error);
+      map.alignToMap(&f);
+      settled.push_back(map.aligner().settled(f));
+      map.integrate(f);
+    }
+    return settled;
+  };
+  const std::vector<bool> off_by_error = later_pass(config(), passError());
+  const auto first_settled = std::find(off_by_error.begin(), off_by_error.end(), true);
+  ASSERT_NE(first_settled, off_by_error.end()) << "never settled";
+  // Unsettled for the first solve's frame and the two after it, at least; settled for good
+  // once the solves stop moving it (each of the first 20 frames solves again).
+  EXPECT_GE(first_settled - off_by_error.begin(), 3);
+  EXPECT_LE(first_settled - off_by_error.begin(), 10);
+  EXPECT_EQ(std::count(first_settled, off_by_error.end(), false), 0);
+
+  const std::vector<bool> exact = later_pass(config(), Eigen::Isometry3d::Identity());
+  EXPECT_EQ(std::count(exact.begin(), exact.end(), false), 0) << "a pass without error";
+
+  MappingConfig off = config();
+  off.registration_settle_step = 0;
+  const std::vector<bool> never = later_pass(off, passError());
+  EXPECT_EQ(std::count(never.begin(), never.end(), false), 0) << "settling off";
 }
 
 // The session's points the solves fit stay bounded (thinned evenly) in a long pass, and a
@@ -355,18 +436,68 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   std::memcpy(&orphan[0], header, sizeof header);
   rejects(orphan, "alignment session points without a reference");
   // Version 3 (before the session's points were kept): the same bytes without the tail.
-  std::string v3 = bytes.substr(0, stride_at);
-  const uint32_t three = 3;
-  std::memcpy(&v3[0], &three, sizeof three);
+  const std::string v3 = asVersion(bytes.substr(0, stride_at), 3);
   std::istringstream old(v3, std::ios::binary);
   const SessionAligner::State state = SessionAligner::readState(old);
   EXPECT_TRUE(state.session_points.empty());
   EXPECT_EQ(state.sessions.at("rig/t1").frames, 10);
   EXPECT_FALSE(state.reference_points.empty());
-  std::string v5 = bytes;
-  const uint32_t five = 5;
-  std::memcpy(&v5[0], &five, sizeof five);
-  rejects(v5, "alignment version 5 is not 3 to 4");
+  std::string v6 = bytes;
+  const uint32_t six = 6;
+  std::memcpy(&v6[0], &six, sizeof six);
+  rejects(v6, "alignment version 6 is not 3 to 5");
+}
+
+// While a later pass is unsettled the visibility detector takes no evidence from its frames:
+// every instance's status stays as it was. Once settled, the cup gone since the first pass is
+// reported removed, and the book and laptop stay.
+TEST(SessionAligner, TheDetectorTakesNoEvidenceFromAnUnsettledPass) {
+  LabelledMap map(config());
+  DetectionLoop loop(DetectionConfig{}, &map, {true, false});
+  for (int i = 0; i < 30; ++i) {
+    DecodedFrame f = frameOf(i, "t0", Eigen::Isometry3d::Identity());
+    map.alignToMap(&f);
+    map.integrate(f);
+    EXPECT_FALSE(loop.afterIntegrate(f).unsettled) << "first pass, frame " << i;
+  }
+  std::map<std::string, int64_t> ids;  // confirmed instance by class
+  for (const InstanceInfo& info : map.registry().infos(true)) ids[info.category] = info.id;
+  ASSERT_EQ(ids.count("cup"), 1u);
+  ASSERT_EQ(ids.count("book"), 1u);
+  std::vector<Box> without_cup = room();
+  without_cup.erase(std::remove_if(without_cup.begin(), without_cup.end(),
+                                   [](const Box& b) { return b.category == "cup"; }),
+                    without_cup.end());
+  const auto same = [](const std::vector<InstanceDecisionStatus>& a,
+                       const std::vector<InstanceDecisionStatus>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t k = 0; k < a.size(); ++k)
+      if (a[k].id != b[k].id || a[k].state != b[k].state || a[k].confidence != b[k].confidence ||
+          a[k].coverage != b[k].coverage || a[k].evidence_frames != b[k].evidence_frames ||
+          a[k].supported_frames != b[k].supported_frames)
+        return false;
+    return true;
+  };
+  int unsettled = 0;
+  for (int i = 0; i < 25; ++i) {
+    const int64_t t = 10000000 + 100000 * int64_t(i);
+    DecodedFrame f =
+        renderBoxes(without_cup, view(i + 3), i + 3, t, "t1", 128, 96, 106.0, 100 * (i + 3) + 1);
+    f.world_T_camera = passError() * f.world_T_camera;
+    map.alignToMap(&f);
+    map.integrate(f);
+    const std::vector<InstanceDecisionStatus> before = loop.visibility()->statuses();
+    const DetectionLoop::Events ev = loop.afterIntegrate(f);
+    EXPECT_EQ(ev.unsettled, !map.aligner().settled(f));
+    if (!ev.unsettled) continue;
+    ++unsettled;
+    EXPECT_TRUE(ev.visibility.empty()) << "frame " << i;
+    EXPECT_TRUE(same(before, loop.visibility()->statuses())) << "evidence taken on frame " << i;
+  }
+  EXPECT_GE(unsettled, 3);
+  EXPECT_EQ(loop.unsettledFrames(), unsettled);
+  EXPECT_EQ(loop.visibility()->status(ids["cup"])->state, MonitoredState::kRemoved);
+  EXPECT_NE(loop.visibility()->status(ids["book"])->state, MonitoredState::kRemoved);
 }
 
 }  // namespace

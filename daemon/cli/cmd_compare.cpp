@@ -269,10 +269,12 @@ int run(int argc, char** argv) {
       throw std::runtime_error("no frames after the reference session '" + totals.before_session +
                                "': give --after, or a log holding two sessions");
 
-    std::printf("before: session %s, %lld frames; after: session %s, %lld frames; %lld rejected\n",
-                totals.before_session.c_str(), static_cast<long long>(totals.before_frames),
-                totals.after_sessions.c_str(), static_cast<long long>(totals.after_frames),
-                static_cast<long long>(totals.rejected));
+    std::printf(
+        "before: session %s, %lld frames; after: session %s, %lld frames (%lld while its "
+        "registration settled, no evidence); %lld rejected\n",
+        totals.before_session.c_str(), static_cast<long long>(totals.before_frames),
+        totals.after_sessions.c_str(), static_cast<long long>(totals.after_frames),
+        static_cast<long long>(loop.unsettledFrames()), static_cast<long long>(totals.rejected));
     std::printf("%zu confirmed instances; events: ", map.registry().confirmedCount());
     if (which.visibility) std::printf("visibility %zu ", vis_events.size());
     if (which.knn) std::printf("knn %zu", knn_events.size());

@@ -45,6 +45,8 @@ struct MappingConfig {
   int registration_full_frames = 20;        // first frames of a session: a solve after each
   int registration_every_frames = 10;       // then one solve every this many frames (0: fixed)
   double registration_max_distance = 0.05;  // m: point pairs farther apart are outliers
+  double registration_settle_step = 0.005;  // m: a solve moving the view more unsettles (0: off)
+  int registration_settle_frames = 3;       // frames such a solve leaves without evidence
   // --- view history: keyframes for "seen empty" (mapping/core/view_history.h) ---
   int keyframe_capacity = 1500;             // keyframes kept (about 12 KB each at 256x192)
   double keyframe_min_translation = 0.15;   // m the camera moves before a new keyframe
@@ -160,6 +162,15 @@ struct MappingConfig {
             "frames", 0, 1000000);
     v.field("registration_max_distance", registration_max_distance,
             "point pairs farther apart than this are outliers in the alignment", "m", 0.005, 1.0);
+    v.field("registration_settle_step", registration_settle_step,
+            "a solve that moves a point 2 m in front of the camera by more than this leaves the "
+            "pass unsettled for registration_settle_frames frames, as are its frames before the "
+            "first solve: the detector takes no evidence from them, since a present object seen "
+            "through a pose still centimetres off reads as gone (0: off)",
+            "m", 0.0, 1.0);
+    v.field("registration_settle_frames", registration_settle_frames,
+            "frames (the solve's own and the next) that such a solve leaves unsettled", "frames", 1,
+            100000);
     v.field("label_weight_cap", label_weight_cap,
             "votes at which a voxel's label saturates (contrary votes needed to relabel it)",
             "votes", 1, 65535);

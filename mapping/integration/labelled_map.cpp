@@ -108,6 +108,8 @@ SessionAlignerParams LabelledMap::alignerParams(const MappingConfig& c) {
   p.full_frames = c.registration_full_frames;
   p.every_frames = c.registration_every_frames;
   p.max_distance = c.registration_max_distance;
+  p.settle_step = c.registration_settle_step;
+  p.settle_frames = c.registration_settle_frames;
   p.min_range = c.min_range;
   p.max_range = c.max_range;
   p.min_confidence = c.min_confidence;

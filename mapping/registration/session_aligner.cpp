@@ -89,7 +89,7 @@ Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
   return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
 }
 
-constexpr uint32_t kStateVersion = 4;
+constexpr uint32_t kStateVersion = 5;           // 5: whether each session has settled
 constexpr uint32_t kOldestReadableVersion = 3;  // before the session's points were kept
 constexpr uint32_t kMaxReferencePoints = 10000000;
 constexpr uint32_t kMaxSessionPoints = 10000000;
@@ -102,6 +102,8 @@ void SessionAligner::writeTo(std::ostream& os) const {
     binio::putString(os, key);
     binio::put<int64_t>(os, c.frames);
     binio::put<uint8_t>(os, c.converged ? 1 : 0);
+    binio::put<uint8_t>(os, c.solved ? 1 : 0);
+    binio::put<int64_t>(os, c.unsettled_until);
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 4; ++k) binio::put<double>(os, c.pose.matrix()(r, k));
   }
@@ -142,6 +144,16 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
     const int64_t frames = binio::get<int64_t>(is, "alignment frame count");
     if (frames < 0) throw std::runtime_error("alignment of '" + key + "' has a negative count");
     const bool converged = binio::get<uint8_t>(is, "alignment converged flag") != 0;
+    // Version 4 did not know: its sessions count as solved and settled, as it treated them.
+    bool solved = true;
+    int64_t unsettled_until = 0;
+    if (version >= 5) {
+      solved = binio::get<uint8_t>(is, "alignment solved flag") != 0;
+      unsettled_until = binio::get<int64_t>(is, "alignment unsettled frame count");
+      if (unsettled_until < 0 || unsettled_until > frames + 1000000)
+        throw std::runtime_error("alignment of '" + key + "' is unsettled until frame " +
+                                 std::to_string(unsettled_until) + " of " + std::to_string(frames));
+    }
     Eigen::Isometry3d c = Eigen::Isometry3d::Identity();
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 4; ++k) c.matrix()(r, k) = binio::get<double>(is, "alignment pose");
@@ -149,7 +161,7 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
         (c.linear().transpose() * c.linear() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() >
             1e-6)
       throw std::runtime_error("alignment of '" + key + "' is not a rigid transform");
-    state.sessions[key] = {c, frames, converged};
+    state.sessions[key] = {c, frames, converged, solved, unsettled_until};
   }
   state.reference_key = binio::getString(is, "alignment reference key", 4096);
   const uint32_t points = binio::get<uint32_t>(is, "alignment reference size");
@@ -345,6 +357,19 @@ AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction
   return step;
 }
 
+bool SessionAligner::settled(const DecodedFrame& frame) const {
+  const std::string key = keyOf(frame);
+  const auto it = sessions_.find(key);
+  if (!params_.enabled || params_.settle_step <= 0 || it == sessions_.end() || key != current_ ||
+      !reference_)
+    return true;
+  const SessionCorrection& s = it->second;
+  // A pass the aligner could not solve in its first frames keeps the rig's pose: no better one
+  // is coming, so its evidence counts.
+  if (!s.solved && s.frames > params_.full_frames) return true;
+  return s.frames > s.unsettled_until;
+}
+
 AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& tree) {
   AlignmentStep step;
   if (!params_.enabled) return step;
@@ -360,10 +385,19 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
     remember(*frame, size_t(seen));
     const bool due = seen <= params_.full_frames ||
                      (params_.every_frames > 0 && seen % params_.every_frames == 0);
+    // Before its first solve a pass is where the rig's tracking put it.
+    bool moved = !session.solved;
     if (due) {
       step = solve(size_t(seen), &c);
-      if (step.aligned) session.pose = c;
+      if (step.aligned) {
+        // How far this solve moved what the camera sees, 2 m in front of it (raw pose here).
+        const Eigen::Vector3d ahead = frame->world_T_camera * Eigen::Vector3d(0, 0, 2.0);
+        moved = (c * ahead - session.pose * ahead).norm() > params_.settle_step;
+        session.pose = c;
+        session.solved = true;
+      }
     }
+    if (moved) session.unsettled_until = seen + std::max(1, params_.settle_frames) - 1;
     // Without periodic solves the schedule ends after `full_frames`: the correction is fixed,
     // and the reference and points are dropped from snapshots.
     if (seen >= params_.full_frames && params_.every_frames == 0) session.converged = true;

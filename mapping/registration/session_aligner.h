@@ -22,6 +22,13 @@
 // one solve uses at most solve_points of them, a different share each time, so a solve costs
 // what aligning one frame did and a long pass costs no more per frame than a short one.
 //
+// Until a session's correction stops moving it is not settled (settled()): a solve that moves a
+// point 2 m in front of the camera by more than `settle_step` leaves `settle_frames` frames
+// unsettled (its own and the next), as does every frame before the first applied solve (for at
+// most `full_frames` frames: a pass the aligner cannot solve keeps its pose as it is). The detector
+// takes no evidence from an unsettled frame: on the heavy-noise scenes the first solves of a pass
+// leave it 4-6 cm off for a few frames, and a present object seen through there reads as gone.
+//
 // A correction that is implausibly large (beyond max_translation / max_rotation_deg in total) or
 // badly constrained (too few pairs) is not applied. Deterministic: a fixed pixel stride, no
 // randomness; a snapshot holds the session's points with the reference, so a restart continues
@@ -56,6 +63,8 @@ struct SessionAlignerParams {
   int min_confidence = 2;                   // ARKit confidence used (when present)
   size_t max_session_points = 8000;         // the session's points kept for the joint solve
   int solve_points = 800;                   // of them matched again by one solve (its cost)
+  double settle_step = 0.005;               // m: a solve moving the view more unsettles (0: off)
+  int settle_frames = 3;                    // frames such a solve leaves unsettled
 };
 
 // What the aligner knows about one (rig, session): its correction and how many of its frames
@@ -63,7 +72,9 @@ struct SessionAlignerParams {
 struct SessionCorrection {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   int64_t frames = 0;
-  bool converged = false;  // the correction is fixed: no further solves
+  bool converged = false;       // the correction is fixed: no further solves
+  bool solved = false;          // a solve's correction has been applied (state version 5)
+  int64_t unsettled_until = 0;  // frames up to this count are not settled (version 5)
 };
 
 // A depth point of the session being aligned (in the rig's uncorrected world frame) and the
@@ -93,6 +104,9 @@ class SessionAligner {
   // The correction of a (rig, session), identity if unknown.
   Eigen::Isometry3d correction(const std::string& rig_id, const std::string& session_id) const;
   const std::map<std::string, SessionCorrection>& corrections() const { return sessions_; }
+  // Whether the frame's session correction has settled (see above), after align() saw the
+  // frame. Always true for a session not being aligned: the first pass, or with the aligner off.
+  bool settled(const DecodedFrame& frame) const;
 
   // Everything a restart needs to continue exactly as an uninterrupted run: the corrections and,
   // while a session is still being aligned, the reference it aligns to (the map as it was when
