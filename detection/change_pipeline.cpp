@@ -116,6 +116,7 @@ FrameOutcome ChangePipeline::process(const RawFrame& raw) {
   auto detect_start = std::chrono::steady_clock::now();
   DetectionLoop::Events events = loop_->afterIntegrate(frame);
   out.timing.detect_us = microsSince(detect_start);
+  out.unsettled = events.unsettled;
   out.events = std::move(chosen(events));
   last_frame_utime_ = frame.utime;
   out.timing.total_us = microsSince(start);

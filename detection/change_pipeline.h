@@ -34,6 +34,7 @@ struct FrameOutcome {
   std::string detail;                          // when rejected: what was wrong
   int64_t invalid_depth_pixels = 0;
   int64_t unknown_label_pixels = 0;
+  bool unsettled = false;  // its pass's registration had not settled: no detection evidence
   IntegrationResult integration;
   std::vector<ChangeEvent> events;  // of the configured detector, event_seq not yet assigned
   PipelineTiming timing;

@@ -260,6 +260,9 @@ TEST_F(DaemonServiceTest, JournalsEveryEventBeforePublishingIt) {
   EXPECT_EQ(st.back().frames_received, 180);
   EXPECT_EQ(st.back().frames_integrated, 180);
   EXPECT_EQ(st.back().frames_dropped, 0);  // a file input waits instead of dropping
+  // The later pass's first frames, while its relocalisation error is being corrected.
+  EXPECT_GT(st.back().frames_unsettled, 0);
+  EXPECT_LT(st.back().frames_unsettled, 30);
   EXPECT_EQ(st.back().events_published, static_cast<int64_t>(journal.size()));
   EXPECT_GT(st.back().instances_confirmed, 0);
   EXPECT_GT(st.back().last_save_utime, 0);

@@ -448,6 +448,27 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   rejects(v6, "alignment version 6 is not 3 to 5");
 }
 
+// A later pass the aligner cannot solve (too few depth points for a solve) stays where the rig
+// put it: unsettled over the first frames, which may still bring a solve, then settled, so its
+// evidence counts (no better pose is coming).
+TEST(SessionAligner, APassThatCannotBeSolvedSettlesAfterTheFirstFrames) {
+  LabelledMap map(config());
+  mapFirstPass(&map);
+  const int full = config().registration_full_frames;
+  for (int i = 0; i < full + 5; ++i) {
+    DecodedFrame f = frameOf(i + 3, "t1", passError());
+    // Only a 6 x 6 patch of depth: a few points a frame, never the pairs a solve needs.
+    for (int v = 0; v < f.height(); ++v)
+      for (int u = 0; u < f.width(); ++u)
+        if (u < 60 || u >= 66 || v < 45 || v >= 51)
+          f.depth_m[size_t(v) * size_t(f.width()) + size_t(u)] = 0;
+    EXPECT_FALSE(map.alignToMap(&f).aligned) << "frame " << i;
+    EXPECT_EQ(map.aligner().settled(f), i >= full) << "frame " << i;
+    map.integrate(f);
+  }
+  EXPECT_FALSE(map.aligner().corrections().at("rig/t1").solved);
+}
+
 // While a later pass is unsettled the visibility detector takes no evidence from its frames:
 // every instance's status stays as it was. Once settled, the cup gone since the first pass is
 // reported removed, and the book and laptop stay.

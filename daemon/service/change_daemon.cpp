@@ -242,6 +242,7 @@ void ChangeDaemon::processFrame(const rgbd_frame_t& msg) {
   {
     std::lock_guard<std::mutex> lock(counters_mutex_);
     ++counters_.integrated;
+    if (outcome.unsettled) ++counters_.unsettled;
   }
   latency_.add(static_cast<double>(outcome.timing.total_us) / 1000.0);
   for (ChangeEvent& event : outcome.events) announce(std::move(event));
@@ -414,6 +415,7 @@ status_t ChangeDaemon::makeStatus() {
     std::lock_guard<std::mutex> lock(counters_mutex_);
     s.frames_received = counters_.received;
     s.frames_integrated = counters_.integrated;
+    s.frames_unsettled = counters_.unsettled;
     s.frames_rejected = 0;
     for (const auto& [reason, count] : counters_.rejects) {
       s.reject_reasons.push_back(reason);

@@ -44,6 +44,7 @@ class ChangeDaemon {
  private:
   struct Counters {
     int64_t received = 0, integrated = 0;
+    int64_t unsettled = 0;  // integrated while the pass's registration settled (no evidence)
     std::map<std::string, int64_t> rejects;  // reason -> count
   };
 
