@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "detection/evaluation/change_metrics.h"
 #include "detection/evaluation/eval_report.h"
@@ -509,33 +511,26 @@ TEST(MonitoredMapTest, ReadsBackAndNamesWhatIsWrong) {
   const std::string entry =
       "{\"id\": 3, \"category\": \"cup\", \"state\": \"present\", \"bbox_min\": [0, 0, 0], "
       "\"bbox_max\": [1, 1, 1]";
-  EXPECT_NE(errorOf("[]").find("monitored.json: expected a JSON object"), std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"instances\": []}")
-                .find("needs 'session', 'resolution' and 'instances'"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": [1], \"resolution\": 0.02, \"instances\": []}")
-                .find("monitored.json: a field has the wrong type"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": 4}")
-                .find("'instances' is not a list"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry +
-                    ", \"voxel_centers\": [[1, 2, \"x\"]]}]}")
-                .find("instance 0: a voxel centre is not a number"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0, \"instances\": []}")
-                .find("'resolution' must be positive"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry + "}]}")
-                .find("monitored.json: instance 0: 'voxel_centers' is missing"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [" + entry +
-                    ", \"voxel_centers\": [[1, 2]]}]}")
-                .find("instance 0: a voxel centre is not a list of 3 numbers"),
-            std::string::npos);
-  EXPECT_NE(errorOf("{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [{\"id\": 1}]}")
-                .find("instance 0: missing 'category'"),
-            std::string::npos);
+  const std::string head = "{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": [";
+  // Each malformed file and what its error must name.
+  const std::vector<std::pair<std::string, std::string>> broken = {
+      {"[]", "monitored.json: expected a JSON object"},
+      {"{\"session\": \"t1\", \"instances\": []}", "needs 'session', 'resolution' and 'instances'"},
+      {"{\"session\": [1], \"resolution\": 0.02, \"instances\": []}",
+       "monitored.json: a field has the wrong type"},
+      {"{\"session\": \"t1\", \"resolution\": 0.02, \"instances\": 4}",
+       "'instances' is not a list"},
+      {head + entry + ", \"voxel_centers\": [[1, 2, \"x\"]]}]}",
+       "instance 0: a voxel centre is not a number"},
+      {"{\"session\": \"t1\", \"resolution\": 0, \"instances\": []}",
+       "'resolution' must be positive"},
+      {head + entry + "}]}", "monitored.json: instance 0: 'voxel_centers' is missing"},
+      {head + entry + ", \"voxel_centers\": [[1, 2]]}]}",
+       "instance 0: a voxel centre is not a list of 3 numbers"},
+      {head + "{\"id\": 1}]}", "instance 0: missing 'category'"},
+  };
+  for (const auto& [text, why] : broken)
+    EXPECT_NE(errorOf(text).find(why), std::string::npos) << text << " -> " << errorOf(text);
 }
 
 TEST(ChangeMetricsTest, AddedRecallIsSplitByTheLaterPassesVisibleFraction) {
