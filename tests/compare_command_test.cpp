@@ -83,9 +83,9 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
 }
 
 // compare scores what the service would report: on the same scan, the events changemond
-// journals are compare's, the ones decided when the input ends included (the parts of instances
-// whose visit the end of the pass cut short). Random seed 7 with 60 frames a pass ends in the
-// middle of such a visit.
+// journals are compare's, numbered the same, the ones decided when the input ends included
+// (the parts of instances whose visit the end of the pass cut short). Random seed 7 with 60
+// frames a pass ends in the middle of such a visit.
 TEST(CompareCommand, ReportsTheEventsTheDaemonReportsOnTheSameScan) {
   TempDir dir;
   const std::string scene = simulateScene(dir, "random", 7);
@@ -107,6 +107,8 @@ TEST(CompareCommand, ReportsTheEventsTheDaemonReportsOnTheSameScan) {
   ASSERT_FALSE(journal.empty());
   ASSERT_EQ(compared.size(), journal.size());
   for (size_t i = 0; i < journal.size(); ++i) {
+    EXPECT_EQ(compared[i].event_seq, journal[i].event_seq) << i;
+    EXPECT_EQ(compared[i].event_seq, int64_t(i) + 1) << i;
     EXPECT_EQ(compared[i].kind, journal[i].kind) << i;
     EXPECT_EQ(compared[i].instance_id, journal[i].instance_id) << i;
     EXPECT_EQ(compared[i].utime, journal[i].utime) << i;

@@ -264,6 +264,11 @@ int run(int argc, char** argv) {
     DetectionLoop::Events last = loop.finish();
     vis_events.insert(vis_events.end(), last.visibility.begin(), last.visibility.end());
     knn_events.insert(knn_events.end(), last.knn.begin(), last.knn.end());
+    // Numbered as the service numbers what it journals from a fresh state (change_event_t:
+    // 1, 2, 3 ...), so an event file from compare reads like the daemon's and no two of its
+    // events share an event_seq (a subscriber drops repeats by it).
+    for (auto* events : {&vis_events, &knn_events})
+      for (size_t i = 0; i < events->size(); ++i) (*events)[i].event_seq = int64_t(i) + 1;
     if (!quiet) std::fprintf(stderr, "\n");
     if (totals.after_frames == 0)
       throw std::runtime_error("no frames after the reference session '" + totals.before_session +
