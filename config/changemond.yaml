@@ -188,6 +188,12 @@ detection:
   # the evidence of the visit: the rays that show it present after all often come later, from the
   # side (s, 0 .. 3600)
   part_decision_delay_s: 1.0
+  # when a visit to an instance is over (out of view part_decision_delay_s; not cut short by the end
+  # of the input), the instance is reported removed at this P(absent) if every frame of its absent
+  # episode, at least part_min_gone_frames of them (doubled after each RETURNED), saw it gone over
+  # min_coverage of its footprint: a visit of two or three frames (a cup passed at the edge of the
+  # view) never reaches removed_confidence (0: off) (0 .. 1)
+  visit_end_confidence: 0.8
   # depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2 (0 .. 100)
   depth_noise_sigmas: 2.5
   # pose error between passes added to every depth tolerance (m, 0 .. 1)

@@ -36,6 +36,7 @@ struct DetectionConfig {
   int part_min_voxels = 3;             // voxels they lie in, at least (fewer: a sliver)
   double part_max_angle_deg = 30;      // along rays this close to the earlier passes' support
   double part_decision_delay_s = 1.0;  // decided this long after the last frame that saw it
+  double visit_end_confidence = 0.8;   // P(absent) that removes an instance a short visit saw gone
   // --- visibility detector: sensor and registration tolerances ---
   double depth_noise_sigmas = 2.5;          // tolerance in sigmas of sigma(d) = 1 mm + 2.5 mm d^2
   double registration_tolerance = 0.015;    // m
@@ -128,6 +129,14 @@ struct DetectionConfig {
             "ended), on all the evidence of the visit: the rays that show it present after all "
             "often come later, from the side",
             "s", 0.0, 3600.0);
+    v.field("visit_end_confidence", visit_end_confidence,
+            "when a visit to an instance is over (out of view part_decision_delay_s; not cut "
+            "short by the end of the input), the instance is reported removed at this P(absent) "
+            "if every frame of its absent episode, at least part_min_gone_frames of them (doubled "
+            "after each RETURNED), saw it gone over min_coverage of its footprint: a visit of two "
+            "or three frames (a cup passed at the edge of the view) never reaches "
+            "removed_confidence (0: off)",
+            "", 0.0, 1.0);
     v.field("depth_noise_sigmas", depth_noise_sigmas,
             "depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2", "", 0.0,
             100.0);

@@ -37,6 +37,9 @@ constexpr uint32_t kDetectorVersion = 4;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
+// Share of an absent episode's evidence voxels that must be contradictions for a visit to have
+// seen the instance gone throughout (visitSawItGone): mixed frames mean part of it is there.
+constexpr double kVisitGoneShare = 0.9;
 // Fewer surface points than this (a young instance's reservoir): voxel centres are checked.
 constexpr size_t kMinSurfacePoints = 16;
 
@@ -373,7 +376,8 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
       events.push_back(makeEvent(t, ChangeKind::kReturned, frame));
     }
     if (!rays_recorded && t.decided == MonitoredState::kPresent &&
-        (config_.part_min_positions > 0 || config_.earlier_gone_share > 0))
+        (config_.part_min_positions > 0 || config_.earlier_gone_share > 0 ||
+         config_.visit_end_confidence > 0))
       recordRays(t, frame);
     if (trace_.on_frame)
       trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
@@ -381,6 +385,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
                        t.decided, &t.info.voxels, &per_voxel_});
   }
   decideParts(frame.utime);
+  for (ChangeEvent& e : removeGoneVisits(frame)) events.push_back(std::move(e));
   return events;
 }
 
@@ -399,6 +404,13 @@ void VisibilityDetector::decideParts(int64_t utime) {
     }
     it = part_due_.erase(it);
     t.part_due = false;
+    // A visit that ended, the camera having looked elsewhere that long; the end of the input
+    // only cuts one short (measured: as many false REMOVED as true ones decided there).
+    if (utime != std::numeric_limits<int64_t>::max() && visitSawItGone(t)) {
+      gone_visits_.push_back(t.info.id);
+      continue;
+    }
+    if (config_.part_min_positions <= 0) continue;
     // Neighbouring surface points of one part: within a voxel and a half (the subsample's
     // spacing on a small object is about a voxel).
     RayChangeParams params = ray_params_;
@@ -418,6 +430,33 @@ void VisibilityDetector::decideParts(int64_t utime) {
     for (const auto& k : kept) g.kept.push_back(RayChangeMemory::positionOf(k));
     gone_parts_.push_back(std::move(g));
   }
+}
+
+bool VisibilityDetector::visitSawItGone(const Tracked& t) const {
+  // Only an instance this detector once saw there: a short visit is no evidence of a change
+  // for one it never saw supported.
+  if (config_.visit_end_confidence <= 0 || t.supported_frames == 0) return false;
+  const EvidenceEpisode& absent = t.evidence.absentEpisode();
+  const int32_t needed = config_.part_min_gone_frames
+                         << std::min(t.returns, int32_t(kMaxReturnsDoubling));
+  return absent.frames >= needed && t.evidence.coverage() >= state_params_.min_coverage &&
+         absent.contradictedFraction() >= kVisitGoneShare &&
+         t.evidence.absentProbability() >= config_.visit_end_confidence;
+}
+
+std::vector<ChangeEvent> VisibilityDetector::removeGoneVisits(const DecodedFrame& frame) {
+  std::vector<ChangeEvent> events;
+  for (int64_t id : gone_visits_) {
+    auto found = tracked_.find(id);
+    if (found == tracked_.end() || found->second.decided != MonitoredState::kPresent) continue;
+    Tracked& t = found->second;
+    t.decided = MonitoredState::kRemoved;
+    t.evidence.markRemoved();
+    events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
+    recheckAddedAround(t);
+  }
+  gone_visits_.clear();
+  return events;
 }
 
 std::vector<GonePart> VisibilityDetector::finishParts() {
@@ -468,7 +507,8 @@ void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
   // Only an instance an earlier pass saw has earlier rays to compare with. Its part is decided
   // once this visit is over (decideParts): the rays that show a voxel present after all often
   // come later in the visit, from the side.
-  if (t.info.first_session == current_session_ || t.part_due || config_.part_min_positions <= 0)
+  if (t.info.first_session == current_session_ || t.part_due ||
+      (config_.part_min_positions <= 0 && config_.visit_end_confidence <= 0))
     return;
   t.part_due = true;
   part_due_.insert(t.info.id);

@@ -137,7 +137,8 @@ class VisibilityDetector {
   // when its instance's visit is over: part_decision_delay_s after the last frame that saw it,
   // or when the next pass starts.
   const std::vector<GonePart>& goneParts() const { return gone_parts_; }
-  // End of input: the parts of every visit not yet over are decided now.
+  // End of input: the parts of every visit not yet over are decided now. A whole instance that
+  // visit saw gone is not (visitSawItGone): the end of the input cuts a visit short.
   std::vector<GonePart> finishParts();
   // The map split `part` off its instance as `part_instance`, and `rest` is what remains of it:
   // tracks the part as removed and the rest with its new footprint, and returns the part's
@@ -204,6 +205,11 @@ class VisibilityDetector {
   // Checks the instances whose visit ended part_decision_delay_s before `utime` (all of them at
   // int64 max) for a gone part, into gone_parts_.
   void decideParts(int64_t utime);
+  // The visit that just ended saw the whole instance gone (config visit_end_confidence): every
+  // frame of its absent episode contradicted it, enough of them, over min_coverage of it.
+  bool visitSawItGone(const Tracked& t) const;
+  // The REMOVED of the instances decideParts found so (gone_visits_), stamped with `frame`.
+  std::vector<ChangeEvent> removeGoneVisits(const DecodedFrame& frame);
 
   void adoptFootprint(Tracked& t, const MonitoredInstance& instance);
   // Checks prior views for free space where `t` now is; emits ADDED when they saw it empty.
@@ -235,6 +241,7 @@ class VisibilityDetector {
   std::vector<VoxelEvidence> state_voxels_;  // scratch: per_voxel_ for the instance's state
   RayChangeParams ray_params_;
   std::vector<GonePart> gone_parts_;  // found by the last processFrame
+  std::vector<int64_t> gone_visits_;  // instances decideParts found seen gone throughout a visit
   std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)
 };
 

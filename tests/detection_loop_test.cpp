@@ -153,5 +153,44 @@ TEST(DetectionLoop, ARowSeenWholeAgainIsNotSplit) {
   EXPECT_TRUE(last.splits.empty());
 }
 
+// The input ends two frames into the later pass's visit to a cup that is gone: the end of the
+// input cuts the visit short and does not decide it (VisibilityDetector::visitSawItGone), while
+// looking elsewhere for part_decision_delay_s does.
+TEST(DetectionLoop, AShortVisitIsDecidedWhenTheCameraLooksAwayNotWhenTheInputEnds) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box cup{Eigen::Vector3d(0.02, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.8), "cup"};
+  for (bool look_away : {false, true}) {
+    SCOPED_TRACE(look_away ? "looks away" : "input ends");
+    LabelledMap map(everyPixelConfig());
+    DetectionLoop loop(DetectionConfig{}, &map, {true, false});
+    int64_t t = 0;
+    std::vector<ChangeEvent> events;
+    const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
+                          double target_y) {
+      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 100000,
+                                         session, 128, 96, 106.0);
+      ++t;
+      map.integrate(f);
+      auto ev = loop.afterIntegrate(f).visibility;
+      events.insert(events.end(), ev.begin(), ev.end());
+    };
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, cup}, "t0", 0.0);
+    ASSERT_EQ(loop.visibility()->statuses().size(), 1u);
+    const int64_t id = loop.visibility()->statuses()[0].id;
+    for (int i = 0; i < 2; ++i) step({tableBox(), wall}, "t1", 0.0);
+    EXPECT_TRUE(events.empty());
+    // 1.5 s looking 3 m to the side (frames 0.1 s apart): the visit is over.
+    if (look_away)
+      for (int i = 0; i < 15; ++i) step({tableBox(), wall}, "t1", 3.0);
+    const DetectionLoop::Events last = loop.finish();
+    EXPECT_TRUE(last.visibility.empty());
+    ASSERT_EQ(events.size(), look_away ? 1u : 0u);
+    EXPECT_EQ(loop.visibility()->status(id)->state == MonitoredState::kRemoved, look_away);
+    if (!look_away) continue;
+    EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+    EXPECT_EQ(events[0].instance_id, id);
+  }
+}
+
 }  // namespace
 }  // namespace changemon

@@ -247,6 +247,69 @@ TEST(VisibilityDetector, NeverReobservedObjectIsNeverRemoved) {
   EXPECT_EQ(d.lastFrameStats().voxels_checked, 0);
 }
 
+// A cup at the edge of the later pass's view: two frames see it gone, then the camera looks away
+// (here: no usable depth). Two frames never reach removed_confidence; once the visit has been
+// over part_decision_delay_s, the visit decides, on all it saw. The end of the input does not.
+TEST(VisibilityDetector, AShortVisitThatSawItGoneThroughoutRemovesItWhenTheVisitIsOver) {
+  const auto blind = [](SyntheticFrame& s) { s.setConfidence(0, kW - 1, 0, kH - 1, 0); };
+  const int delay_frames = int(DetectionConfig{}.part_decision_delay_s * 1e6 / kFramePeriod);
+  struct Case {
+    const char* what;
+    double visit_end_confidence;
+    int gone_frames;
+    int present_u1;  // the visit saw the cup's columns 38..present_u1 there (37: none)
+    size_t removed;
+  };
+  for (const Case& c :
+       {Case{"two frames see it gone", 0.8, 2, 37, 1}, Case{"the rule off", 0.0, 2, 37, 0},
+        Case{"the visit less sure than asked", 0.9, 2, 37, 0},
+        Case{"one frame sees it gone", 0.7, 1, 37, 0},
+        Case{"a fifth of it is there", 0.8, 6, 39, 0}}) {
+    SCOPED_TRACE(c.what);
+    DetectionConfig config;
+    config.visit_end_confidence = c.visit_end_confidence;
+    VisibilityDetector d(config);
+    d.upsertInstance(instanceOf(kCup));
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    run(d, t0, 10, {kCup});
+    const Object part_of_cup{3, "cup", -0.30, -0.26, 38, c.present_u1};
+    EXPECT_TRUE(run(d, t1, c.gone_frames,
+                    c.present_u1 >= 38 ? std::vector<Object>{part_of_cup} : std::vector<Object>{})
+                    .empty());
+    // Sure enough of the absence (and, for one frame, of the rule's P): what stops those two is
+    // the share of the visit that saw it gone, and the count of frames.
+    if (c.present_u1 >= 38 || c.gone_frames == 1)
+      EXPECT_GE(d.status(3)->confidence, c.visit_end_confidence);
+    EXPECT_LT(d.status(3)->confidence, config.removed_confidence);
+    // Looking away: nothing is decided while the visit may go on.
+    EXPECT_TRUE(run(d, t1, delay_frames - 2, {}, blind).empty());
+    const std::vector<ChangeEvent> events = run(d, t1, 4, {}, blind);
+    ASSERT_EQ(events.size(), c.removed);
+    EXPECT_EQ(d.status(3)->state == MonitoredState::kRemoved, c.removed == 1);
+    if (c.removed == 0) continue;
+    const ChangeEvent& e = events[0];
+    EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+    EXPECT_EQ(e.instance_id, 3);
+    EXPECT_GE(e.confidence, 0.8f);  // the visit's P(absent), reported as it is
+    EXPECT_LT(e.confidence, 0.95f);
+    EXPECT_EQ(e.evidence_frames, 2);
+    EXPECT_FLOAT_EQ(e.observed_fraction, 1.0f);
+    EXPECT_FLOAT_EQ(e.contradicted_fraction, 1.0f);
+    EXPECT_EQ(e.first_evidence_utime, 9000000);
+    EXPECT_GE(e.utime, 9000000 + (1 + delay_frames) * kFramePeriod);
+  }
+  // The input ends during the visit: it was cut short, not over, and decides nothing.
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kCup));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {kCup});
+  EXPECT_TRUE(run(d, t1, 2, {}).empty());
+  EXPECT_TRUE(d.finishParts().empty());
+  EXPECT_NE(d.status(3)->state, MonitoredState::kRemoved);
+  EXPECT_TRUE(run(d, t1, 2, {}, blind).empty());  // nor later, for it
+  EXPECT_NE(d.status(3)->state, MonitoredState::kRemoved);
+}
+
 TEST(VisibilityDetector, BarelySeenObjectIsNotRemoved) {
   // A long object of which only the rightmost columns are ever in view (and seen through):
   // the evidence is confident but covers too little of it.
