@@ -278,8 +278,9 @@ TEST(VisibilityDetector, AShortVisitThatSawItGoneThroughoutRemovesItWhenTheVisit
                     .empty());
     // Sure enough of the absence (and, for one frame, of the rule's P): what stops those two is
     // the share of the visit that saw it gone, and the count of frames.
-    if (c.present_u1 >= 38 || c.gone_frames == 1)
+    if (c.present_u1 >= 38 || c.gone_frames == 1) {
       EXPECT_GE(d.status(3)->confidence, c.visit_end_confidence);
+    }
     EXPECT_LT(d.status(3)->confidence, config.removed_confidence);
     // Looking away: nothing is decided while the visit may go on.
     EXPECT_TRUE(run(d, t1, delay_frames - 2, {}, blind).empty());
