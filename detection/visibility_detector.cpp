@@ -346,18 +346,9 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     bool rays_recorded = false;
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
     if (t.decided == MonitoredState::kPresent) {
-      // Hysteresis: an instance seen back after a REMOVED (put back, or a false alarm that
-      // evidence from another viewpoint corrected, as for an instance spanning two books) needs
-      // twice the absent evidence for its next REMOVED, so it cannot flip on every revisit.
-      const int32_t needed = state_params_.min_evidence_frames
-                             << std::min(t.returns, int32_t(kMaxReturnsDoubling));
       if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_) &&
-          t.evidence.absentEpisode().frames >= needed) {
-        t.decided = MonitoredState::kRemoved;
-        t.evidence.markRemoved();
-        events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
-        recheckAddedAround(t);
-      }
+          t.evidence.absentEpisode().frames >= afterReturns(state_params_.min_evidence_frames, t))
+        reportRemoved(t, frame, &events);
     } else if (t.split_part) {
       recordRays(t, frame);
       if (t.rays.backAlongGoneRays(state_params_.min_evidence_frames) >=
@@ -432,14 +423,25 @@ void VisibilityDetector::decideParts(int64_t utime) {
   }
 }
 
+int32_t VisibilityDetector::afterReturns(int32_t frames, const Tracked& t) {
+  return frames << std::min(t.returns, int32_t(kMaxReturnsDoubling));
+}
+
+void VisibilityDetector::reportRemoved(Tracked& t, const DecodedFrame& frame,
+                                       std::vector<ChangeEvent>* events) {
+  t.decided = MonitoredState::kRemoved;
+  t.evidence.markRemoved();
+  events->push_back(makeEvent(t, ChangeKind::kRemoved, frame));
+  recheckAddedAround(t);
+}
+
 bool VisibilityDetector::visitSawItGone(const Tracked& t) const {
   // Only an instance this detector once saw there: a short visit is no evidence of a change
   // for one it never saw supported.
   if (config_.visit_end_confidence <= 0 || t.supported_frames == 0) return false;
   const EvidenceEpisode& absent = t.evidence.absentEpisode();
-  const int32_t needed = config_.part_min_gone_frames
-                         << std::min(t.returns, int32_t(kMaxReturnsDoubling));
-  return absent.frames >= needed && t.evidence.coverage() >= state_params_.min_coverage &&
+  return absent.frames >= afterReturns(config_.part_min_gone_frames, t) &&
+         t.evidence.coverage() >= state_params_.min_coverage &&
          absent.contradictedFraction() >= kVisitGoneShare &&
          t.evidence.absentProbability() >= config_.visit_end_confidence;
 }
@@ -449,11 +451,7 @@ std::vector<ChangeEvent> VisibilityDetector::removeGoneVisits(const DecodedFrame
   for (int64_t id : gone_visits_) {
     auto found = tracked_.find(id);
     if (found == tracked_.end() || found->second.decided != MonitoredState::kPresent) continue;
-    Tracked& t = found->second;
-    t.decided = MonitoredState::kRemoved;
-    t.evidence.markRemoved();
-    events.push_back(makeEvent(t, ChangeKind::kRemoved, frame));
-    recheckAddedAround(t);
+    reportRemoved(found->second, frame, &events);
   }
   gone_visits_.clear();
   return events;

@@ -205,8 +205,15 @@ class VisibilityDetector {
   // Checks the instances whose visit ended part_decision_delay_s before `utime` (all of them at
   // int64 max) for a gone part, into gone_parts_.
   void decideParts(int64_t utime);
-  // The visit that just ended saw the whole instance gone (config visit_end_confidence): every
-  // frame of its absent episode contradicted it, enough of them, over min_coverage of it.
+  // Hysteresis: an instance seen back after a REMOVED (put back, or a false alarm that evidence
+  // from another viewpoint corrected, as for an instance spanning two books) needs twice the
+  // absent frames for its next REMOVED, so it cannot flip on every revisit.
+  static int32_t afterReturns(int32_t frames, const Tracked& t);
+  // Marks `t` removed and appends its REMOVED.
+  void reportRemoved(Tracked& t, const DecodedFrame& frame, std::vector<ChangeEvent>* events);
+  // The visit that just ended saw the whole instance gone (config visit_end_confidence): enough
+  // frames in its absent episode, almost all of their evidence contradictions, over min_coverage
+  // of it.
   bool visitSawItGone(const Tracked& t) const;
   // The REMOVED of the instances decideParts found so (gone_visits_), stamped with `frame`.
   std::vector<ChangeEvent> removeGoneVisits(const DecodedFrame& frame);

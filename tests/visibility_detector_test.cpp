@@ -309,6 +309,16 @@ TEST(VisibilityDetector, AShortVisitThatSawItGoneThroughoutRemovesItWhenTheVisit
   EXPECT_NE(d.status(3)->state, MonitoredState::kRemoved);
   EXPECT_TRUE(run(d, t1, 2, {}, blind).empty());  // nor later, for it
   EXPECT_NE(d.status(3)->state, MonitoredState::kRemoved);
+
+  // An instance the detector never saw there (the earlier pass looked elsewhere): the short
+  // visit is no evidence of a change.
+  VisibilityDetector unseen{DetectionConfig{}};
+  unseen.upsertInstance(instanceOf(kCup));
+  Session u0("t0", 1000000), u1("t1", 9000000);
+  run(unseen, u0, 10, {}, blind);
+  EXPECT_TRUE(run(unseen, u1, 2, {}).empty());
+  EXPECT_TRUE(run(unseen, u1, delay_frames + 4, {}, blind).empty());
+  EXPECT_NE(unseen.status(3)->state, MonitoredState::kRemoved);
 }
 
 TEST(VisibilityDetector, BarelySeenObjectIsNotRemoved) {
