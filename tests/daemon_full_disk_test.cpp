@@ -97,10 +97,19 @@ TEST(DaemonFullDisk, KeepsPublishingWhileTheStateDiskIsFullAndCatchesUpWhenItIsF
   const auto journal_before = test::readTextFile(state + "/events.jsonl");
   const int64_t generation_before = StateStore(state).loadNewestValid().generation;
   ASSERT_GT(generation_before, 0);
-  test::runCommand("dd if=/dev/zero of=" + test::shellQuote(state + "/filler") +
-                   " bs=64k 2>/dev/null; sync");
-  auto df = test::runCommand("df --output=avail -k " + test::shellQuote(state) + " | tail -1");
-  EXPECT_LE(std::stoll(df.output), 64) << "the disk did not fill";
+  // The daemon may be halfway through a snapshot's temporary file when the filler takes the last
+  // block; it then deletes that file, which frees its blocks again. So top the filler up until
+  // the disk reads full: after that, no snapshot fits (it needs more than the part that failed).
+  long long avail_kb = -1;
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    test::runCommand("dd if=/dev/zero of=" + test::shellQuote(state + "/filler") +
+                     " bs=64k oflag=append conv=notrunc 2>/dev/null; sync");
+    auto df = test::runCommand("df --output=avail -k " + test::shellQuote(state) + " | tail -1");
+    avail_kb = std::stoll(df.output);
+    if (avail_kb <= 64) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_LE(avail_kb, 64) << "the disk did not fill";
 
   // Phase 2: full. The status must say so, and events must still be published.
   ASSERT_TRUE(watch.until([](const status_t& s) { return !s.state_error.empty(); }, 30))
