@@ -255,6 +255,30 @@ TEST(ChangeMetricsTest, HandMadeSceneGivesKnownScores) {
   EXPECT_EQ(c.confusion[2], (Row{1, 0, 2}));
 }
 
+// The observed removals the pass before also saw at least half of: the ones the map could hold.
+TEST(ChangeMetricsTest, ObservedRemovalsBothPassesSawAreCountedApart) {
+  HandMadeScene scene;
+  for (GroundTruthObject& o : scene.gt.objects) {
+    if (o.gt_id == 4) o.visible_fraction["t0"] = 0.5;  // D: detected, just seen enough before
+    if (o.gt_id == 7) o.visible_fraction["t0"] = 0.3;  // G: detected, barely seen before
+  }
+  // K: removed, seen well by both passes, no event.
+  scene.gt.objects.push_back(object(12, "cup", 14, "removed", 0.8));
+  const SceneScore s = scoreScene(scene.gt, scene.events, "hand-made");
+  EXPECT_EQ(s.counts.removed_by_visibility[kObserved], 4);  // D, G, H's old place, K
+  EXPECT_EQ(s.counts.removed_observed_both, 3);             // not G
+  EXPECT_EQ(s.counts.removed_observed_both_detected, 2);    // D, H
+  EXPECT_DOUBLE_EQ(*ratesOf(s.counts).recall_removed_observed_both, 2.0 / 3);
+
+  const EvaluationReport report = makeReport({s});
+  const YAML::Node j = parseJson(reportToJson(report));
+  EXPECT_EQ(j["removed_observed_both"].as<int>(), 3);
+  EXPECT_EQ(j["removed_observed_both_detected"].as<int>(), 2);
+  EXPECT_DOUBLE_EQ(j["recall_removed_observed_both"].as<double>(), 2.0 / 3);
+  EXPECT_NE(reportToTable(report).find(">= 0.5, in both passes 2 / 3 0.667"), std::string::npos)
+      << reportToTable(report);
+}
+
 TEST(ChangeMetricsTest, RemovalOfAnUnobservedObjectIsAFalseAlarmButCountsAsDetected) {
   GroundTruth gt = twoSessions();
   gt.objects.push_back(object(1, "cup", 0, "removed", 0.05));

@@ -36,6 +36,8 @@ void ChangeCounts::add(const ChangeCounts& o) {
   monitored_pairs += o.monitored_pairs;
   removed_observed_monitored += o.removed_observed_monitored;
   removed_observed_monitored_detected += o.removed_observed_monitored_detected;
+  removed_observed_both += o.removed_observed_both;
+  removed_observed_both_detected += o.removed_observed_both_detected;
   removed_observed_unmonitored += o.removed_observed_unmonitored;
   removed_observed_only_tentative += o.removed_observed_only_tentative;
   removed_events += o.removed_events;
@@ -97,6 +99,7 @@ ChangeRates ratesOf(const ChangeCounts& c) {
   }
   r.recall_removed_observed_monitored =
       ratio(c.removed_observed_monitored_detected, c.removed_observed_monitored);
+  r.recall_removed_observed_both = ratio(c.removed_observed_both_detected, c.removed_observed_both);
   r.precision_removed = ratio(c.removed_events_true, c.removed_events);
   r.precision_added = ratio(c.added_events_true, c.added_events);
   r.f1_removed = f1Score(r.precision_removed, r.recall_removed);
@@ -200,6 +203,12 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
         const int bucket = visibilityBucket(tg.visible_fraction);
         ++c.removed_by_visibility[bucket];
         if (returned_by[t]) ++c.returned_on_removed;
+        const bool seen_by_both =
+            bucket == kObserved && visibilityBucket(tg.reference_visible_fraction) == kObserved;
+        if (seen_by_both) {
+          ++c.removed_observed_both;
+          if (removed_by[t]) ++c.removed_observed_both_detected;
+        }
         ObjectHolders held;
         if (holders && bucket == kObserved) {
           auto it = holders->find(tg.gt_id);

@@ -59,6 +59,9 @@ void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
   w.field("removed_observed_unmonitored", c.removed_observed_unmonitored);
   w.field("removed_observed_only_tentative", c.removed_observed_only_tentative);
   optionalField(w, "recall_removed_observed_monitored", r.recall_removed_observed_monitored);
+  w.field("removed_observed_both", c.removed_observed_both);
+  w.field("removed_observed_both_detected", c.removed_observed_both_detected);
+  optionalField(w, "recall_removed_observed_both", r.recall_removed_observed_both);
   w.field("removed_detected", c.removed_detected);
   w.field("added_detected", c.added_detected);
   w.field("no_change_kept", c.no_change_kept);
@@ -224,6 +227,15 @@ std::string reportToTable(const EvaluationReport& report) {
                               std::to_string(c.added_by_visibility[b]) + " " +
                               fmt(r.recall_added_by_visibility[b]);
     appendf(&out, "  %-22s %-20s %s\n", bucket_labels[b], removed.c_str(), added.c_str());
+  }
+  {
+    // Over the removals the pass before showed too: the rest it barely saw, so the map could
+    // hold no instance of them.
+    const std::string both = std::to_string(c.removed_observed_both_detected) + " / " +
+                             std::to_string(c.removed_observed_both) + " " +
+                             fmt(r.recall_removed_observed_both);
+    appendf(&out, "  %-22s %-20s (the pass before also saw >= 0.5 of it)\n",
+            ">= 0.5, in both passes", both.c_str());
   }
   if (c.monitored_pairs > 0) {
     // Over the removals the map held in an instance; the rest had none for the detector.
