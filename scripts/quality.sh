@@ -103,7 +103,8 @@ case "$cmd" in
         "added \(.precision_added | r)  REMOVED unobservable \(.false_alarms_unobservable)  " +
         "RETURNED \(.returned_events)  latency \(.latency_frames_median | r) / " +
         "\(.latency_frames_p90 | r)  (removed \(.recall_removed_by_visibility.observed.detected)/" +
-        "\(.recall_removed_by_visibility.observed.objects) observed; monitored " +
+        "\(.recall_removed_by_visibility.observed.objects) observed; both passes " +
+        "\(.removed_observed_both_detected)/\(.removed_observed_both); monitored " +
         "\(.removed_observed_monitored_detected)/\(.removed_observed_monitored) " +
         "\(.recall_removed_observed_monitored | r))"' "$work/$det.eval.json"
     done
