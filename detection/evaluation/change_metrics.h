@@ -35,8 +35,8 @@
 //   when a confirmed instance of that map covered the object by issue 4's rule, or an event
 //   reported it. A missed removal no instance covered is the map's miss: the detector had no
 //   instance for it. Scored for the pass pair whose later pass is the file's session.
-// - observed removals both passes saw: also the pass before's visible fraction >= 0.5 (the
-//   earlier pass showed enough of it for the map to hold it), and their recall.
+// - observed removals both passes saw: also the pass before's visible fraction >= 0.5, and
+//   their recall: whether the misses are what the earlier pass barely showed.
 
 #include <array>
 #include <optional>
@@ -74,7 +74,7 @@ struct ChangeCounts {
   int removed_observed_unmonitored = 0;     // ... and the missed ones no instance covered,
   int removed_observed_only_tentative = 0;  // ... of which a tentative instance covered
   // Observed removals that the pass before also saw at least half of, and of those the
-  // reported ones: a removal the earlier pass barely showed has no instance to check.
+  // reported ones: a removal the earlier pass barely showed often has no instance to check.
   int removed_observed_both = 0, removed_observed_both_detected = 0;
 
   int removed_events = 0, removed_events_true = 0;

@@ -229,8 +229,8 @@ std::string reportToTable(const EvaluationReport& report) {
     appendf(&out, "  %-22s %-20s %s\n", bucket_labels[b], removed.c_str(), added.c_str());
   }
   {
-    // Over the removals the pass before showed too: the rest it barely saw, so the map could
-    // hold no instance of them.
+    // Over the removals the pass before showed too: the rest it barely saw, and the map often
+    // holds no instance of them.
     const std::string both = std::to_string(c.removed_observed_both_detected) + " / " +
                              std::to_string(c.removed_observed_both) + " " +
                              fmt(r.recall_removed_observed_both);
