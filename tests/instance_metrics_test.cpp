@@ -89,6 +89,31 @@ TEST(InstanceMetrics, AVoxelStraddlingTouchingBooksIsNoOverMerge) {
   EXPECT_EQ(m.over_merged[0].gt_ids, (std::vector<int32_t>{1, 2}));
 }
 
+TEST(InstanceMetrics, ABookUnderTwoVoxelsThickIsItsInstancesOwnObject) {
+  // Book 2 is 3.5 cm thick between books 1 and 3, off the 2 cm grid: both of its voxel layers
+  // (centres y 0.01 and 0.03) straddle a neighbour, so it has no voxel with it as the only
+  // candidate. Its instance also holds a few voxels above its top (z 0.23) that only the
+  // taller book 3 explains. Book 2 holds 0.9 and 0.85 of those layers' cubes, so it is the
+  // instance's own object, and the strays are too few to make book 3 covered.
+  std::vector<MetricObject> objects = {
+      {1, "book", Eigen::Vector3d(0, -0.03, 0), Eigen::Vector3d(0.1, 0.002, 0.2), 500},
+      {2, "book", Eigen::Vector3d(0, 0.002, 0), Eigen::Vector3d(0.1, 0.037, 0.2), 500},
+      {3, "book", Eigen::Vector3d(0, 0.037, 0), Eigen::Vector3d(0.1, 0.068, 0.26), 500}};
+  std::vector<Eigen::Vector3d> book2 =
+      voxels(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, 0.04, 0.2));
+  ASSERT_EQ(book2.size(), 100u);
+  for (const auto& v : voxels(Eigen::Vector3d(0, 0.02, 0.22), Eigen::Vector3d(0.1, 0.04, 0.24)))
+    book2.push_back(v);
+  ASSERT_EQ(book2.size(), 105u);
+  const std::vector<MetricInstance> inst = {{1, "book", book2}};
+  const InstanceMetrics m = computeInstanceMetrics(objects, inst, InstanceMetricsParams());
+  EXPECT_EQ(m.instances_over_merged, 0);
+  ASSERT_EQ(m.evaluated.size(), 3u);
+  EXPECT_TRUE(m.evaluated[0].covering.empty());
+  EXPECT_EQ(m.evaluated[1].covering, (std::vector<int64_t>{1}));
+  EXPECT_TRUE(m.evaluated[2].covering.empty());
+}
+
 TEST(InstanceMetrics, NoiseInFrontOfARecessedSpineIsItsOwnBooksNotTheNeighbours) {
   // Book 1 (y < 0.017) sticks out to x 0.19; book 2 beside it is recessed (spine at x 0.172).
   // Depth noise on book 2's spine fills the voxel layer in front of it (centres x 0.19): those

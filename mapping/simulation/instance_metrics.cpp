@@ -110,10 +110,13 @@ struct VoxelCandidates {
   // Voxels outside every box (grown by half a voxel): the objects within one voxel, which is
   // the purity's tolerance (depth noise in front of a spine recessed behind its neighbour's).
   std::vector<std::vector<size_t>> near;
-  // The instance's own object: most unambiguous voxels (objects.size() when none). A
-  // straddling voxel counts for it when it is among the voxel's candidates, else for the
+  // The instance's own object: the one its voxels lie in most, a voxel counting for each of its
+  // candidates by the share of its cube inside that object's box (objects.size() when none).
+  // A straddling voxel counts for it when it is among the voxel's candidates, else for the
   // candidate whose box holds the centre deepest, so only voxels the own object cannot explain
-  // make a second object covered.
+  // make a second object covered. By shares, not by voxels with one candidate only: a book
+  // under two voxels thick has hardly such voxels, and a few stray ones on its neighbour would
+  // make that neighbour its own object.
   size_t own = 0;
 };
 
@@ -122,7 +125,8 @@ VoxelCandidates voxelCandidates(const MetricInstance& inst,
   VoxelCandidates vc;
   vc.candidates.resize(inst.voxel_centers.size());
   vc.near.resize(inst.voxel_centers.size());
-  std::map<size_t, int> unambiguous;  // object index -> voxels with it as only candidate
+  std::map<size_t, double> share;  // object index -> voxels' cube shares in its box
+  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * g);
   for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
     const Eigen::Vector3d& c = inst.voxel_centers[v];
     size_t nearest = objects.size();
@@ -145,13 +149,29 @@ VoxelCandidates voxelCandidates(const MetricInstance& inst,
     } else {
       vc.near[v].clear();
     }
-    if (vc.candidates[v].size() == 1) ++unambiguous[vc.candidates[v][0]];
+    const auto& cand = vc.candidates[v];
+    if (cand.size() == 1) {
+      share[cand[0]] += 1;
+      continue;
+    }
+    std::vector<double> in(cand.size(), 0.0);
+    double total = 0;
+    for (size_t k = 0; k < cand.size(); ++k) {
+      const Eigen::Array3d extent =
+          ((c + half).cwiseMin(objects[cand[k]].max) - (c - half).cwiseMax(objects[cand[k]].min))
+              .array()
+              .max(0.0);
+      in[k] = extent.prod();
+      total += in[k];
+    }
+    for (size_t k = 0; k < cand.size(); ++k)
+      share[cand[k]] += total > 0 ? in[k] / total : 1.0 / double(cand.size());
   }
   vc.own = objects.size();
-  int own_count = 0;
-  for (const auto& [o, count] : unambiguous)
-    if (count > own_count) {
-      own_count = count;
+  double own_share = 0;
+  for (const auto& [o, s] : share)
+    if (s > own_share) {
+      own_share = s;
       vc.own = o;
     }
   return vc;

@@ -6,8 +6,11 @@
 //   the nearest one whose box grown by one voxel contains its centre. A voxel with one
 //   candidate is assigned to it. A voxel straddling touching objects (two books side by side:
 //   its cube holds surface of either, and which one depends on where the grid falls) is
-//   assigned to the instance's own object (the one with most single-candidate voxels) when
-//   that is a candidate, else to the candidate whose box holds its centre deepest. A voxel in
+//   assigned to the instance's own object when that is a candidate, else to the candidate
+//   whose box holds its centre deepest. The own object is the one the instance's voxels lie in
+//   most: a voxel with one candidate counts 1 for it, a straddling one counts for each
+//   candidate by the share of its cube inside that candidate's box (a book under two voxels
+//   thick has hardly a voxel that is its alone). A voxel in
 //   no box (grown by half a voxel) but within one voxel of the own object's box (purity's
 //   tolerance: depth noise in front of a spine recessed behind its neighbour's) is the own
 //   object's too, even when a neighbour's box is nearer. So a second object counts as covered
