@@ -56,6 +56,12 @@ double distanceToBox(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
   const Eigen::Vector3d d = (lo - p).cwiseMax(p - hi).cwiseMax(Eigen::Vector3d::Zero());
   return d.norm();
 }
+// Volume of the cube of edge 2 * half around c that lies inside the box [lo, hi].
+double cubeVolumeInBox(const Eigen::Vector3d& c, double half, const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d h = Eigen::Vector3d::Constant(half);
+  return ((c + h).cwiseMin(hi) - (c - h).cwiseMax(lo)).cwiseMax(Eigen::Vector3d::Zero()).prod();
+}
 }  // namespace
 
 ObservedPointCounter::ObservedPointCounter(std::vector<MetricObject>* objects, double voxel)
@@ -126,7 +132,6 @@ VoxelCandidates voxelCandidates(const MetricInstance& inst,
   vc.candidates.resize(inst.voxel_centers.size());
   vc.near.resize(inst.voxel_centers.size());
   std::map<size_t, double> share;  // object index -> voxels' cube shares in its box
-  const Eigen::Vector3d half = Eigen::Vector3d::Constant(0.5 * g);
   for (size_t v = 0; v < inst.voxel_centers.size(); ++v) {
     const Eigen::Vector3d& c = inst.voxel_centers[v];
     size_t nearest = objects.size();
@@ -154,18 +159,12 @@ VoxelCandidates voxelCandidates(const MetricInstance& inst,
       share[cand[0]] += 1;
       continue;
     }
-    std::vector<double> in(cand.size(), 0.0);
+    const auto inBox = [&](size_t o) {
+      return cubeVolumeInBox(c, 0.5 * g, objects[o].min, objects[o].max);
+    };
     double total = 0;
-    for (size_t k = 0; k < cand.size(); ++k) {
-      const Eigen::Array3d extent =
-          ((c + half).cwiseMin(objects[cand[k]].max) - (c - half).cwiseMax(objects[cand[k]].min))
-              .array()
-              .max(0.0);
-      in[k] = extent.prod();
-      total += in[k];
-    }
-    for (size_t k = 0; k < cand.size(); ++k)
-      share[cand[k]] += total > 0 ? in[k] / total : 1.0 / double(cand.size());
+    for (size_t o : cand) total += inBox(o);
+    for (size_t o : cand) share[o] += total > 0 ? inBox(o) / total : 1.0 / double(cand.size());
   }
   vc.own = objects.size();
   double own_share = 0;
