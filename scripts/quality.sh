@@ -13,6 +13,7 @@
 #   scripts/quality.sh detect SET [--set K=V ...]
 #                                               `changemon compare --detector both` per scene,
 #                                               then `changemon eval` of each detector's events
+#   (any further options go to changemon map or compare, e.g. --association-oracle)
 #
 # CHANGEMON (default build/daemon/changemon) picks the binary; WORK (default a temporary
 # directory) keeps the per-scene outputs of map and detect.
@@ -22,7 +23,7 @@ cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
 if [ "$cmd" = map ] || [ "$cmd" = detect ]; then

@@ -80,6 +80,23 @@ TEST(CompareCommand, TwoPassSceneGivesTableRecallsAndEvents) {
   }
   EXPECT_GT(confirmed, 0);
   EXPECT_LT(confirmed, static_cast<int>(before.instances.size()));  // and tentative ones
+
+  // The diagnosis with the ground truth as association oracle runs the same detectors; without
+  // ground truth it is a clear error.
+  const std::string oracle_events = dir / "oracle.jsonl";
+  auto oracle = runCommand(std::string(CHANGEMON_BIN) + " compare --detector visibility --scene " +
+                           shellQuote(scene) + " --association-oracle --events-out " +
+                           shellQuote(oracle_events));
+  ASSERT_EQ(oracle.exit_code, 0) << oracle.output;
+  EXPECT_NE(oracle.output.find("association: the ground truth's objects"), std::string::npos)
+      << oracle.output;
+  EXPECT_NE(oracle.output.find("Class-wise recall"), std::string::npos);
+  for (const ChangeEvent& e : readEventsJsonl(oracle_events)) EXPECT_EQ(e.session_id, "t1");
+  auto no_truth = runCommand(std::string(CHANGEMON_BIN) + " compare --quiet --before " +
+                             shellQuote(scene + "/scan.lcmlog") + " --association-oracle");
+  EXPECT_EQ(no_truth.exit_code, 1);
+  EXPECT_NE(no_truth.output.find("--association-oracle: needs the ground truth"), std::string::npos)
+      << no_truth.output;
 }
 
 // compare scores what the service would report: on the same scan, the events changemond

@@ -2,6 +2,8 @@
 // and --state (the second run continues from the first run's snapshot).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "mapping/io/json_reader.h"
 #include "tests/support/test_util.h"
 
@@ -51,6 +53,34 @@ TEST(MapCli, MapsASimulatedScanScoresItAndContinuesFromState) {
   EXPECT_NE(bad_scoring.output.find("--scoring must be per-pass or whole-scan, not 'x'"),
             std::string::npos)
       << bad_scoring.output;
+
+  // The diagnosis with the ground truth as association oracle: scored like any map, and said so.
+  const auto oracle = runCommand(bin + " map " + log +
+                                 " --format lcmlog --set mapping.n_discard=100 --ground-truth " +
+                                 gt + " --json --association-oracle");
+  ASSERT_EQ(oracle.exit_code, 0) << oracle.output;
+  const YAML::Node o = parseJson(oracle.output);
+  EXPECT_EQ(o["association"].as<std::string>(), "ground_truth_oracle");
+  EXPECT_FALSE(j["association"].IsDefined());
+  EXPECT_EQ(o["objects_evaluated"].as<int>(), j["objects_evaluated"].as<int>());
+  EXPECT_GT(o["instances_confirmed"].as<int>(), 0);
+  const auto oracle_text = runCommand(bin + " map " + log + " --format lcmlog --quiet " +
+                                      "--ground-truth " + gt + " --association-oracle");
+  ASSERT_EQ(oracle_text.exit_code, 0) << oracle_text.output;
+  EXPECT_NE(oracle_text.output.find("association: the ground truth's objects"), std::string::npos)
+      << oracle_text.output;
+  const auto no_truth = runCommand(bin + " map " + log + " --format lcmlog --association-oracle");
+  EXPECT_EQ(no_truth.exit_code, 2);
+  EXPECT_NE(no_truth.output.find("--association-oracle needs --ground-truth"), std::string::npos)
+      << no_truth.output;
+  const auto with_state =
+      runCommand(bin + " map " + log + " --format lcmlog --ground-truth " + gt +
+                 " --association-oracle --state " + dir.path() + "/oracle_state");
+  EXPECT_EQ(with_state.exit_code, 2);
+  EXPECT_NE(with_state.output.find("--association-oracle cannot be combined with --state"),
+            std::string::npos)
+      << with_state.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/oracle_state"));
 
   const std::string state = dir.path() + "/state";
   const auto first = runCommand(bin + " map " + log + " --format lcmlog --state " + state);

@@ -26,7 +26,9 @@
 #include "detection/io/event_json.h"
 #include "mapping/core/frame_decoder.h"
 #include "mapping/integration/labelled_map.h"
+#include "mapping/simulation/association_oracle.h"
 #include "mapping/simulation/ground_truth.h"
+#include "mapping/simulation/instance_metrics.h"
 
 namespace changemon::cli {
 namespace {
@@ -137,7 +139,7 @@ void printScore(const char* title, const GroundTruth& gt, const std::vector<Chan
 int run(int argc, char** argv) {
   std::string before, after, scene, format = "auto", detector, ground_truth, events_out,
                                     knn_events_out, instances_out, monitored_out;
-  bool quiet = false;
+  bool quiet = false, oracle = false;
   ConfigOptions config_options;
   ArgParser args(kProgram,
                  "Integrates scan A, then scan B as fresh observations with change detection "
@@ -165,6 +167,11 @@ int run(int argc, char** argv) {
               "write the instances and their footprints as scan B began, for "
               "`changemon eval` to tell which missed removals the map had an instance for",
               &monitored_out);
+  args.flag("association-oracle",
+            "with ground truth, for diagnosis: associate each segment with the object the ground "
+            "truth says it shows (mapping/simulation/association_oracle.h) instead of by overlap "
+            "with the map; everything else, the detectors too, runs as always",
+            &oracle);
   args.flag("quiet", "no progress on stderr", &quiet);
   config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
@@ -219,6 +226,18 @@ int run(int argc, char** argv) {
         !scene.empty() ? fs::path(scene).filename().string() : fs::path(before).filename().string();
 
     LabelledMap map(config.mapping);
+    if (oracle) {
+      if (ground_truth.empty())
+        throw std::runtime_error(
+            "--association-oracle: needs the ground truth (--ground-truth, "
+            "or --scene with a ground_truth.json)");
+      map.setAssociationOracle(groundTruthAssociationOracle(
+          metricObjects(loadGroundTruth(ground_truth)), config.mapping.resolution));
+      if (!quiet)
+        std::fprintf(stderr,
+                     "association: the ground truth's objects (--association-oracle, "
+                     "diagnosis)\n");
+    }
     DetectionLoop loop(config.detection, &map, which);
     FrameDecoder decoder;
     std::vector<ChangeEvent> vis_events, knn_events;

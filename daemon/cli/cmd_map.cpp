@@ -22,6 +22,7 @@
 #include "mapping/integration/labelled_map.h"
 #include "mapping/io/map_state.h"
 #include "mapping/io/state_store.h"
+#include "mapping/simulation/association_oracle.h"
 #include "mapping/simulation/instance_metrics.h"
 
 namespace changemon {
@@ -103,7 +104,7 @@ void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative
 
 int runMap(int argc, char** argv) {
   std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
-  bool json = false, tentative = false, quiet = false, explain = false;
+  bool json = false, tentative = false, quiet = false, explain = false, oracle = false;
   std::string scoring = "per-pass";
   ConfigOptions config_options;
   ArgParser args("changemon map",
@@ -125,6 +126,11 @@ int runMap(int argc, char** argv) {
             "with --ground-truth: list each object that is not covered by exactly one confirmed "
             "instance (with the tentative instances on it) and each over-merged instance",
             &explain);
+  args.flag("association-oracle",
+            "with --ground-truth, for diagnosis: associate each segment with the object the ground "
+            "truth says it shows (mapping/simulation/association_oracle.h) instead of by overlap "
+            "with the map; everything else runs as always",
+            &oracle);
   args.flag("quiet", "no instance table", &quiet);
   args.option("scoring", "per-pass|whole-scan",
               "with --ground-truth: score each object in the map as it stood at the end of the "
@@ -140,6 +146,15 @@ int runMap(int argc, char** argv) {
   }
   if (json && gt_path.empty()) {
     std::fprintf(stderr, "changemon map: --json needs --ground-truth\n");
+    return 2;
+  }
+  if (oracle && gt_path.empty()) {
+    std::fprintf(stderr, "changemon map: --association-oracle needs --ground-truth\n");
+    return 2;
+  }
+  // A diagnosis map must never become a rig's state: its ids came from the ground truth.
+  if (oracle && !state_dir.empty()) {
+    std::fprintf(stderr, "changemon map: --association-oracle cannot be combined with --state\n");
     return 2;
   }
 
@@ -173,6 +188,8 @@ int runMap(int argc, char** argv) {
     if (!gt_path.empty()) {
       objects = metricObjects(loadGroundTruth(gt_path));
       counter = std::make_unique<ObservedPointCounter>(&objects, config.mapping.resolution);
+      if (oracle)
+        map->setAssociationOracle(groundTruthAssociationOracle(objects, config.mapping.resolution));
     }
 
     // The map's instances for scoring: confirmed or not, with the last session that saw them.
@@ -277,8 +294,13 @@ int runMap(int argc, char** argv) {
       if (explain && !json)
         printExplanation(m, computeInstanceMetrics(objects, unconfirmed, params), registry);
       if (json) {
-        std::printf("%s\n", instanceMetricsJson(m, false, scoring).c_str());
+        std::printf(
+            "%s\n",
+            instanceMetricsJson(m, false, scoring, oracle ? "ground_truth_oracle" : "").c_str());
       } else {
+        if (oracle)
+          std::printf(
+              "association: the ground truth's objects (--association-oracle, diagnosis)\n");
         std::printf(
             "ground truth (%s scoring): %d objects evaluated (>= %.0f observed points), %d "
             "confirmed instances\n  split_free_fraction %.3f (%d split, %d missed)\n"

@@ -38,13 +38,20 @@
 //     cannot-linked pairwise, so two objects seen side by side in one frame never merge later.
 // Every instance the rendering shows on labelled pixels counts the frame as one that showed it
 // (InstanceRegistry::recordInView), for confirmation on consistent evidence.
+//
+// For diagnosis only, an association oracle (setAssociationOracle) replaces steps 1-5: an
+// outside source names the object each segment shows, and the map keeps one instance per name.
+// Everything else (voxel votes, confirmation, the detector) runs as always, so a map built with
+// the ground truth as oracle says how far the association is what limits the map.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <functional>
 #include <istream>
 #include <memory>
 #include <ostream>
+#include <unordered_map>
 #include <vector>
 
 #include "mapping/core/frame.h"
@@ -86,6 +93,12 @@ struct FramePoint {
   int16_t segment = -1;  // index into the frame's segments, -1 unlabelled
 };
 
+// Names the object a monitored segment shows: a key >= 0 (segments with one key are one object,
+// in any frame) or -1 (none: the segment starts an instance of its own). Given the frame, the
+// segment's index in frame.segments and the centres of its voxels in this frame.
+using AssociationOracle = std::function<int64_t(const DecodedFrame& frame, size_t segment,
+                                                const std::vector<Eigen::Vector3d>& voxel_centres)>;
+
 class LabelledMap {
  public:
   explicit LabelledMap(const MappingConfig& config);
@@ -102,6 +115,11 @@ class LabelledMap {
   AlignmentStep alignToMap(DecodedFrame* frame) { return aligner_.align(frame, *tree_); }
   const SessionAligner& aligner() const { return aligner_; }
   SessionAligner& aligner() { return aligner_; }
+  // Diagnosis only (`changemon map|compare --association-oracle`): from the next frame on, each
+  // monitored segment joins the instance of its oracle key (the first segment with a key starts
+  // it), and nothing associates or unites by overlap. Segments of one frame are
+  // cannot-linked as always. The key-to-instance table is not saved with the map.
+  void setAssociationOracle(AssociationOracle oracle) { oracle_ = std::move(oracle); }
 
   LabelledOcTree& tree() { return *tree_; }
   const LabelledOcTree& tree() const { return *tree_; }
@@ -161,6 +179,8 @@ class LabelledMap {
                    IntegrationResult* result);  // step 4b
   void createAndCannotLink(const DecodedFrame& frame, const AssociationRound& round,
                            IntegrationResult* result);  // step 5
+  void associateByOracle(const DecodedFrame& frame, const AssociationRound& round,
+                         IntegrationResult* result);  // instead of 1-5, see setAssociationOracle
   bool withinReach(size_t segment, uint32_t root) const;
   bool seenElsewhere(uint32_t segment, uint32_t root) const;
   int viewHits(uint32_t root, int16_t segment, int* visible) const;
@@ -176,6 +196,8 @@ class LabelledMap {
   SegmentOwnerParams owner_params_;
   RenderedOverlapParams render_params_;
   int64_t frames_ = 0;
+  AssociationOracle oracle_;
+  std::unordered_map<int64_t, uint32_t> oracle_instances_;  // oracle key -> first instance id
 
   // Per-frame scratch, kept to avoid allocations.
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx, (v - cy) / fy

@@ -20,6 +20,10 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   selectSegments(frame, &round);
   voteAlongRays(frame, &round);
   renderInstancesInView(frame, round);
+  if (oracle_) {
+    associateByOracle(frame, round, result);
+    return;
+  }
   claimByVoxels(&round);
   claimByView(&round);
   joinSplitPieces(&round);
@@ -355,6 +359,36 @@ void LabelledMap::createAndCannotLink(const DecodedFrame& frame, const Associati
   }
   for (auto& id : segment_instance_)
     if (id != 0) id = registry_.find(id);
+}
+
+// Instead of steps 1-5 (setAssociationOracle): each segment takes the instance of its key, the
+// first segment of a new key starts one, and step 5 cannot-links the frame's instances. The
+// rendering above still ran, so confirmation on consistent evidence counts as always.
+void LabelledMap::associateByOracle(const DecodedFrame& frame, const AssociationRound& round,
+                                    IntegrationResult* result) {
+  std::vector<Eigen::Vector3d> centres;
+  std::vector<int64_t> keys(segment_instance_.size(), -1);
+  for (uint32_t s : round.order) {
+    centres.clear();
+    for (uint32_t v : segment_voxels_[s]) centres.push_back(registry_.voxelCenter(voxels_[v].key));
+    keys[s] = oracle_(frame, s, centres);
+    if (keys[s] < 0) continue;
+    auto it = oracle_instances_.find(keys[s]);
+    // An instance the map forgot (a stale tentative one) no longer stands for its key.
+    if (it != oracle_instances_.end() && registry_.instance(registry_.find(it->second)))
+      segment_instance_[s] = registry_.find(it->second);
+  }
+  // New keys: the first segment with the key starts the instance, the others of the frame (a
+  // split mask) join it.
+  for (uint32_t s : round.order) {
+    if (segment_instance_[s] != 0 || keys[s] < 0) continue;
+    const uint32_t id = registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);
+    ++result->new_instances;
+    oracle_instances_[keys[s]] = id;
+    for (uint32_t t : round.order)
+      if (keys[t] == keys[s] && segment_instance_[t] == 0) segment_instance_[t] = id;
+  }
+  createAndCannotLink(frame, round, result);
 }
 
 }  // namespace changemon

@@ -380,10 +380,12 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
   return m;
 }
 
-std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std::string& scoring) {
+std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std::string& scoring,
+                                const std::string& association) {
   JsonWriter w(pretty);
   w.beginObject();
   if (!scoring.empty()) w.field("scoring", scoring);
+  if (!association.empty()) w.field("association", association);
   w.field("split_free_fraction", m.split_free_fraction);
   w.field("over_merge_fraction", m.over_merge_fraction);
   w.field("purity_median", m.purity_median);

@@ -153,9 +153,11 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
                                               const InstanceMetricsParams& params);
 
 // One JSON object with the keys split_free_fraction, over_merge_fraction, purity_median,
-// instances_confirmed, objects_evaluated (plus the counts behind them, and `scoring` when given:
-// how the scan was scored, "per-pass" or "whole-scan").
+// instances_confirmed, objects_evaluated (plus the counts behind them, `scoring` when given:
+// how the scan was scored, "per-pass" or "whole-scan", and `association` when given: what
+// associated the segments, "ground_truth_oracle" for a diagnosis run).
 std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty = false,
-                                const std::string& scoring = "");
+                                const std::string& scoring = "",
+                                const std::string& association = "");
 
 }  // namespace changemon
