@@ -7,6 +7,7 @@
 #include "mapping/integration/labelled_map.h"
 #include "mapping/simulation/association_oracle.h"
 #include "tests/support/box_frames.h"
+#include "tests/support/registry_queries.h"
 
 namespace changemon {
 namespace {
@@ -15,14 +16,8 @@ using test::Box;
 using test::everyPixelConfig;
 using test::frontView;
 using test::renderBoxes;
+using test::rootsOfCategory;
 using test::tableBox;
-
-std::vector<uint32_t> rootsOfCategory(const InstanceRegistry& reg, const std::string& cat) {
-  std::vector<uint32_t> out;
-  for (const auto& [id, r] : reg.records())
-    if (reg.category(r.class_id).name == cat) out.push_back(id);
-  return out;
-}
 
 DecodedFrame frameOf(const std::vector<Box>& boxes, int i) {
   return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);

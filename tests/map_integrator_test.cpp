@@ -6,6 +6,7 @@
 #include "mapping/integration/labelled_map.h"
 #include "mapping/io/json_reader.h"
 #include "tests/support/box_frames.h"
+#include "tests/support/registry_queries.h"
 
 namespace changemon {
 namespace {
@@ -14,6 +15,7 @@ using test::Box;
 using test::everyPixelConfig;
 using test::frontView;
 using test::renderBoxes;
+using test::rootsOfCategory;
 using test::tableBox;
 
 // Share of an instance's voxels whose centres lie inside the box grown by one voxel.
@@ -27,13 +29,6 @@ double purity(const InstanceRegistry& reg, uint32_t id, const Box& b) {
     if ((c.array() >= b.min.array() - g).all() && (c.array() <= b.max.array() + g).all()) ++inside;
   }
   return double(inside) / double(r->footprint.size());
-}
-
-std::vector<uint32_t> rootsOfCategory(const InstanceRegistry& reg, const std::string& cat) {
-  std::vector<uint32_t> out;
-  for (const auto& [id, r] : reg.records())
-    if (reg.category(r.class_id).name == cat) out.push_back(id);
-  return out;
 }
 
 TEST(LabelledMap, TouchingSameClassBooksInOneFrameStayTwoInstances) {
