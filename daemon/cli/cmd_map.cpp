@@ -1,9 +1,10 @@
 // `changemon map SCAN --format arkit|frames|lcmlog [--state DIR] [--config FILE] [--set k=v]
-//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan]]`: integrates a scan
-// offline into the labelled map, prints the instance table and the integration time per frame,
-// optionally continues from and saves to a state directory, and with ground truth prints how
-// well the instances match the objects (split-free fraction, over-merge fraction, median
-// purity; see instance_metrics.h).
+//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan] [--association-oracle]]`:
+// integrates a scan offline into the labelled map, prints the instance table and the integration
+// time per frame, optionally continues from and saves to a state directory, and with ground truth
+// prints how well the instances match the objects (split-free fraction, over-merge fraction,
+// median purity; see instance_metrics.h), with --association-oracle for a map associated by the
+// ground truth (a diagnosis, association_oracle.h).
 
 #include <algorithm>
 #include <cmath>
