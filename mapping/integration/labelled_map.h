@@ -118,7 +118,8 @@ class LabelledMap {
   // Diagnosis only (`changemon map|compare --association-oracle`): from the next frame on, each
   // monitored segment joins the instance of its oracle key (the first segment with a key starts
   // it), and nothing associates or unites by overlap. Segments of one frame are
-  // cannot-linked as always. The key-to-instance table is not saved with the map.
+  // cannot-linked as always. A part split off later (splitInstance) stands for no key: its
+  // key's segments keep joining the first instance. The key-to-instance table is not saved.
   void setAssociationOracle(AssociationOracle oracle) { oracle_ = std::move(oracle); }
 
   LabelledOcTree& tree() { return *tree_; }
