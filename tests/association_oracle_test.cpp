@@ -39,16 +39,15 @@ TEST(AssociationOracle, PiecesTheOracleNamesOneObjectAreOneInstanceWithoutAUnion
         EXPECT_FALSE(centres.empty());
         return int64_t(7);
       });
-  int merges = 0, created = 0;
+  int created = 0;
   for (int i = 0; i < 3; ++i)
     created += map.integrate(frameOf({tableBox(), left}, i)).new_instances;
   for (int i = 3; i < 6; ++i)
     created += map.integrate(frameOf({tableBox(), right}, i)).new_instances;
   const IntegrationResult r = map.integrate(frameOf({tableBox(), whole}, 6));
-  merges += r.merges;
   EXPECT_EQ(calls, 7);  // monitored segments only: the table is stuff
-  EXPECT_EQ(created, 1);
-  EXPECT_EQ(merges, 0);
+  EXPECT_EQ(created + r.new_instances, 1);
+  EXPECT_EQ(r.merges, 0);
   const auto kb = rootsOfCategory(map.registry(), "keyboard");
   ASSERT_EQ(kb.size(), 1u);
   EXPECT_EQ(map.registry().instance(kb[0])->frames_seen, 7);
@@ -74,8 +73,7 @@ TEST(AssociationOracle, AnObjectTheOracleNamesAnewIsANewInstanceWhereverItLies) 
   const uint32_t first = std::min(cups[0], cups[1]), second = std::max(cups[0], cups[1]);
   EXPECT_EQ(map.registry().instance(first)->frames_seen, 4);
   EXPECT_EQ(map.registry().instance(second)->frames_seen, 4);
-  // Voxel votes still decide the labels: the second name's four frames take over voxels the
-  // first held (its label's weight falls to zero, then the new one is stored).
+  // Voxel votes still decide the labels, so the second instance holds voxels of its own.
   EXPECT_GT(map.registry().instance(second)->footprint.size(), 0u);
 }
 

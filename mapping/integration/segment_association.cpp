@@ -374,9 +374,10 @@ void LabelledMap::associateByOracle(const DecodedFrame& frame, const Association
     keys[s] = oracle_(frame, s, centres);
     if (keys[s] < 0) continue;
     auto it = oracle_instances_.find(keys[s]);
+    if (it == oracle_instances_.end()) continue;
     // An instance the map forgot (a stale tentative one) no longer stands for its key.
-    if (it != oracle_instances_.end() && registry_.instance(registry_.find(it->second)))
-      segment_instance_[s] = registry_.find(it->second);
+    const uint32_t root = registry_.find(it->second);
+    if (registry_.instance(root)) segment_instance_[s] = root;
   }
   // New keys: the first segment with the key starts the instance, the others of the frame (a
   // split mask) join it.
