@@ -67,6 +67,43 @@ TEST(InstanceUnionFind, CannotSetsFollowMergesAndStayOverRoots) {
   EXPECT_FALSE(uf.addCannotLink(b, c));
 }
 
+TEST(InstanceUnionFind, DroppedGroupLeavesEveryCannotSet) {
+  // a is gone (a discarded tentative instance): no set names it any more, and the links
+  // between the others stay.
+  InstanceUnionFind uf;
+  const uint32_t a = uf.makeSet(), b = uf.makeSet(), c = uf.makeSet();
+  ASSERT_TRUE(uf.addCannotLink(a, b));
+  ASSERT_TRUE(uf.addCannotLink(a, c));
+  ASSERT_TRUE(uf.addCannotLink(b, c));
+  EXPECT_EQ(uf.dropCannotLinks(a), 2u);
+  EXPECT_TRUE(uf.cannotSet(a).empty());
+  EXPECT_EQ(uf.cannotSet(b), std::vector<uint32_t>({c}));
+  EXPECT_EQ(uf.cannotSet(c), std::vector<uint32_t>({b}));
+  EXPECT_FALSE(uf.cannotLink(b, a));
+  EXPECT_EQ(uf.unite(b, c, 1), 0u);
+  EXPECT_EQ(uf.dropCannotLinks(a), 0u);  // nothing left to drop
+}
+
+TEST(InstanceUnionFind, DroppingAMergedGroupByAnyMemberDropsTheRootsLinks) {
+  // x is cannot-linked with c; c is absorbed into b. Dropping c's group (through c, no longer
+  // a root) must take x's link to b with it, and a set emptied that way is gone from the
+  // saved form too.
+  InstanceUnionFind uf;
+  const uint32_t b = uf.makeSet(), c = uf.makeSet(), x = uf.makeSet();
+  ASSERT_TRUE(uf.addCannotLink(x, c));
+  ASSERT_EQ(uf.unite(c, b, 1), b);
+  EXPECT_EQ(uf.dropCannotLinks(c), 1u);
+  EXPECT_TRUE(uf.cannotSet(x).empty());
+  EXPECT_TRUE(uf.cannotSet(b).empty());
+  std::stringstream dropped, fresh;
+  uf.writeTo(dropped);
+  InstanceUnionFind never_linked;
+  for (int i = 0; i < 3; ++i) never_linked.makeSet();
+  ASSERT_EQ(never_linked.unite(c, b, 1), b);
+  never_linked.writeTo(fresh);
+  EXPECT_EQ(dropped.str(), fresh.str());
+}
+
 TEST(InstanceUnionFind, RoundTripKeepsGroupsLinksHistoryAndNextId) {
   InstanceUnionFind uf;
   for (int i = 0; i < 6; ++i) uf.makeSet();

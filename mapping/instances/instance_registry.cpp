@@ -193,6 +193,7 @@ size_t InstanceRegistry::discardStaleTentative(int64_t frame_index, int64_t max_
       continue;
     }
     for (const auto& key : r.footprint) voxel_owner_.erase(packKey(key));
+    uf_.dropCannotLinks(it->first);
     index_stale_.push_back(it->first);
     it = records_.erase(it);
     ++discarded;
@@ -458,6 +459,10 @@ InstanceRegistry InstanceRegistry::readFrom(std::istream& is) {
     reg.index_stale_.push_back(r.id);
     reg.records_[r.id] = std::move(r);
   }
+  // A state saved before discards dropped their cannot-links still holds links to discarded
+  // instances (roots without a record): they name nothing that can be met again.
+  for (uint32_t id = 1; id < reg.uf_.nextId(); ++id)
+    if (reg.uf_.isRoot(id) && !reg.records_.count(id)) reg.uf_.dropCannotLinks(id);
   return reg;
 }
 

@@ -63,6 +63,21 @@ bool InstanceUnionFind::addCannotLink(uint32_t a, uint32_t b) {
   return true;
 }
 
+size_t InstanceUnionFind::dropCannotLinks(uint32_t id) {
+  auto it = cannot_.find(root(id));
+  if (it == cannot_.end()) return 0;
+  const uint32_t gone = it->first;
+  const std::vector<uint32_t> others = std::move(it->second);
+  cannot_.erase(it);
+  for (uint32_t other : others) {
+    auto o = cannot_.find(other);
+    if (o == cannot_.end()) continue;
+    eraseSorted(o->second, gone);
+    if (o->second.empty()) cannot_.erase(o);
+  }
+  return others.size();
+}
+
 uint32_t InstanceUnionFind::unite(uint32_t a, uint32_t b, int64_t utime) {
   const uint32_t ra = find(a), rb = find(b);
   if (ra == 0 || rb == 0) return 0;

@@ -38,6 +38,11 @@ class InstanceUnionFind {
   // group (the link is then meaningless and not recorded).
   bool addCannotLink(uint32_t a, uint32_t b);
   bool cannotLink(uint32_t a, uint32_t b) const;  // are the groups of a and b cannot-linked?
+  // The group of id is gone for good (a discarded tentative instance): its cannot-links are
+  // dropped from both sides, so the sets hold only groups that can still be met. Without this
+  // every fragment ever cannot-linked stays in its neighbours' sets, and over weeks the sets
+  // (and the saved state) grow with the frames, not with the map. Returns the links dropped.
+  size_t dropCannotLinks(uint32_t id);
   // Merges the groups of a and b unless they are cannot-linked; returns the root afterwards,
   // or 0 when refused. Merging a group with itself returns its root and records nothing.
   uint32_t unite(uint32_t a, uint32_t b, int64_t utime);
