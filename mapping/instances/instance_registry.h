@@ -167,8 +167,9 @@ class InstanceRegistry {
                          int64_t utime, const std::string& session);
   PointReservoir* sampleOf(uint32_t id);
   // Forgets tentative instances no frame has seen for more than max_idle_frames integrated
-  // frames (spurious detections, fragments that never grew): their records and voxels go, so
-  // a long-running map does not accumulate them. Ids are not reused. Returns how many went.
+  // frames (spurious detections, fragments that never grew): their records, voxels and
+  // cannot-links go, so a long-running map does not accumulate them. Ids are not reused.
+  // Returns how many went.
   size_t discardStaleTentative(int64_t frame_index, int64_t max_idle_frames);
   // For the detection loop's decisions, and LabelledMap's fresh-space confirmation.
   void setState(uint32_t id, InstanceState state);
@@ -199,7 +200,8 @@ class InstanceRegistry {
 
   // Serialization of everything but the octree (categories, union-find with cannot-links and
   // merge history and next id, records with footprints and samples). readFrom throws
-  // std::runtime_error naming the broken part.
+  // std::runtime_error naming the broken part; it drops the cannot-links of discarded
+  // instances that a state saved before discards dropped them still holds.
   void writeTo(std::ostream& os) const;
   static InstanceRegistry readFrom(std::istream& is);
 
