@@ -5,9 +5,9 @@
 //
 // A segment shows the object of its category, in the scene in the frame's pass and at its place
 // in that pass (a moved object is two objects, metricObjects), whose box grown by half a voxel
-// holds most of the segment's voxel centres; ties go to the object listed first. A segment with
-// no centre in such a box names no object (-1: it starts an instance of its own, as a spurious
-// detection does).
+// holds more of the segment's voxel centres than any other's; ties go to the object listed
+// first. A segment with no centre in such a box names no object (-1: it starts an instance of
+// its own, as a spurious detection does).
 
 #include <vector>
 
