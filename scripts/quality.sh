@@ -13,20 +13,25 @@
 #   scripts/quality.sh detect SET [--set K=V ...]
 #                                               `changemon compare --detector both` per scene,
 #                                               then `changemon eval` of each detector's events
+#   scripts/quality.sh total OUT [--set K=V ...] the five sets' tally that association rules are
+#                                               judged by: per set (OUT/bench's default-noise and
+#                                               heavy-noise scenes, OUT/val, OUT/val2, OUT/clean)
+#                                               the objects not covered by exactly one confirmed
+#                                               instance plus the over-merged instances, and the sum
 #   (any further options go to changemon map or compare, e.g. --association-oracle)
 #
 # CHANGEMON (default build/daemon/changemon) picks the binary; WORK (default a temporary
-# directory) keeps the per-scene outputs of map and detect.
+# directory) keeps the per-scene outputs of map, detect and total.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
-if [ "$cmd" = map ] || [ "$cmd" = detect ]; then
+if [ "$cmd" = map ] || [ "$cmd" = detect ] || [ "$cmd" = total ]; then
   work="${WORK:-$(mktemp -d)}"
   mkdir -p "$work"
   trap 'echo "quality: outputs in $work" >&2' EXIT
@@ -109,6 +114,43 @@ case "$cmd" in
         "\(.removed_observed_monitored_detected)/\(.removed_observed_monitored) " +
         "\(.recall_removed_observed_monitored | r))"' "$work/$det.eval.json"
     done
+    ;;
+  total)
+    rm -rf "$work/total"
+    set_scenes() {  # the scene directories of one of the five sets
+      case "$1" in
+        default | heavy) scenes "$target/bench" | grep -- "-$1\$" ;;
+        *) scenes "$target/$1" ;;
+      esac
+    }
+    for set in default heavy val val2 clean; do
+      if [ -z "$(set_scenes "$set" 2>/dev/null || true)" ]; then
+        echo "quality: no $set scenes under $target (write them with: scripts/quality.sh sets $target)" >&2
+        exit 1
+      fi
+    done
+    for set in default heavy val val2 clean; do
+      mkdir -p "$work/total/$set"
+      for d in $(set_scenes "$set"); do
+        "$cm" map "$d/scan.lcmlog" --format lcmlog --ground-truth "$d/ground_truth.json" --json \
+          --quiet "$@" >"$work/total/$set/$(basename "$d").json" &
+        # Two scenes at a time (the machines here have two cores).
+        while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n; done
+      done
+    done
+    while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n; done  # each job's status, under set -e
+    sum=0
+    for set in default heavy val val2 clean; do
+      files=("$work/total/$set"/*.json)
+      n="$(jq -s 'map(.objects_split + .objects_missed + .instances_over_merged) | add' "${files[@]}")"
+      jq -s -r --arg set "$set" --arg n "$n" '
+        "\($set): \($n)  (\(map(.objects_split) | add) split, \(map(.objects_missed) | add) " +
+        "missed, \(map(.instances_over_merged) | add) over-merged; " +
+        "\(map(.objects_evaluated) | add) objects, \(map(.instances_confirmed) | add) instances)"' \
+        "${files[@]}"
+      sum=$((sum + n))
+    done
+    echo "total $sum"
     ;;
   *)
     echo "quality: unknown command $cmd" >&2
