@@ -82,6 +82,41 @@ TEST(MapCli, MapsASimulatedScanScoresItAndContinuesFromState) {
       << with_state.output;
   EXPECT_FALSE(std::filesystem::exists(dir.path() + "/oracle_state"));
 
+  // The audit judges the map's own association and leaves the map as it is: same scores, and
+  // every associated segment in exactly one count.
+  const auto audit = runCommand(bin + " map " + log +
+                                " --format lcmlog --set mapping.n_discard=100 --ground-truth " +
+                                gt + " --json --association-audit");
+  ASSERT_EQ(audit.exit_code, 0) << audit.output;
+  const YAML::Node a = parseJson(audit.output);
+  EXPECT_EQ(a["split_free_fraction"].as<double>(), j["split_free_fraction"].as<double>());
+  EXPECT_EQ(a["instances_confirmed"].as<int>(), j["instances_confirmed"].as<int>());
+  const YAML::Node counts = a["association_audit"];
+  ASSERT_TRUE(counts.IsMap()) << audit.output;
+  int64_t segments = 0;
+  for (const auto& kv : counts) segments += kv.second.as<int64_t>();
+  EXPECT_GT(counts["joined_own"].as<int64_t>(), 0);
+  EXPECT_GT(counts["new_none_in_view"].as<int64_t>(), 0);
+  EXPECT_GT(segments, counts["joined_own"].as<int64_t>());
+  EXPECT_FALSE(j["association_audit"].IsDefined());
+  const auto audit_text = runCommand(bin + " map " + log + " --format lcmlog --quiet " +
+                                     "--ground-truth " + gt + " --association-audit");
+  ASSERT_EQ(audit_text.exit_code, 0) << audit_text.output;
+  EXPECT_NE(audit_text.output.find("association audit"), std::string::npos) << audit_text.output;
+  const auto audit_no_truth =
+      runCommand(bin + " map " + log + " --format lcmlog --association-audit");
+  EXPECT_EQ(audit_no_truth.exit_code, 2);
+  EXPECT_NE(audit_no_truth.output.find("--association-audit needs --ground-truth"),
+            std::string::npos)
+      << audit_no_truth.output;
+  const auto audit_and_oracle =
+      runCommand(bin + " map " + log + " --format lcmlog --ground-truth " + gt +
+                 " --association-audit --association-oracle");
+  EXPECT_EQ(audit_and_oracle.exit_code, 2);
+  EXPECT_NE(audit_and_oracle.output.find("cannot be combined with --association-oracle"),
+            std::string::npos)
+      << audit_and_oracle.output;
+
   const std::string state = dir.path() + "/state";
   const auto first = runCommand(bin + " map " + log + " --format lcmlog --state " + state);
   ASSERT_EQ(first.exit_code, 0) << first.output;

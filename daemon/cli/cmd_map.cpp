@@ -103,9 +103,46 @@ void printExplanation(const InstanceMetrics& m, const InstanceMetrics& tentative
   }
 }
 
+void writeAuditJson(JsonWriter& w, const AssociationAudit& a) {
+  w.key("association_audit").beginObject();
+  w.field("unnamed", a.unnamed);
+  w.field("joined_own", a.joined_own);
+  w.field("joined_other_own_in_view", a.joined_other_own_in_view);
+  w.field("joined_other_none_in_view", a.joined_other_none_in_view);
+  w.field("new_none_in_view", a.new_none_in_view);
+  w.field("new_own_taken_by_same", a.new_own_taken_by_same);
+  w.field("new_own_taken_by_other", a.new_own_taken_by_other);
+  w.field("new_own_vetoed", a.new_own_vetoed);
+  w.field("new_own_unmatched", a.new_own_unmatched);
+  w.endObject();
+}
+
+void printAudit(const AssociationAudit& a) {
+  const int64_t joined = a.joined_own + a.joined_other_own_in_view + a.joined_other_none_in_view;
+  const int64_t own_in_view =
+      a.new_own_taken_by_same + a.new_own_taken_by_other + a.new_own_vetoed + a.new_own_unmatched;
+  std::printf(
+      "association audit (segments, judged by the ground truth's objects):\n"
+      "  %lld joined an instance: %lld their object's, %lld another while theirs was in view, "
+      "%lld another\n"
+      "  %lld started one: %lld with none of their object in view; %lld with it in view (taken "
+      "by a segment of the same object %lld, of another object %lld; vetoed %lld; unmatched "
+      "%lld)\n"
+      "  %lld showed no object of the ground truth\n",
+      static_cast<long long>(joined), static_cast<long long>(a.joined_own),
+      static_cast<long long>(a.joined_other_own_in_view),
+      static_cast<long long>(a.joined_other_none_in_view),
+      static_cast<long long>(a.new_none_in_view + own_in_view),
+      static_cast<long long>(a.new_none_in_view), static_cast<long long>(own_in_view),
+      static_cast<long long>(a.new_own_taken_by_same),
+      static_cast<long long>(a.new_own_taken_by_other), static_cast<long long>(a.new_own_vetoed),
+      static_cast<long long>(a.new_own_unmatched), static_cast<long long>(a.unnamed));
+}
+
 int runMap(int argc, char** argv) {
   std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
-  bool json = false, tentative = false, quiet = false, explain = false, oracle = false;
+  bool json = false, tentative = false, quiet = false, explain = false, oracle = false,
+       audit = false;
   std::string scoring = "per-pass";
   ConfigOptions config_options;
   ArgParser args("changemon map",
@@ -132,6 +169,11 @@ int runMap(int argc, char** argv) {
             "truth says it shows (mapping/simulation/association_oracle.h) instead of by overlap "
             "with the map; everything else runs as always",
             &oracle);
+  args.flag("association-audit",
+            "with --ground-truth, for diagnosis: count what the association does with each "
+            "segment, judged by the object the ground truth says it shows (joined its object's "
+            "instance, another, or started one, and why); the map is unchanged",
+            &audit);
   args.flag("quiet", "no instance table", &quiet);
   args.option("scoring", "per-pass|whole-scan",
               "with --ground-truth: score each object in the map as it stood at the end of the "
@@ -151,6 +193,16 @@ int runMap(int argc, char** argv) {
   }
   if (oracle && gt_path.empty()) {
     std::fprintf(stderr, "changemon map: --association-oracle needs --ground-truth\n");
+    return 2;
+  }
+  if (audit && gt_path.empty()) {
+    std::fprintf(stderr, "changemon map: --association-audit needs --ground-truth\n");
+    return 2;
+  }
+  if (audit && oracle) {
+    std::fprintf(stderr,
+                 "changemon map: --association-audit judges the map's own association; it "
+                 "cannot be combined with --association-oracle\n");
     return 2;
   }
   // A diagnosis map must never become a rig's state: its ids came from the ground truth.
@@ -191,6 +243,8 @@ int runMap(int argc, char** argv) {
       counter = std::make_unique<ObservedPointCounter>(&objects, config.mapping.resolution);
       if (oracle)
         map->setAssociationOracle(groundTruthAssociationOracle(objects, config.mapping.resolution));
+      if (audit)
+        map->setAssociationAudit(groundTruthAssociationOracle(objects, config.mapping.resolution));
     }
 
     // The map's instances for scoring: confirmed or not, with the last session that saw them.
@@ -295,9 +349,12 @@ int runMap(int argc, char** argv) {
       if (explain && !json)
         printExplanation(m, computeInstanceMetrics(objects, unconfirmed, params), registry);
       if (json) {
-        std::printf(
-            "%s\n",
-            instanceMetricsJson(m, false, scoring, oracle ? "ground_truth_oracle" : "").c_str());
+        std::printf("%s\n",
+                    instanceMetricsJson(m, false, scoring, oracle ? "ground_truth_oracle" : "",
+                                        [&](JsonWriter& w) {
+                                          if (audit) writeAuditJson(w, map->associationAudit());
+                                        })
+                        .c_str());
       } else {
         if (oracle)
           std::printf(
@@ -309,6 +366,7 @@ int runMap(int argc, char** argv) {
             scoring.c_str(), m.objects_evaluated, params.min_observed_points, m.instances_confirmed,
             m.split_free_fraction, m.objects_split, m.objects_missed, m.over_merge_fraction,
             m.instances_over_merged, m.purity_median);
+        if (audit) printAudit(map->associationAudit());
       }
     }
 

@@ -43,6 +43,10 @@
 // outside source names the object each segment shows, and the map keeps one instance per name.
 // Everything else (voxel votes, confirmation, the detector) runs as always, so a map built with
 // the ground truth as oracle says how far the association is what limits the map.
+// Also for diagnosis, an association audit (setAssociationAudit) leaves steps 1-5 as they are
+// and judges each segment's outcome by such names before step 5 (AssociationAudit). This is
+// the tracking view of the map: which claims were right or wrong, and why each new instance
+// was started while its object already had one.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -99,6 +103,24 @@ struct FramePoint {
 using AssociationOracle = std::function<int64_t(const DecodedFrame& frame, size_t segment,
                                                 const std::vector<Eigen::Vector3d>& voxel_centres)>;
 
+// What the association of steps 1-4b did with each monitored segment, judged by an oracle's
+// names (setAssociationAudit). A segment's object is the name of its voxels; an instance is
+// named by its footprint, and is "its object's instance" when that name is the segment's.
+// Only instances the frame shows on labelled pixels (rendered_overlap.h) count as in view.
+// Each segment the association takes up (round.order) falls in exactly one count.
+struct AssociationAudit {
+  int64_t unnamed = 0;                    // the names give the segment no object
+  int64_t joined_own = 0;                 // joined its object's instance (or piece of a split mask)
+  int64_t joined_other_own_in_view = 0;   // joined another instance while its own was in view
+  int64_t joined_other_none_in_view = 0;  // joined another instance; none of its object in view
+  int64_t new_none_in_view = 0;           // starts an instance; none of its object in view
+  // Starts an instance while its object's instance is in view, because:
+  int64_t new_own_taken_by_same = 0;   // a segment of the same object took it (a split mask)
+  int64_t new_own_taken_by_other = 0;  // a segment of another object took it
+  int64_t new_own_vetoed = 0;          // its vote for it met the rendered veto
+  int64_t new_own_unmatched = 0;       // its votes and its view fell short of every step
+};
+
 class LabelledMap {
  public:
   explicit LabelledMap(const MappingConfig& config);
@@ -121,6 +143,11 @@ class LabelledMap {
   // cannot-linked as always. A part split off later (splitInstance) stands for no key: its
   // key's segments keep joining the first instance. The key-to-instance table is not saved.
   void setAssociationOracle(AssociationOracle oracle) { oracle_ = std::move(oracle); }
+  // Diagnosis only (`changemon map --association-audit`): from the next frame on, counts what
+  // the association does with each monitored segment against `names` (AssociationAudit). The
+  // map itself is unchanged. Not with an oracle: its association is right by definition.
+  void setAssociationAudit(AssociationOracle names) { audit_names_ = std::move(names); }
+  const AssociationAudit& associationAudit() const { return audit_; }
 
   LabelledOcTree& tree() { return *tree_; }
   const LabelledOcTree& tree() const { return *tree_; }
@@ -182,6 +209,7 @@ class LabelledMap {
                            IntegrationResult* result);  // step 5
   void associateByOracle(const DecodedFrame& frame, const AssociationRound& round,
                          IntegrationResult* result);  // instead of 1-5, see setAssociationOracle
+  void auditAssociation(const DecodedFrame& frame, const AssociationRound& round);  // see above
   bool withinReach(size_t segment, uint32_t root) const;
   bool seenElsewhere(uint32_t segment, uint32_t root) const;
   int viewHits(uint32_t root, int16_t segment, int* visible) const;
@@ -199,6 +227,8 @@ class LabelledMap {
   int64_t frames_ = 0;
   AssociationOracle oracle_;
   std::unordered_map<int64_t, uint32_t> oracle_instances_;  // oracle key -> first instance id
+  AssociationOracle audit_names_;
+  AssociationAudit audit_;
 
   // Per-frame scratch, kept to avoid allocations.
   std::vector<float> ray_x_, ray_y_;  // (u - cx) / fx, (v - cy) / fy

@@ -29,6 +29,7 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
   joinSplitPieces(&round);
   uniteBridged(frame, &round, result);
   uniteByView(frame, &round, result);
+  if (audit_names_) auditAssociation(frame, round);
   createAndCannotLink(frame, round, result);
 }
 

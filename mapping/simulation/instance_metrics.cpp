@@ -381,7 +381,8 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
 }
 
 std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std::string& scoring,
-                                const std::string& association) {
+                                const std::string& association,
+                                const std::function<void(JsonWriter&)>& extra) {
   JsonWriter w(pretty);
   w.beginObject();
   if (!scoring.empty()) w.field("scoring", scoring);
@@ -397,6 +398,7 @@ std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty, const std
   // Every scored instance's purity (ascending), so scores of several scenes pool exactly: the
   // median of per-scene medians is not the median over all instances.
   w.key("purities").array(m.purities);
+  if (extra) extra(w);
   w.endObject();
   return w.str();
 }

@@ -30,11 +30,13 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "mapping/io/json_writer.h"
 #include "mapping/simulation/ground_truth.h"
 
 namespace changemon {
@@ -155,9 +157,11 @@ InstanceMetrics computeSessionInstanceMetrics(const std::vector<MetricObject>& o
 // One JSON object with the keys split_free_fraction, over_merge_fraction, purity_median,
 // instances_confirmed, objects_evaluated (plus the counts behind them, `scoring` when given:
 // how the scan was scored, "per-pass" or "whole-scan", and `association` when given: what
-// associated the segments, "ground_truth_oracle" for a diagnosis run).
+// associated the segments, "ground_truth_oracle" for a diagnosis run). `extra`, when given,
+// writes further fields into the object.
 std::string instanceMetricsJson(const InstanceMetrics& m, bool pretty = false,
                                 const std::string& scoring = "",
-                                const std::string& association = "");
+                                const std::string& association = "",
+                                const std::function<void(JsonWriter&)>& extra = {});
 
 }  // namespace changemon
