@@ -11,14 +11,9 @@ namespace {
 
 using test::Box;
 using test::everyPixelConfig;
-using test::frontView;
-using test::renderBoxes;
+using test::frontFrame;
 using test::rootsOfCategory;
 using test::tableBox;
-
-DecodedFrame frameOf(const std::vector<Box>& boxes, int i) {
-  return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
-}
 
 // Names by where most of the voxels lie: object 1 left of y = split_y, object 2 right of it.
 AssociationOracle namesBySide(double split_y) {
@@ -39,7 +34,7 @@ TEST(AssociationAudit, AnObjectSeenAgainJoinsItsOwnInstanceAfterStartingIt) {
   const Box cup{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
   LabelledMap map(everyPixelConfig());
   map.setAssociationAudit(namesBySide(1.0));
-  for (int i = 0; i < 3; ++i) map.integrate(frameOf({tableBox(), cup}, i));
+  for (int i = 0; i < 3; ++i) map.integrate(frontFrame({tableBox(), cup}, i));
   const AssociationAudit& a = map.associationAudit();
   EXPECT_EQ(a.new_none_in_view, 1);
   EXPECT_EQ(a.joined_own, 2);
@@ -51,7 +46,7 @@ TEST(AssociationAudit, ASegmentTheNamesDoNotKnowIsUnnamed) {
   LabelledMap map(everyPixelConfig());
   map.setAssociationAudit(
       [](const DecodedFrame&, size_t, const std::vector<Eigen::Vector3d>&) { return int64_t(-1); });
-  for (int i = 0; i < 2; ++i) map.integrate(frameOf({tableBox(), cup}, i));
+  for (int i = 0; i < 2; ++i) map.integrate(frontFrame({tableBox(), cup}, i));
   EXPECT_EQ(map.associationAudit().unnamed, 2);
   EXPECT_EQ(total(map.associationAudit()), 2);
 }
@@ -66,8 +61,8 @@ TEST(AssociationAudit, TwoBooksFirstSeenAsOneMaskPutTheSmallerOnTheLargersInstan
   const Box smaller{Eigen::Vector3d(0, 0.05, 0.7), Eigen::Vector3d(0.05, 0.1, 0.95), "book"};
   LabelledMap map(everyPixelConfig());
   map.setAssociationAudit(namesBySide(0.05));
-  for (int i = 0; i < 3; ++i) map.integrate(frameOf({tableBox(), both}, i));
-  const IntegrationResult r = map.integrate(frameOf({tableBox(), larger, smaller}, 3));
+  for (int i = 0; i < 3; ++i) map.integrate(frontFrame({tableBox(), both}, i));
+  const IntegrationResult r = map.integrate(frontFrame({tableBox(), larger, smaller}, 3));
   EXPECT_EQ(r.new_instances, 0);
   const AssociationAudit& a = map.associationAudit();
   EXPECT_EQ(a.new_none_in_view, 1);
@@ -88,8 +83,8 @@ TEST(AssociationAudit, APieceOfASplitMaskBeyondTheKnownPartStartsAnInstanceTaken
   LabelledMap audited(everyPixelConfig()), plain(everyPixelConfig());
   audited.setAssociationAudit(one_keyboard);
   for (LabelledMap* map : {&audited, &plain}) {
-    for (int i = 0; i < 3; ++i) map->integrate(frameOf({tableBox(), left}, i));
-    map->integrate(frameOf({tableBox(), left, right}, 3));
+    for (int i = 0; i < 3; ++i) map->integrate(frontFrame({tableBox(), left}, i));
+    map->integrate(frontFrame({tableBox(), left, right}, 3));
   }
   const AssociationAudit& a = audited.associationAudit();
   EXPECT_EQ(a.new_none_in_view, 1);
@@ -120,8 +115,8 @@ TEST(AssociationAudit, AnObjectsNewPartBesideItsInstanceInViewIsUnmatched) {
   LabelledMap map(everyPixelConfig());
   map.setAssociationAudit(
       [](const DecodedFrame&, size_t, const std::vector<Eigen::Vector3d>&) { return int64_t(7); });
-  for (int i = 0; i < 3; ++i) map.integrate(frameOf({tableBox(), left}, i));
-  EXPECT_EQ(map.integrate(frameOf({tableBox(), missed, right}, 3)).new_instances, 1);
+  for (int i = 0; i < 3; ++i) map.integrate(frontFrame({tableBox(), left}, i));
+  EXPECT_EQ(map.integrate(frontFrame({tableBox(), missed, right}, 3)).new_instances, 1);
   const AssociationAudit& a = map.associationAudit();
   EXPECT_EQ(a.new_none_in_view, 1);
   EXPECT_EQ(a.joined_own, 2);

@@ -14,14 +14,9 @@ namespace {
 
 using test::Box;
 using test::everyPixelConfig;
-using test::frontView;
-using test::renderBoxes;
+using test::frontFrame;
 using test::rootsOfCategory;
 using test::tableBox;
-
-DecodedFrame frameOf(const std::vector<Box>& boxes, int i) {
-  return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
-}
 
 TEST(AssociationOracle, PiecesTheOracleNamesOneObjectAreOneInstanceWithoutAUnion) {
   // A keyboard seen first as its left end, then as its right end, then whole: by overlap the
@@ -41,10 +36,10 @@ TEST(AssociationOracle, PiecesTheOracleNamesOneObjectAreOneInstanceWithoutAUnion
       });
   int created = 0;
   for (int i = 0; i < 3; ++i)
-    created += map.integrate(frameOf({tableBox(), left}, i)).new_instances;
+    created += map.integrate(frontFrame({tableBox(), left}, i)).new_instances;
   for (int i = 3; i < 6; ++i)
-    created += map.integrate(frameOf({tableBox(), right}, i)).new_instances;
-  const IntegrationResult r = map.integrate(frameOf({tableBox(), whole}, 6));
+    created += map.integrate(frontFrame({tableBox(), right}, i)).new_instances;
+  const IntegrationResult r = map.integrate(frontFrame({tableBox(), whole}, 6));
   EXPECT_EQ(calls, 7);  // monitored segments only: the table is stuff
   EXPECT_EQ(created + r.new_instances, 1);
   EXPECT_EQ(r.merges, 0);
@@ -66,7 +61,7 @@ TEST(AssociationOracle, AnObjectTheOracleNamesAnewIsANewInstanceWhereverItLies) 
   });
   std::vector<int> created;
   for (frame_index = 0; frame_index < 8; ++frame_index)
-    created.push_back(map.integrate(frameOf({tableBox(), cup}, frame_index)).new_instances);
+    created.push_back(map.integrate(frontFrame({tableBox(), cup}, frame_index)).new_instances);
   EXPECT_EQ(created, (std::vector<int>{1, 0, 0, 0, 1, 0, 0, 0}));
   const auto cups = rootsOfCategory(map.registry(), "cup");
   ASSERT_EQ(cups.size(), 2u);
@@ -86,7 +81,7 @@ TEST(AssociationOracle, NoNameStartsAnInstanceOfItsOwnAndOneNameInAFrameIsOneIns
       return int64_t(-1);
     });
     for (int i = 0; i < 3; ++i)
-      EXPECT_EQ(map.integrate(frameOf({tableBox(), cup}, i)).new_instances, 1);
+      EXPECT_EQ(map.integrate(frontFrame({tableBox(), cup}, i)).new_instances, 1);
   }
   {
     // Two segments named as one object in one frame (a split mask): one instance, not
@@ -98,7 +93,7 @@ TEST(AssociationOracle, NoNameStartsAnInstanceOfItsOwnAndOneNameInAFrameIsOneIns
         [](const DecodedFrame& frame, size_t s, const std::vector<Eigen::Vector3d>&) {
           return int64_t(frame.segments[s].category == "cup" ? 2 : 1);
         });
-    const IntegrationResult r = map.integrate(frameOf({tableBox(), left, right, cup}, 0));
+    const IntegrationResult r = map.integrate(frontFrame({tableBox(), left, right, cup}, 0));
     EXPECT_EQ(r.segments_associated, 3);
     EXPECT_EQ(r.new_instances, 2);
     const auto kb = rootsOfCategory(map.registry(), "keyboard");

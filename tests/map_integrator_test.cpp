@@ -13,6 +13,7 @@ namespace {
 
 using test::Box;
 using test::everyPixelConfig;
+using test::frontFrame;
 using test::frontView;
 using test::renderBoxes;
 using test::rootsOfCategory;
@@ -99,7 +100,7 @@ TEST(LabelledMap, StaleTentativeInstancesAreForgottenConfirmedOnesStay) {
   for (int i = 0; i < 70; ++i) {
     std::vector<Box> boxes = {tableBox(), book};
     if (i < 2) boxes.push_back(cup);
-    map.integrate(renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1));
+    map.integrate(frontFrame(boxes, i));
     if (i == 30) {
       ASSERT_EQ(rootsOfCategory(map.registry(), "cup").size(), 1u);
     }

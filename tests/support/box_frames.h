@@ -135,4 +135,10 @@ inline DecodedFrame renderBoxes(const std::vector<Box>& boxes, const Eigen::Isom
   return f;
 }
 
+// The i-th frame of the front view (frontView(i)) at 128 x 96 px, fx 106: seq and utime follow
+// i, and segment ids start at 100 i + 1, so no id carries over from one frame to the next.
+inline DecodedFrame frontFrame(const std::vector<Box>& boxes, int i) {
+  return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
+}
+
 }  // namespace changemon::test
