@@ -124,5 +124,51 @@ TEST(AssociationAudit, AnObjectsNewPartBesideItsInstanceInViewIsUnmatched) {
   EXPECT_EQ(total(a), 4);
 }
 
+TEST(AssociationAudit, ASegmentBleedingOntoAKnownObjectTakesItsInstanceFromTheOwnersSegment) {
+  // Two keyboards end to end, A (y < 0) and B (y > 0). A's right end and B's far end are known,
+  // one instance each. Then B's mask bleeds over A's right end and takes A's instance: B's
+  // segment joined another object's instance while its own (held by B's far end, which takes
+  // its instance) was in view, and A's segment starts an instance while a segment of another
+  // object took A's.
+  const auto keyboard = [](double y0, double y1) {
+    return Box{Eigen::Vector3d(0, y0, 0.7), Eigen::Vector3d(0.15, y1, 0.73), "keyboard"};
+  };
+  LabelledMap map(everyPixelConfig());
+  map.setAssociationAudit(namesBySide(0.0));
+  for (int i = 0; i < 3; ++i)
+    map.integrate(frontFrame({tableBox(), keyboard(-0.1, 0.0), keyboard(0.1, 0.2)}, i));
+  const AssociationAudit before = map.associationAudit();
+  EXPECT_EQ(before.new_none_in_view, 2);
+  EXPECT_EQ(before.joined_own, 4);
+  map.integrate(
+      frontFrame({tableBox(), keyboard(-0.3, -0.1), keyboard(-0.08, 0.1), keyboard(0.1, 0.2)}, 3));
+  const AssociationAudit& a = map.associationAudit();
+  EXPECT_EQ(a.joined_own, 5);
+  EXPECT_EQ(a.joined_other_own_in_view, 1);
+  EXPECT_EQ(a.new_own_taken_by_other, 1);
+  EXPECT_EQ(total(a), 9);
+}
+
+TEST(AssociationAudit, AVoteTheRenderedVetoRefusesIsCountedAsVetoed) {
+  // A long keyboard is known. Then the segmenter leaves most of it unlabelled and labels only a
+  // mask over its right end and as far again beyond: half of that segment's voxels are on the
+  // instance (a vote, too little for a piece of a split mask), but the camera sees almost all
+  // of the instance outside it, so the veto refuses the vote and the segment starts an instance.
+  const Box known{Eigen::Vector3d(0, -0.45, 0.7), Eigen::Vector3d(0.15, 0.06, 0.73), "keyboard"};
+  Box unlabelled{Eigen::Vector3d(0, -0.45, 0.7), Eigen::Vector3d(0.15, 0.0, 0.73), "keyboard"};
+  unlabelled.labelled = false;
+  const Box end{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.12, 0.73), "keyboard"};
+  LabelledMap map(everyPixelConfig());
+  map.setAssociationAudit(
+      [](const DecodedFrame&, size_t, const std::vector<Eigen::Vector3d>&) { return int64_t(7); });
+  for (int i = 0; i < 3; ++i) map.integrate(frontFrame({tableBox(), known}, i));
+  EXPECT_EQ(map.integrate(frontFrame({tableBox(), unlabelled, end}, 3)).new_instances, 1);
+  const AssociationAudit& a = map.associationAudit();
+  EXPECT_EQ(a.new_none_in_view, 1);
+  EXPECT_EQ(a.joined_own, 2);
+  EXPECT_EQ(a.new_own_vetoed, 1);
+  EXPECT_EQ(total(a), 4);
+}
+
 }  // namespace
 }  // namespace changemon
