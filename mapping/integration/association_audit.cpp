@@ -9,12 +9,6 @@
 namespace changemon {
 
 void LabelledMap::auditAssociation(const DecodedFrame& frame, const AssociationRound& round) {
-  std::vector<Eigen::Vector3d> centres;
-  const auto segmentName = [&](uint32_t s) {
-    centres.clear();
-    for (uint32_t v : segment_voxels_[s]) centres.push_back(registry_.voxelCenter(voxels_[v].key));
-    return audit_names_(frame, s, centres);
-  };
   // An instance is named by its footprint, with the segment's index for the category (the
   // instance is of the segment's class wherever it is asked about).
   std::map<uint32_t, int64_t> instance_name;
@@ -33,7 +27,11 @@ void LabelledMap::auditAssociation(const DecodedFrame& frame, const AssociationR
   };
 
   std::vector<int64_t> names(segment_instance_.size(), -1);
-  for (uint32_t s : round.order) names[s] = segmentName(s);
+  std::vector<Eigen::Vector3d> centres;
+  for (uint32_t s : round.order) {
+    segmentVoxelCentres(s, &centres);
+    names[s] = audit_names_(frame, s, centres);
+  }
   for (uint32_t s : round.order) {
     const int64_t name = names[s];
     if (name < 0) {

@@ -210,6 +210,8 @@ class LabelledMap {
   void associateByOracle(const DecodedFrame& frame, const AssociationRound& round,
                          IntegrationResult* result);  // instead of 1-5, see setAssociationOracle
   void auditAssociation(const DecodedFrame& frame, const AssociationRound& round);  // see above
+  // The centres of the segment's voxels in this frame (what an oracle or an audit names).
+  void segmentVoxelCentres(size_t segment, std::vector<Eigen::Vector3d>* centres) const;
   bool withinReach(size_t segment, uint32_t root) const;
   bool seenElsewhere(uint32_t segment, uint32_t root) const;
   int viewHits(uint32_t root, int16_t segment, int* visible) const;

@@ -73,6 +73,12 @@ void LabelledMap::selectSegments(const DecodedFrame& frame, AssociationRound* ro
   }
 }
 
+void LabelledMap::segmentVoxelCentres(size_t segment, std::vector<Eigen::Vector3d>* centres) const {
+  centres->clear();
+  for (uint32_t v : segment_voxels_[segment])
+    centres->push_back(registry_.voxelCenter(voxels_[v].key));
+}
+
 // The instance's exact box (from its footprint), not its grow-only key box: that one is
 // rebuilt tighter on load, and a decision must not change with a restart.
 bool LabelledMap::withinReach(size_t segment, uint32_t root) const {
@@ -370,8 +376,7 @@ void LabelledMap::associateByOracle(const DecodedFrame& frame, const Association
   std::vector<Eigen::Vector3d> centres;
   std::vector<int64_t> keys(segment_instance_.size(), -1);
   for (uint32_t s : round.order) {
-    centres.clear();
-    for (uint32_t v : segment_voxels_[s]) centres.push_back(registry_.voxelCenter(voxels_[v].key));
+    segmentVoxelCentres(s, &centres);
     keys[s] = oracle_(frame, s, centres);
     if (keys[s] < 0) continue;
     auto it = oracle_instances_.find(keys[s]);
