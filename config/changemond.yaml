@@ -80,6 +80,16 @@ mapping:
   # second instance when seen from another side is too small a share of the chair's segment to
   # bridge by voxels (0: off) (0 .. 1)
   association_view_bridge_share: 0.8
+  # share of a tentative instance's voxels with a voxel of one same-class instance in their
+  # 26-neighbourhood for the two to be united after the frame that saw it, unless cannot-linked
+  # (seen apart in some frame): the fragment an unmatched mask started on a part of a known object
+  # (a thin book's other layer, a face seen from a new side) stays too small to confirm and leaves
+  # its object missed (0: off) (0 .. 1)
+  association_fragment_touch_share: 0.3
+  # with association_fragment_touch_share: share of that instance's visible surface in this frame
+  # lying in the segment that saw the tentative one; a neighbour whose object the segmenter missed
+  # shows on other pixels (0 .. 1)
+  association_fragment_view_share: 0.5
   # segment voxels examined per segment and frame in the association (voxels, 1 .. 1000000)
   association_max_samples: 256
   # depth points per frame used to align a later pass (session) to the map built before it,

@@ -37,9 +37,12 @@ struct MappingConfig {
   double association_fallback_overlap = 0.8;   // ... beside it, when nothing matches on the ray
   double association_rendered_share = 0.8;     // of an instance's view in a segment, to join it
   double association_view_bridge_share = 0.8;  // ... of two instances' views, to unite them
-  int association_max_samples = 256;           // segment voxels examined per segment and frame
-  int label_weight_cap = 16;                   // votes at which a voxel's label saturates
-  int instance_sample_size = 2000;             // reservoir of points kept per instance (k-NN)
+  // A tentative instance next to one it was never seen apart from (step 6) joins it with ...
+  double association_fragment_touch_share = 0.3;  // ... this share of its voxels beside it
+  double association_fragment_view_share = 0.5;   // ... and this share of its view in the segment
+  int association_max_samples = 256;              // segment voxels examined per segment and frame
+  int label_weight_cap = 16;                      // votes at which a voxel's label saturates
+  int instance_sample_size = 2000;                // reservoir of points kept per instance (k-NN)
   // --- registration of later passes to the map (mapping/registration/session_aligner.h) ---
   int registration_points = 800;            // depth points per frame used (0: no registration)
   int registration_full_frames = 20;        // first frames of a session: a solve after each
@@ -144,6 +147,19 @@ struct MappingConfig {
             "the two to be united, unless cannot-linked or one is claimed by a segment of its "
             "own: the part of a chair that got a second instance when seen from another side is "
             "too small a share of the chair's segment to bridge by voxels (0: off)",
+            "", 0.0, 1.0);
+    v.field("association_fragment_touch_share", association_fragment_touch_share,
+            "share of a tentative instance's voxels with a voxel of one same-class instance in "
+            "their 26-neighbourhood for the two to be united after the frame that saw it, unless "
+            "cannot-linked (seen apart in some frame): the fragment an unmatched mask started on a "
+            "part "
+            "of a known object (a thin book's other layer, a face seen from a new side) stays "
+            "too small to confirm and leaves its object missed (0: off)",
+            "", 0.0, 1.0);
+    v.field("association_fragment_view_share", association_fragment_view_share,
+            "with association_fragment_touch_share: share of that instance's visible surface in "
+            "this frame lying in the segment that saw the tentative one; a neighbour whose "
+            "object the segmenter missed shows on other pixels",
             "", 0.0, 1.0);
     v.field("association_max_samples", association_max_samples,
             "segment voxels examined per segment and frame in the association", "voxels", 1,

@@ -335,6 +335,7 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   const auto t4 = Clock::now();
 
   for (const LabelChange& c : changes_) registry_.assignVoxel(c.key, c.new_instance);
+  uniteTouchingFragments(frame, &result);
   // Counts and point samples of the instances seen in this frame.
   const double used = double(std::max<size_t>(1, points_.size()));
   const size_t n_seg = frame.segments.size();

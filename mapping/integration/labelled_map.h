@@ -207,6 +207,11 @@ class LabelledMap {
                    IntegrationResult* result);  // step 4b
   void createAndCannotLink(const DecodedFrame& frame, const AssociationRound& round,
                            IntegrationResult* result);  // step 5
+  // The distinct roots of class_id owning the voxel `key` or one of its 26 neighbours.
+  void ownersAround(const octomap::OcTreeKey& key, uint16_t class_id,
+                    std::vector<uint32_t>* owners) const;
+  // Step 6, after the frame's labels are in the footprints (integrate()).
+  void uniteTouchingFragments(const DecodedFrame& frame, IntegrationResult* result);
   void associateByOracle(const DecodedFrame& frame, const AssociationRound& round,
                          IntegrationResult* result);  // instead of 1-5, see setAssociationOracle
   void auditAssociation(const DecodedFrame& frame, const AssociationRound& round);  // see above

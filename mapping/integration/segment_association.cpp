@@ -1,8 +1,9 @@
 // LabelledMap's association of a frame's monitored segments with the map's instances (the
 // online form of the paper's label merge): a step a function, run in order by associate().
-// Every step sees the footprints as they were before this frame: its own voxels join the tree
-// and the registry only after association (labelled_map.cpp). The unions of steps 4 and 4b
-// take effect at once, so the steps after them see the united instance.
+// Steps 1-5 see the footprints as they were before this frame: its own voxels join the tree
+// and the registry only after association (labelled_map.cpp), and step 6 runs after that.
+// The unions of steps 4 and 4b take effect at once, so the steps after them see the united
+// instance.
 #include "mapping/integration/labelled_map.h"
 #include "mapping/integration/rendered_overlap.h"
 
@@ -87,6 +88,23 @@ bool LabelledMap::withinReach(size_t segment, uint32_t root) const {
          segment_reach_[segment].intersects(Eigen::AlignedBox3d(lo, hi));
 }
 
+void LabelledMap::ownersAround(const octomap::OcTreeKey& key, uint16_t class_id,
+                               std::vector<uint32_t>* owners) const {
+  owners->clear();
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const int x = key[0] + dx, y = key[1] + dy, z = key[2] + dz;
+        if (x < 0 || y < 0 || z < 0 || x > 65535 || y > 65535 || z > 65535) continue;
+        const uint32_t owner =
+            registry_.instanceAt(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)));
+        if (owner == 0 || std::find(owners->begin(), owners->end(), owner) != owners->end())
+          continue;
+        const InstanceRecord* rec = registry_.instance(owner);
+        if (rec && rec->class_id == class_id) owners->push_back(owner);
+      }
+}
+
 // 1. Overlap of every segment with the map as it was before this frame. A segment voxel
 // counts for an instance when the instance owns a voxel within d_merge of it along the
 // camera ray: depth noise and mixed pixels scatter a surface along the ray, while the
@@ -121,20 +139,7 @@ void LabelledMap::voteAlongRays(const DecodedFrame& frame, AssociationRound* rou
         owners.push_back(owner);
       }
       // Also across the ray, for the fallback below.
-      around.clear();
-      for (int dx = -1; dx <= 1; ++dx)
-        for (int dy = -1; dy <= 1; ++dy)
-          for (int dz = -1; dz <= 1; ++dz) {
-            const int x = key[0] + dx, y = key[1] + dy, z = key[2] + dz;
-            if (x < 0 || y < 0 || z < 0 || x > 65535 || y > 65535 || z > 65535) continue;
-            const uint32_t owner =
-                registry_.instanceAt(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z)));
-            if (owner == 0 || std::find(around.begin(), around.end(), owner) != around.end())
-              continue;
-            const InstanceRecord* rec = registry_.instance(owner);
-            if (!rec || rec->class_id != cls) continue;
-            around.push_back(owner);
-          }
+      ownersAround(key, cls, &around);
       const auto voteFor = [&](uint32_t owner) -> AssociationVote& {
         auto it = std::find_if(segment_votes.begin(), segment_votes.end(),
                                [&](const AssociationVote& v) { return v.root == owner; });
@@ -363,6 +368,69 @@ void LabelledMap::createAndCannotLink(const DecodedFrame& frame, const Associati
     if (std::find(frame_roots.begin(), frame_roots.end(), root) != frame_roots.end()) continue;
     for (uint32_t r : frame_roots) registry_.addCannotLink(r, root);
     frame_roots.push_back(root);
+  }
+  for (auto& id : segment_instance_)
+    if (id != 0) id = registry_.find(id);
+}
+
+// 6. After the frame's votes are in the footprints: a tentative instance a segment saw in this
+// frame whose voxels lie beside those of one same-class instance it was never seen apart from
+// (no cannot-link: no frame showed the two as separate segments), while that segment holds a
+// fair share of the other's view, is a fragment of it. Such a fragment is what a mask started
+// that matched nothing on a part of a known object (the layer of a thin book behind the one the
+// instance has, a face seen from a new side, the strip a bled mask left): it stays too small
+// to be confirmed, and its object is missed or split. A new object beside a known one was
+// seen apart from it in the frame that created it, unless the segmenter missed the known one
+// there; then the known one's view lies on unlabelled pixels, not in this segment.
+void LabelledMap::uniteTouchingFragments(const DecodedFrame& frame, IntegrationResult* result) {
+  const double touch_share = config_.association_fragment_touch_share;
+  if (touch_share <= 0 || oracle_) return;
+  std::vector<uint32_t> examined, beside;
+  std::vector<std::pair<uint32_t, int>> touching;  // instance, voxels of the fragment beside it
+  std::vector<octomap::OcTreeKey> keys;
+  for (size_t s = 0; s < segment_instance_.size(); ++s) {
+    if (segment_instance_[s] == 0) continue;
+    const uint32_t root = registry_.find(segment_instance_[s]);
+    if (std::find(examined.begin(), examined.end(), root) != examined.end()) continue;
+    examined.push_back(root);
+    const InstanceRecord* rec = registry_.instance(root);
+    if (!rec || rec->confirmed() || rec->footprint.empty()) continue;
+    // In key order, so that ties do not depend on the order voxels were relabelled in.
+    keys.assign(rec->footprint.begin(), rec->footprint.end());
+    std::sort(keys.begin(), keys.end(),
+              [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
+                return packKey(a) < packKey(b);
+              });
+    const uint16_t cls = rec->class_id;
+    touching.clear();
+    for (const octomap::OcTreeKey& key : keys) {
+      ownersAround(key, cls, &beside);
+      for (uint32_t owner : beside) {
+        if (owner == root) continue;
+        auto it = std::find_if(touching.begin(), touching.end(),
+                               [&](const std::pair<uint32_t, int>& t) { return t.first == owner; });
+        if (it == touching.end())
+          touching.push_back({owner, 1});
+        else
+          ++it->second;
+      }
+    }
+    // The instance it lies beside most (the older on a tie).
+    uint32_t best = 0;
+    int best_voxels = 0;
+    for (const auto& [owner, voxels] : touching)
+      if (voxels > best_voxels || (voxels == best_voxels && owner < best)) {
+        best = owner;
+        best_voxels = voxels;
+      }
+    if (best == 0 || double(best_voxels) < touch_share * double(keys.size())) continue;
+    int visible = 0;
+    const int hits = viewHits(best, int16_t(s), &visible);
+    if (visible < render_params_.min_hits ||
+        double(hits) < config_.association_fragment_view_share * double(visible))
+      continue;
+    // The union-find refuses it if the two were ever seen apart (cannot-linked).
+    if (registry_.merge(root, best, frame.utime) != 0) ++result->merges;
   }
   for (auto& id : segment_instance_)
     if (id != 0) id = registry_.find(id);
