@@ -387,7 +387,6 @@ void LabelledMap::uniteTouchingFragments(const DecodedFrame& frame, IntegrationR
   if (touch_share <= 0 || oracle_) return;
   std::vector<uint32_t> examined, beside;
   std::vector<std::pair<uint32_t, int>> touching;  // instance, voxels of the fragment beside it
-  std::vector<octomap::OcTreeKey> keys;
   for (size_t s = 0; s < segment_instance_.size(); ++s) {
     if (segment_instance_[s] == 0) continue;
     const uint32_t root = registry_.find(segment_instance_[s]);
@@ -395,16 +394,10 @@ void LabelledMap::uniteTouchingFragments(const DecodedFrame& frame, IntegrationR
     examined.push_back(root);
     const InstanceRecord* rec = registry_.instance(root);
     if (!rec || rec->confirmed() || rec->footprint.empty()) continue;
-    // In key order, so that ties do not depend on the order voxels were relabelled in.
-    keys.assign(rec->footprint.begin(), rec->footprint.end());
-    std::sort(keys.begin(), keys.end(),
-              [](const octomap::OcTreeKey& a, const octomap::OcTreeKey& b) {
-                return packKey(a) < packKey(b);
-              });
-    const uint16_t cls = rec->class_id;
+    // The counts do not depend on the footprint's order, and ties go to the older id below.
     touching.clear();
-    for (const octomap::OcTreeKey& key : keys) {
-      ownersAround(key, cls, &beside);
+    for (const octomap::OcTreeKey& key : rec->footprint) {
+      ownersAround(key, rec->class_id, &beside);
       for (uint32_t owner : beside) {
         if (owner == root) continue;
         auto it = std::find_if(touching.begin(), touching.end(),
@@ -423,7 +416,7 @@ void LabelledMap::uniteTouchingFragments(const DecodedFrame& frame, IntegrationR
         best = owner;
         best_voxels = voxels;
       }
-    if (best == 0 || double(best_voxels) < touch_share * double(keys.size())) continue;
+    if (best == 0 || double(best_voxels) < touch_share * double(rec->footprint.size())) continue;
     int visible = 0;
     const int hits = viewHits(best, int16_t(s), &visible);
     if (visible < render_params_.min_hits ||
