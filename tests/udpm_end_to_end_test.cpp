@@ -1,9 +1,8 @@
 // End to end over real LCM multicast (udpm), inside a private network namespace the test
-// creates: `changemon replay` publishes a small frames-format scan and this process receives it.
-// The outer test re-runs this binary inside the namespace (CHANGEMON_IN_NETNS=1).
+// creates (test::rerunInPrivateNetworkNamespace re-runs it there): `changemon replay` publishes
+// a small frames-format scan and this process receives it.
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -13,6 +12,7 @@
 
 #include "daemon/lcm/frame_message.h"
 #include "daemon/lcm/lcm_types.h"
+#include "tests/support/daemon_process.h"
 #include "tests/support/test_util.h"
 
 namespace changemon {
@@ -36,24 +36,11 @@ void writeFramesScan(const std::string& dir) {
 }
 
 TEST(UdpmEndToEnd, ReplayIsReceivedInPrivateNamespace) {
-  if (std::getenv("CHANGEMON_IN_NETNS")) GTEST_SKIP() << "outer test only";
+  if (test::rerunInPrivateNetworkNamespace("UdpmEndToEnd.ReplayIsReceivedInPrivateNamespace"))
+    return;
   test::TempDir dir;
   writeFramesScan(dir.path());
-  char self[4096];
-  ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  ASSERT_GT(n, 0);
-  self[n] = 0;
-  std::string inner = "CHANGEMON_IN_NETNS=1 CHANGEMON_SCAN=" + test::shellQuote(dir.path()) + " " +
-                      test::shellQuote(self) +
-                      " --gtest_filter=UdpmEndToEnd.InnerReceivesEveryFrame";
-  auto r = test::runCommand(test::inPrivateNetworkNamespace(inner));
-  EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("[  PASSED  ] 1 test"), std::string::npos) << r.output;
-}
-
-TEST(UdpmEndToEnd, InnerReceivesEveryFrame) {
-  const char* scan = std::getenv("CHANGEMON_SCAN");
-  if (!std::getenv("CHANGEMON_IN_NETNS") || !scan) GTEST_SKIP() << "runs inside the namespace";
+  const std::string scan = dir.path();
   lcm::LCM lcm(kUrl);
   ASSERT_TRUE(lcm.good());
   std::vector<RawFrame> received;
