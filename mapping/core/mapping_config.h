@@ -152,9 +152,8 @@ struct MappingConfig {
             "share of a tentative instance's voxels with a voxel of one same-class instance in "
             "their 26-neighbourhood for the two to be united after the frame that saw it, unless "
             "cannot-linked (seen apart in some frame): the fragment an unmatched mask started on a "
-            "part "
-            "of a known object (a thin book's other layer, a face seen from a new side) stays "
-            "too small to confirm and leaves its object missed (0: off)",
+            "part of a known object (a thin book's other layer, a face seen from a new side) "
+            "stays too small to confirm and leaves its object missed (0: off)",
             "", 0.0, 1.0);
     v.field("association_fragment_view_share", association_fragment_view_share,
             "with association_fragment_touch_share: share of that instance's visible surface in "
