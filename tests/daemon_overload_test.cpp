@@ -31,6 +31,7 @@
 #include "daemon/lcm/event_message.h"
 #include "detection/evaluation/change_metrics.h"
 #include "detection/io/event_json.h"
+#include "mapping/io/map_state.h"
 #include "mapping/io/state_store.h"
 #include "mapping/simulation/ground_truth.h"
 #include "tests/support/daemon_process.h"
@@ -256,10 +257,15 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   // The map of pass 1, saved at the end of the log; the live daemon starts from it.
   runOffline(dir / "pass1.lcmlog", dir / "state");
   const size_t pass1_events = readEventsJsonl(dir / "state/events.jsonl").size();
-  // Instances with a lower id were in the map before the overload (the objects of pass 1).
+  // The instances the map monitored before the overload: those pass 1 confirmed. Not every id
+  // below the state's next id: a tentative fragment of pass 1 may be confirmed during the minute
+  // (lab instance 134, a one-voxel-thick sliver of book 71's face, was on a CI machine).
   const LoadResult pass1_state = StateStore(dir / "state", 2).loadNewestValid();
   ASSERT_TRUE(pass1_state.loaded);
-  const int64_t first_new_instance = pass1_state.snapshot.meta.next_instance_id;
+  std::set<int64_t> confirmed_before;
+  for (const InstanceInfo& info : restoreMapState(pass1_state.snapshot).registry->infos(true))
+    confirmed_before.insert(info.id);
+  ASSERT_GE(confirmed_before.size(), 20u) << "pass 1 confirmed too few instances";
 
   pid_t logger =
       test::spawnProcess({"/usr/bin/lcm-logger", std::string("--lcm-url=") + kOutputBus, "-c",
@@ -448,16 +454,17 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   }
 
   // --- decided right: against ground truth and against the uninterrupted run -------------------
-  // The objects the map had before the minute are the ones whose decisions drops could corrupt
-  // (a dropped frame taken as "seen empty" would remove a present one). Instances born during
-  // the minute are scored for ADDED only: over its hundred-odd laps the map confirms the
-  // occasional late fragment (e.g. a one-voxel-thick sliver of a book face), which then flips
-  // REMOVED/RETURNED once per lap where a view sees through it. That was seen with every frame
-  // integrated too (30 laps through file://, nothing dropped), so it is no effect of overload;
-  // such events are printed, not asserted on.
+  // The objects the map had confirmed before the minute are the ones whose decisions drops
+  // could corrupt (a dropped frame taken as "seen empty" would remove a present one). Instances
+  // confirmed during the minute (born in it, or tentative fragments of pass 1) are scored for
+  // ADDED only: over its hundreds of laps the map confirms the occasional late fragment (e.g. a
+  // one-voxel-thick sliver of a book face), which then flips REMOVED/RETURNED once per lap
+  // where a view sees through it. That was seen with every frame integrated too (30 laps
+  // through file://, nothing dropped), so it is no effect of overload; such events are
+  // printed, not asserted on.
   std::vector<ChangeEvent> on_mapped, on_new;
   for (const auto& e : recorded)
-    (e.instance_id < first_new_instance ? on_mapped : on_new).push_back(e);
+    (confirmed_before.count(e.instance_id) ? on_mapped : on_new).push_back(e);
   const eval::SceneScore ref = eval::scoreScene(gt, reference, "lab-1");
   // The minute integrates about a hundred thinned laps of pass 2, far more revisits than the
   // one-lap reference. Every decision on the mapped instances is scored strictly: an instance
@@ -470,7 +477,7 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
       "uninterrupted: %d REMOVED (%d true) of %d removals, %d ADDED (%d true)\n"
       "overload, instances of the map: %d REMOVED (%d true), %d RETURNED, false REMOVED on "
       "present %d\n"
-      "overload, all: %d ADDED (%d true); on instances born in the minute: %zu events\n",
+      "overload, all: %d ADDED (%d true); on instances confirmed in the minute: %zu events\n",
       ref.counts.removed_events, ref.counts.removed_events_true, ref.counts.removed,
       ref.counts.added_events, ref.counts.added_events_true, over.counts.removed_events,
       over.counts.removed_events_true, over.counts.returned_events,
@@ -478,7 +485,7 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
       on_new.size());
   for (const auto& e : on_new)
     if (e.kind != ChangeKind::kAdded)
-      std::printf("  born in the minute: #%lld %s %s (instance %lld)\n",
+      std::printf("  confirmed in the minute: #%lld %s %s (instance %lld)\n",
                   static_cast<long long>(e.event_seq), changeKindName(e.kind), e.category.c_str(),
                   static_cast<long long>(e.instance_id));
   for (const auto& e : on_mapped)
