@@ -188,6 +188,50 @@ TEST(EventMatchingTest, BestIoUWinsAndEachObjectTakesOneEventPerKind) {
   EXPECT_FALSE(m[1].lost_to_other_event);
 }
 
+// Two books side by side, the left one removed. A REMOVED for the whole left book, then one for
+// a sliver of its top edge whose centre also lies within 5 cm of the right book's box (what the
+// part split-off reported in the thinned-laps runs): the sliver is a duplicate of the left book,
+// not a REMOVED of the present right one.
+TEST(EventMatchingTest, ADuplicateIsNotPassedOnToTheNeighbour) {
+  Target removed, present;
+  removed.category = present.category = "book";
+  removed.truth = TruthClass::kRemoved;
+  present.truth = TruthClass::kNoChange;
+  removed.box = Box{{3.143, 6.687, 0.55}, {3.189, 6.864, 0.812}};
+  present.box = Box{{3.189, 6.71, 0.55}, {3.212, 6.864, 0.75}};
+  ChangeEvent whole, sliver;
+  whole.kind = sliver.kind = ChangeKind::kRemoved;
+  whole.category = sliver.category = "book";
+  whole.bbox_min = {3.14, 6.68, 0.56};
+  whole.bbox_max = {3.20, 6.86, 0.82};
+  whole.utime = 300;
+  sliver.bbox_min = {3.16, 6.68, 0.78};
+  sliver.bbox_max = {3.20, 6.72, 0.82};
+  sliver.utime = 200;  // the earlier one: order alone does not decide
+  ASSERT_TRUE(centreInGrownBox(eventBox(sliver), present.box, 0.05));
+  ASSERT_GT(boxIoU(eventBox(sliver), removed.box), boxIoU(eventBox(sliver), present.box));
+  const auto m = matchEvents({removed, present}, {whole, sliver});
+  ASSERT_TRUE(m[0].target.has_value());
+  EXPECT_EQ(*m[0].target, 0u);
+  EXPECT_FALSE(m[1].target.has_value());
+  EXPECT_TRUE(m[1].lost_to_other_event);
+  // Alone, the sliver stands for the removed book.
+  const auto alone = matchEvents({removed, present}, {sliver});
+  ASSERT_TRUE(alone[0].target.has_value());
+  EXPECT_EQ(*alone[0].target, 0u);
+  // Overlapping neither (IoU 0), a small event stands for the nearer box.
+  ChangeEvent tiny = sliver;
+  tiny.bbox_min = {3.205, 6.72, 0.77};    // centre x 3.2075: 0.0185 right of the removed book
+  tiny.bbox_max = {3.210, 6.725, 0.775};  // and z 0.7725: 0.0225 above the present one
+  ASSERT_EQ(boxIoU(eventBox(tiny), present.box), 0.0);
+  ASSERT_EQ(boxIoU(eventBox(tiny), removed.box), 0.0);
+  EXPECT_NEAR(centreDistanceToBox(eventBox(tiny), removed.box), 0.0185, 1e-9);
+  EXPECT_NEAR(centreDistanceToBox(eventBox(tiny), present.box), 0.0225, 1e-9);
+  const auto nearest = matchEvents({present, removed}, {tiny});
+  ASSERT_TRUE(nearest[0].target.has_value());
+  EXPECT_EQ(*nearest[0].target, 1u);
+}
+
 TEST(ChangeMetricsTest, StatisticsAreExact) {
   EXPECT_EQ(median({5, 1, 20, 3}), 4.0);
   EXPECT_EQ(median({7, 1, 3}), 3.0);

@@ -121,6 +121,12 @@ TEST_P(RepeatedLapsTest, NoInstanceFlipsAndNothingPresentIsRemoved) {
 // one between 2.6 cm) share 2 cm voxels with it, and which views come first decides whether
 // its segment is found on its own tentative instance or on theirs (then it supports them);
 // seeded thinning misses one or both of them in some seeds, as the loaded daemon did.
+// Seeds 34 and 37 each decide a removed book twice: a gone part of its instance split off and
+// REMOVED, and then the rest (34: lab book 63), or a second and third part (37: book 61). The
+// later event is a duplicate, not a REMOVED of the present book beside it (event_matching.h;
+// before session 35 the scorer passed it on to that book; they were the only two of seeds 3-76
+// that failed). Not every run passes: of 50 seeds of 120 laps, one (103) ends with a false
+// REMOVED of a bottle's gone part at the end of the input (the README's session 35 block).
 class ThinnedLapsTest : public RepeatedLapsTest {};
 
 TEST_F(ThinnedLapsTest, AQuarterOfEachLapDecidesNothingWrong) {
@@ -144,7 +150,7 @@ TEST_F(ThinnedLapsTest, AQuarterOfEachLapDecidesNothingWrong) {
     found_full = score.counts.removed_detected;
     ASSERT_GE(found_full, 10) << "one full lap finds the scene's removals";
   }
-  for (uint32_t seed : {1u, 2u}) {
+  for (uint32_t seed : {1u, 2u, 34u, 37u}) {
     ChangePipeline pipeline(mapping, DetectionConfig{});
     const std::vector<RawFrame> pass2 = mapPassOne(pipeline, *frames_);
     std::mt19937 rng(seed);

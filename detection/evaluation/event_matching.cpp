@@ -1,6 +1,8 @@
 #include "detection/evaluation/event_matching.h"
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 #include <tuple>
 
 namespace changemon::eval {
@@ -26,6 +28,16 @@ bool centreInGrownBox(const Box& inner, const Box& outer, double margin) {
 
 Box eventBox(const ChangeEvent& e) { return Box{e.bbox_min, e.bbox_max}; }
 
+double centreDistanceToBox(const Box& inner, const Box& outer) {
+  double d2 = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double c = 0.5 * (inner.min[i] + inner.max[i]);
+    const double out = std::max({0.0, outer.min[i] - c, c - outer.max[i]});
+    d2 += out * out;
+  }
+  return std::sqrt(d2);
+}
+
 namespace {
 
 // REMOVED and RETURNED speak of the reference pass's places, ADDED of the later pass's.
@@ -46,32 +58,42 @@ std::vector<EventMatch> matchEvents(const std::vector<Target>& targets,
                                     const MatchParams& params) {
   std::vector<EventMatch> result(events.size());
   for (ChangeKind kind : {ChangeKind::kRemoved, ChangeKind::kAdded, ChangeKind::kReturned}) {
-    std::vector<Candidate> candidates;
+    // Each event's best target: the highest IoU, then the nearest box (a tiny event box overlaps
+    // nothing much), then the earlier target.
+    std::vector<Candidate> best;
     for (size_t e = 0; e < events.size(); ++e) {
       if (events[e].kind != kind) continue;
       const Box eb = eventBox(events[e]);
+      std::optional<Candidate> pick;
+      double pick_distance = 0;
       for (size_t t = 0; t < targets.size(); ++t) {
         if (targets[t].category != events[e].category || !kindCanMatch(kind, targets[t].truth))
           continue;
         const double iou = boxIoU(eb, targets[t].box);
-        if (iou >= params.min_iou || centreInGrownBox(eb, targets[t].box, params.centre_margin_m))
-          candidates.push_back({iou, e, t});
+        if (iou < params.min_iou && !centreInGrownBox(eb, targets[t].box, params.centre_margin_m))
+          continue;
+        const double distance = centreDistanceToBox(eb, targets[t].box);
+        if (!pick || iou > pick->iou || (iou == pick->iou && distance < pick_distance)) {
+          pick = Candidate{iou, e, t};
+          pick_distance = distance;
+        }
       }
+      if (pick) best.push_back(*pick);
     }
     auto order = [&](const Candidate& c) {
-      return std::make_tuple(-c.iou, events[c.event].utime, events[c.event].event_seq, c.event,
-                             c.target);
+      return std::make_tuple(-c.iou, events[c.event].utime, events[c.event].event_seq, c.event);
     };
-    std::sort(candidates.begin(), candidates.end(),
+    std::sort(best.begin(), best.end(),
               [&](const Candidate& a, const Candidate& b) { return order(a) < order(b); });
     std::vector<bool> target_taken(targets.size(), false);
-    for (const Candidate& c : candidates) {
-      if (result[c.event].target || target_taken[c.target]) continue;
+    for (const Candidate& c : best) {
+      if (target_taken[c.target]) {
+        result[c.event].lost_to_other_event = true;
+        continue;
+      }
       result[c.event] = {c.target, c.iou, false};
       target_taken[c.target] = true;
     }
-    for (const Candidate& c : candidates)
-      if (!result[c.event].target) result[c.event].lost_to_other_event = true;
   }
   return result;
 }
