@@ -125,8 +125,8 @@ TEST_P(RepeatedLapsTest, NoInstanceFlipsAndNothingPresentIsRemoved) {
 // REMOVED, and then the rest (34: lab book 63), or a second and third part (37: book 61). The
 // later event is a duplicate, not a REMOVED of the present book beside it (event_matching.h;
 // before session 35 the scorer passed it on to that book; they were the only two of seeds 3-76
-// that failed). Not every run passes: of 50 seeds of 120 laps, one (103) ends with a false
-// REMOVED of a bottle's gone part at the end of the input (the README's session 35 block).
+// that failed). Not every run passes: of 50 seeds of 120 laps, one (103) reports a 3-voxel
+// gone part at the foot of a present bottle in its first lap (the README's session 35 block).
 class ThinnedLapsTest : public RepeatedLapsTest {};
 
 TEST_F(ThinnedLapsTest, AQuarterOfEachLapDecidesNothingWrong) {
