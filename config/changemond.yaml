@@ -194,6 +194,14 @@ detection:
   # rays within this angle of a ray on which an earlier pass saw a position present look at the same
   # side of it: only evidence along them compares the passes (deg, 1 .. 90)
   part_max_angle_deg: 30.0
+  # a support of a footprint position judged at a depth tolerance wider than this (far away: the
+  # side of the book beside a removed one lies within it) is coarse: it does not cancel the frames
+  # that saw the position gone; instead the position needs part_gone_per_coarse_support such frames
+  # per coarse support of the pass (0: every support counts in full) (m, 0 .. 1)
+  part_coarse_support_tolerance: 0.055
+  # frames of the pass that must see a position gone per frame that saw it coarsely present, for it
+  # to count in a part (frames, 0 .. 1000)
+  part_gone_per_coarse_support: 4
   # a part is decided once its instance has been out of view this long (or the pass ended), on all
   # the evidence of the visit: the rays that show it present after all often come later, from the
   # side (s, 0 .. 3600)

@@ -31,10 +31,15 @@ struct DetectionConfig {
   double earlier_gone_share = 0.25;  // share of the frames that saw it (0: off)
   int earlier_gone_min_frames = 4;   // and at least this many frames
   // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
-  int part_min_positions = 5;          // evidence positions of the smallest part split off (0: off)
-  int part_min_gone_frames = 2;        // frames that saw each of them gone
-  int part_min_voxels = 3;             // voxels they lie in, at least (fewer: a sliver)
-  double part_max_angle_deg = 30;      // along rays this close to the earlier passes' support
+  int part_min_positions = 5;      // evidence positions of the smallest part split off (0: off)
+  int part_min_gone_frames = 2;    // frames that saw each of them gone
+  int part_min_voxels = 3;         // voxels they lie in, at least (fewer: a sliver)
+  double part_max_angle_deg = 30;  // along rays this close to the earlier passes' support
+  // A support judged at a depth tolerance wider than this is coarse (ray_change_memory.h): it
+  // does not cancel a position's gone frames; the position needs part_gone_per_coarse_support
+  // gone frames per coarse support instead. 0.055 m: beyond about 2.1 m at the default noise.
+  double part_coarse_support_tolerance = 0.055;  // m (0: every support counts in full)
+  int part_gone_per_coarse_support = 4;
   double part_decision_delay_s = 1.0;  // decided this long after the last frame that saw it
   double visit_end_confidence = 0.8;   // P(absent) that removes an instance a short visit saw gone
   // --- visibility detector: sensor and registration tolerances ---
@@ -124,6 +129,17 @@ struct DetectionConfig {
             "rays within this angle of a ray on which an earlier pass saw a position present look "
             "at the same side of it: only evidence along them compares the passes",
             "deg", 1.0, 90.0);
+    v.field("part_coarse_support_tolerance", part_coarse_support_tolerance,
+            "a support of a footprint position judged at a depth tolerance wider than this (far "
+            "away: the side of the book beside a removed one lies within it) is coarse: it does "
+            "not cancel the frames that saw the position gone; instead the position needs "
+            "part_gone_per_coarse_support such frames per coarse support of the pass (0: every "
+            "support counts in full)",
+            "m", 0.0, 1.0);
+    v.field("part_gone_per_coarse_support", part_gone_per_coarse_support,
+            "frames of the pass that must see a position gone per frame that saw it coarsely "
+            "present, for it to count in a part",
+            "frames", 0, 1000);
     v.field("part_decision_delay_s", part_decision_delay_s,
             "a part is decided once its instance has been out of view this long (or the pass "
             "ended), on all the evidence of the visit: the rays that show it present after all "

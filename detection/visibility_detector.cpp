@@ -124,6 +124,7 @@ VisibilityDetector::VisibilityDetector(const DetectionConfig& config, const Prio
   ray_params_.min_gone_frames = config.part_min_gone_frames;
   ray_params_.min_part_positions = config.part_min_positions;
   ray_params_.min_part_voxels = config.part_min_voxels;
+  ray_params_.gone_per_coarse_present = config.part_gone_per_coarse_support;
 }
 
 void VisibilityDetector::adoptFootprint(Tracked& t, const MonitoredInstance& instance) {
@@ -350,7 +351,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
           t.evidence.absentEpisode().frames >= afterReturns(state_params_.min_evidence_frames, t))
         reportRemoved(t, frame, &events);
     } else if (t.split_part) {
-      recordRays(t, frame);
+      recordRays(t, ef);
       if (t.rays.backAlongGoneRays(state_params_.min_evidence_frames) >=
           state_params_.min_coverage * double(t.info.voxels.size())) {
         t.decided = MonitoredState::kPresent;
@@ -369,7 +370,7 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     if (!rays_recorded && t.decided == MonitoredState::kPresent &&
         (config_.part_min_positions > 0 || config_.earlier_gone_share > 0 ||
          config_.visit_end_confidence > 0))
-      recordRays(t, frame);
+      recordRays(t, ef);
     if (trace_.on_frame)
       trace_.on_frame({frame.utime, t.info.id, e, verdict, t.evidence.logOdds(),
                        t.evidence.coverage(), t.evidence.absentEpisode().frames, t.supported_frames,
@@ -486,8 +487,11 @@ const std::vector<VoxelEvidence>& VisibilityDetector::withoutEarlierGone(const T
   return copied ? state_voxels_ : per_voxel_;
 }
 
-void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
+void VisibilityDetector::recordRays(Tracked& t, const EvidenceFrame& ef) {
+  const DecodedFrame& frame = ef.frame();
   const Eigen::Vector3f eye = frame.world_T_camera.translation().cast<float>();
+  const Eigen::Isometry3f camera_T_world = ef.cameraTWorld().cast<float>();
+  const double coarse_tolerance = config_.part_coarse_support_tolerance;
   bool any = false;
   for (size_t i = 0; i < t.info.voxels.size() && i < per_voxel_.size(); ++i) {
     const VoxelEvidence e = per_voxel_[i];
@@ -495,8 +499,13 @@ void VisibilityDetector::recordRays(Tracked& t, const DecodedFrame& frame) {
         e != VoxelEvidence::kOtherClass)
       continue;
     const Eigen::Vector3f& p = t.info.voxels[i];
-    t.rays.record(RayChangeMemory::keyOf(p), (p - eye).normalized(), e == VoxelEvidence::kSupport,
-                  frame.utime, ray_params_);
+    const bool present = e == VoxelEvidence::kSupport;
+    // The tolerance the evidence kernel judged the support with (at the position's depth).
+    const bool coarse = present && coarse_tolerance > 0 &&
+                        surfaceTolerance(evidence_params_, double((camera_T_world * p).z()),
+                                         t.info.voxel_size) > coarse_tolerance;
+    t.rays.record(RayChangeMemory::keyOf(p), (p - eye).normalized(), present, frame.utime,
+                  ray_params_, coarse);
     any = true;
   }
   if (!any) return;

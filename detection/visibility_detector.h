@@ -197,7 +197,7 @@ class VisibilityDetector {
   };
   // Folds the frame's per-position evidence on `t` into its ray memory, and marks a part check
   // due for when this visit is over.
-  void recordRays(Tracked& t, const DecodedFrame& frame);
+  void recordRays(Tracked& t, const EvidenceFrame& ef);
   // The frame's per-voxel evidence for the instance's state: positions the earlier passes saw
   // gone often (RayChangeMemory::mostlyGoneBefore) count as unobserved, and *e is adjusted to
   // match (config earlier_gone_share).

@@ -97,6 +97,53 @@ TEST(RayChangeMemory, SeenPresentAgainAlongThoseRaysCancelsTheGoneFrames) {
   EXPECT_FALSE(n.gone(keyAt(0), params));
 }
 
+TEST(RayChangeMemory, ACoarsePresentNeitherCancelsNorBlocksTheGoneFramesButRaisesTheirCount) {
+  // Living_room book 24: a far view (coarse) found the neighbour's side within its tolerance
+  // where the removed book was, before nearer views saw through its place along the same rays.
+  RayChangeParams params;
+  params.gone_per_coarse_present = 4;
+  const auto pass = [&](bool coarse) {
+    RayChangeMemory m;
+    m.record(keyAt(0), dirAt(0), true, 1, params);
+    m.startPass();
+    m.record(keyAt(0), dirAt(2), true, 100, params, coarse);
+    for (int frame = 0; frame < 3; ++frame)
+      m.record(keyAt(0), dirAt(4), false, 101 + frame, params);
+    return m;
+  };
+  RayChangeMemory precise = pass(false);
+  precise.record(keyAt(0), dirAt(4), false, 104, params);
+  EXPECT_FALSE(precise.gone(keyAt(0), params)) << "a precise present along those rays blocks";
+  RayChangeMemory coarse = pass(true);
+  EXPECT_FALSE(coarse.gone(keyAt(0), params)) << "3 gone frames against one coarse present";
+  coarse.record(keyAt(0), dirAt(4), false, 104, params);
+  EXPECT_TRUE(coarse.gone(keyAt(0), params)) << "4 gone frames per coarse present";
+  // Two coarse presents ask for 8; a part is made of such positions only.
+  coarse.record(keyAt(0), dirAt(1), true, 105, params, true);
+  EXPECT_FALSE(coarse.gone(keyAt(0), params));
+  for (int frame = 0; frame < 4; ++frame)
+    coarse.record(keyAt(0), dirAt(4), false, 106 + frame, params);
+  EXPECT_TRUE(coarse.gone(keyAt(0), params));
+  // Still a present of this pass: the part split off keeps it (presentNowKeys), and the next pass
+  // compares with it as with any present.
+  EXPECT_EQ(coarse.presentNowKeys(), std::vector<Key>{keyAt(0)});
+  // Off (0 per coarse present): only min_gone_frames.
+  RayChangeParams off = params;
+  off.gone_per_coarse_present = 0;
+  EXPECT_TRUE(pass(true).gone(keyAt(0), off));
+}
+
+TEST(RayChangeMemory, AnEarlierPassesCoarsePresentIsAPresent) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  m.record(keyAt(0), dirAt(0), true, 7, params, true);
+  m.startPass();
+  EXPECT_EQ(m.lastPresentUtime({keyAt(0)}), 7);
+  m.record(keyAt(0), dirAt(3), false, 100, params);
+  m.record(keyAt(0), dirAt(3), false, 101, params);
+  EXPECT_TRUE(m.gone(keyAt(0), params)) << "gone along the rays it was seen present on";
+}
+
 TEST(RayChangeMemory, APositionTheEarlierPassesOftenSawGoneIsMarkedAsSuch) {
   // Mask bleed onto the shelf under a book: the earlier pass saw the position gone in 4 of its 16
   // frames, from any side; a position of the book itself, in 3 of 16 (a few missed masks).
@@ -138,13 +185,40 @@ TEST(RayChangeMemory, AVersion1MemoryLoadsWithNoFrameCounts) {
   ASSERT_TRUE(m.mostlyGoneBefore(keyAt(0), 4, 0.5));
   std::stringstream s;
   m.writeTo(s);
-  // Version 1 is version 2 without the four 16-bit counts at the end of each position.
-  std::string v1 = s.str().substr(0, s.str().size() - 8);
+  // Version 1 is version 3 without the four 16-bit counts and the coarse presents (two words and
+  // a count) at the end of each position.
+  std::string v1 = s.str().substr(0, s.str().size() - 8 - 18);
   v1[4] = 1;
   std::istringstream in(v1);
   RayChangeMemory back = RayChangeMemory::readFrom(in);
   EXPECT_FALSE(back.mostlyGoneBefore(keyAt(0), 1, 0.0));
   EXPECT_EQ(back.lastPresentUtime({keyAt(0)}), 9) << "the rest of the position as written";
+}
+
+TEST(RayChangeMemory, AVersion2MemoryLoadsWithNoCoarsePresents) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  m.record(keyAt(0), dirAt(0), true, 1, params);
+  m.startPass();
+  m.record(keyAt(0), dirAt(0), true, 50, params, true);
+  for (int frame = 0; frame < 2; ++frame) m.record(keyAt(0), dirAt(0), false, 60 + frame, params);
+  ASSERT_FALSE(m.gone(keyAt(0), params)) << "2 gone frames against a coarse present";
+  std::stringstream s;
+  m.writeTo(s);
+  RayChangeMemory same = RayChangeMemory::readFrom(s);
+  EXPECT_FALSE(same.gone(keyAt(0), params)) << "version 3 keeps the coarse present";
+  EXPECT_EQ(same.presentNowKeys(), std::vector<Key>{keyAt(0)}) << "and its direction";
+  // Version 2: the coarse presents (two words and a count) cut from the end of the position.
+  std::string v2 = s.str().substr(0, s.str().size() - 18);
+  v2[4] = 2;
+  std::istringstream in(v2);
+  RayChangeMemory back = RayChangeMemory::readFrom(in);
+  EXPECT_TRUE(back.gone(keyAt(0), params)) << "no coarse presents before version 3";
+  // More coarse presents than presents: named.
+  std::string bad = s.str();
+  bad[bad.size() - 2] = char(9);
+  EXPECT_NE(readError(bad).find("more coarse presents than presents"), std::string::npos)
+      << readError(bad);
 }
 
 TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize) {

@@ -511,6 +511,49 @@ TEST(VisibilityDetector, TheRemovedPartSurvivesARestoreMidEpisode) {
   EXPECT_NEAR(b[0].bbox_max[0], -0.01, 1e-6);
 }
 
+// An instance over a row of books, book A at its left end taken away. The first frame of the later
+// pass shows a surface where A was, within the depth tolerance (the side of the book beside it, as
+// a far view sees it), and the next ones see through A's place along the same rays. Judged at a
+// tolerance wider than part_coarse_support_tolerance, that support is coarse: it does not cancel
+// the frames that saw A gone, and A's part is split off. Judged finer, it does.
+TEST(VisibilityDetector, ACoarseSupportDoesNotCancelTheFramesThatSawAPartGone) {
+  const Object row{9, "book", -0.06, 0.10, 70, 100};  // A's 3 columns and 6 more
+  const Object rest{9, "book", 0.0, 0.10, 79, 100};
+  // At 1.5 m the default noise and voxel give a tolerance of 4.2 cm.
+  for (const double coarse_tolerance : {0.03, 0.05}) {
+    SCOPED_TRACE(coarse_tolerance);
+    DetectionConfig config;
+    config.part_coarse_support_tolerance = coarse_tolerance;
+    VisibilityDetector d(config);
+    d.upsertInstance(instanceOf(row));
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    EXPECT_TRUE(run(d, t0, 10, {row}).empty());
+    const auto a_seen_there = [](SyntheticFrame& s) { s.paint(70, 78, kV0, kV1, 1.52f, "book"); };
+    EXPECT_TRUE(run(d, t1, 1, {rest}, a_seen_there).empty());
+    EXPECT_TRUE(run(d, t1, config.part_gone_per_coarse_support, {rest}).empty());
+    const std::vector<GonePart> parts = d.finishParts();
+    if (coarse_tolerance > 0.042) {
+      EXPECT_TRUE(parts.empty());
+      continue;
+    }
+    ASSERT_EQ(parts.size(), 1u);
+    EXPECT_EQ(parts[0].instance_id, 9);
+    EXPECT_EQ(parts[0].gone.size(), 15u);  // A's 3 columns of 5
+    for (const Eigen::Vector3f& p : parts[0].gone) EXPECT_LT(p.x(), -0.01f);
+    EXPECT_EQ(parts[0].kept.size(), 30u);
+  }
+  // One gone frame fewer than part_gone_per_coarse_support asks for: no part.
+  DetectionConfig config;
+  config.part_coarse_support_tolerance = 0.03;
+  VisibilityDetector d(config);
+  d.upsertInstance(instanceOf(row));
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  run(d, t0, 10, {row});
+  run(d, t1, 1, {rest}, [](SyntheticFrame& s) { s.paint(70, 78, kV0, kV1, 1.52f, "book"); });
+  run(d, t1, config.part_gone_per_coarse_support - 1, {rest});
+  EXPECT_TRUE(d.finishParts().empty());
+}
+
 TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {
   // After removal the camera sees the table top at the cup's voxels: another class, not
   // seen-through; it still decides, a little later.

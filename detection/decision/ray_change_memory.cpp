@@ -14,7 +14,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kCellsPerSide = 4;
 constexpr char kTag[4] = {'C', 'M', 'R', 'C'};
-constexpr uint32_t kVersion = 2;  // 2: the frame counts
+constexpr uint32_t kVersion = 3;  // 2: the frame counts; 3: the coarse presents
 
 bool intersects(const DirectionSet& a, const DirectionSet& b) {
   return (a[0] & b[0]) != 0 || (a[1] & b[1]) != 0;
@@ -93,7 +93,7 @@ const RayChangeMemory::PositionRays* RayChangeMemory::find(const Key& key) const
 }
 
 void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool present,
-                             int64_t utime, const RayChangeParams& params) {
+                             int64_t utime, const RayChangeParams& params, bool coarse) {
   auto it = std::lower_bound(positions_.begin(), positions_.end(), key,
                              [](const PositionRays& v, const Key& k) { return v.key < k; });
   if (it == positions_.end() || it->key != key) {
@@ -106,6 +106,12 @@ void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool pr
   if (frames < kMaxFrames) ++frames;
   const int cell = directionCell(dir);
   const DirectionSet& near = params.near(cell);
+  if (present && coarse) {
+    if (v.now_coarse_frames < kMaxFrames) ++v.now_coarse_frames;
+    insert(v.now_present_coarse, cell);
+    v.now_present_utime = utime;
+    return;
+  }
   if (present) {
     if (intersects(v.gone_counted, near) && v.back_frames < 255) ++v.back_frames;
     // Seen present along these rays after all: the gone counts near them do not hold.
@@ -134,6 +140,11 @@ void RayChangeMemory::record(const Key& key, const Eigen::Vector3f& dir, bool pr
   if (v.gone_count[slot] < 255) ++v.gone_count[slot];
 }
 
+bool RayChangeMemory::goneEnough(const PositionRays& v, const RayChangeParams& params) {
+  const int32_t per_coarse = std::max(0, params.gone_per_coarse_present);
+  return goneFrames(v) >= std::max(params.min_gone_frames, per_coarse * v.now_coarse_frames);
+}
+
 int32_t RayChangeMemory::goneFrames(const PositionRays& v) {
   int32_t n = 0;
   for (uint8_t c : v.gone_count) n += c;
@@ -143,15 +154,18 @@ int32_t RayChangeMemory::goneFrames(const PositionRays& v) {
 void RayChangeMemory::startPass() {
   for (PositionRays& v : positions_) {
     for (int w = 0; w < 2; ++w) {
-      v.earlier_present[size_t(w)] |= v.now_present[size_t(w)];
+      v.earlier_present[size_t(w)] |= v.now_present[size_t(w)] | v.now_present_coarse[size_t(w)];
       v.earlier_gone[size_t(w)] |= v.now_gone[size_t(w)];
     }
-    if (!empty(v.now_present)) v.last_present_utime = v.now_present_utime;
+    if (!empty(v.now_present) || !empty(v.now_present_coarse))
+      v.last_present_utime = v.now_present_utime;
     v.earlier_present_frames = saturatedSum(v.earlier_present_frames, v.now_present_frames);
     v.earlier_gone_frames = saturatedSum(v.earlier_gone_frames, v.now_gone_frames);
     v.now_present_frames = 0;
     v.now_gone_frames = 0;
     v.now_present = DirectionSet{};
+    v.now_present_coarse = DirectionSet{};
+    v.now_coarse_frames = 0;
     v.now_gone = DirectionSet{};
     v.gone_cell = {};
     v.gone_count = {};
@@ -176,13 +190,13 @@ void RayChangeMemory::forgetEarlierFrames() {
 
 bool RayChangeMemory::gone(const Key& key, const RayChangeParams& params) const {
   const PositionRays* v = find(key);
-  return v && goneFrames(*v) >= params.min_gone_frames;
+  return v && goneEnough(*v, params);
 }
 
 std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParams& params) const {
   std::vector<Key> gone_keys;
   for (const PositionRays& v : positions_)
-    if (goneFrames(v) >= params.min_gone_frames) gone_keys.push_back(v.key);
+    if (goneEnough(v, params)) gone_keys.push_back(v.key);
   if (int(gone_keys.size()) < params.min_part_positions) return {};
   // Linked components: the positions are few (a footprint subsample), so pairs are compared.
   const double link2 = params.link_distance * params.link_distance;
@@ -224,7 +238,8 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
   // keeps it when the part is split off: it does not count.
   std::set<std::array<int64_t, 3>> kept;
   for (const PositionRays& v : positions_)
-    if (!empty(v.now_present) && !std::binary_search(best.begin(), best.end(), v.key))
+    if ((!empty(v.now_present) || !empty(v.now_present_coarse)) &&
+        !std::binary_search(best.begin(), best.end(), v.key))
       kept.insert(voxelOf(v.key));
   std::set<std::array<int64_t, 3>> voxels;
   for (const Key& k : best) {
@@ -238,7 +253,7 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
 std::vector<RayChangeMemory::Key> RayChangeMemory::presentNowKeys() const {
   std::vector<Key> keys;
   for (const PositionRays& v : positions_)
-    if (!empty(v.now_present)) keys.push_back(v.key);
+    if (!empty(v.now_present) || !empty(v.now_present_coarse)) keys.push_back(v.key);
   return keys;
 }
 
@@ -315,6 +330,8 @@ void RayChangeMemory::writeTo(std::ostream& os) const {
     for (uint16_t c :
          {v.earlier_present_frames, v.earlier_gone_frames, v.now_present_frames, v.now_gone_frames})
       binio::put(os, c);
+    for (uint64_t w : v.now_present_coarse) binio::put(os, w);
+    binio::put(os, v.now_coarse_frames);
   }
 }
 
@@ -349,6 +366,14 @@ RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
     for (uint16_t* c : {&v.earlier_present_frames, &v.earlier_gone_frames, &v.now_present_frames,
                         &v.now_gone_frames})
       *c = binio::get<uint16_t>(is, "ray change frame count");
+    if (version < 3) continue;  // version 2 told no coarse presents apart
+    for (uint64_t& w : v.now_present_coarse) w = binio::get<uint64_t>(is, "ray directions");
+    if (v.now_present_coarse[1] >> (kDirectionCells - 64))
+      throw std::runtime_error("ray change memory: a direction cell beyond the " +
+                               std::to_string(kDirectionCells));
+    v.now_coarse_frames = binio::get<uint16_t>(is, "ray change frame count");
+    if (v.now_coarse_frames > v.now_present_frames)
+      throw std::runtime_error("ray change memory: more coarse presents than presents");
   }
   for (size_t i = 1; i < m.positions_.size(); ++i)
     if (!(m.positions_[i - 1].key < m.positions_[i].key))

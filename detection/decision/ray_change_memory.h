@@ -13,6 +13,15 @@
 // max_angle of a ray along which an earlier pass saw it present, along which neither an earlier
 // pass saw it gone nor this pass saw it present.
 //
+// A present seen coarsely (record's `coarse`: the detector's depth tolerance there is wider than
+// a thin object, as from a few metres away, where the side of the book beside a removed one lies
+// within it) cannot tell the position's object from its neighbour. It neither cancels nor blocks
+// the gone counts along its ray; instead this pass must see the position gone in at least
+// gone_per_coarse_present times as many frames as it saw it coarsely present. An earlier pass's
+// coarse presents count as presents. Traced on living_room-default: book 24, removed, held by an
+// instance that also covers books 25 and 26; the later pass saw its positions through 15-40
+// times from 2 m after 2-4 supports from 3 m (tolerance 8.8 cm) along the same rays.
+//
 // It also counts, per position, the frames of the earlier passes that saw it present and gone,
 // in any direction: a position those passes already saw gone often (mask bleed onto the shelf
 // under a book, an instance that took in a strip of the wall) shows no change when this pass
@@ -46,6 +55,8 @@ struct RayChangeParams {
   int min_part_voxels = 3;
   double voxel_size = 0.02;     // m: the map's
   double link_distance = 0.03;  // m: positions this close are one part
+  // Gone frames a position needs per frame of this pass that saw it coarsely present.
+  int gone_per_coarse_present = 4;
 
   // Rays whose cells' centres are within max_angle_deg of each other see the same side of a
   // surface (30 degrees by default).
@@ -64,9 +75,10 @@ class RayChangeMemory {
   static Eigen::Vector3f positionOf(const Key& key);
 
   // One frame's evidence at one position: present (support) or gone (seen through, another class),
-  // seen along `dir` (unit vector, camera to position), at sensor time `utime`.
+  // seen along `dir` (unit vector, camera to position), at sensor time `utime`; `coarse` marks a
+  // present seen at a depth tolerance too wide to tell a thin object from its neighbour (above).
   void record(const Key& key, const Eigen::Vector3f& dir, bool present, int64_t utime,
-              const RayChangeParams& params);
+              const RayChangeParams& params, bool coarse = false);
   // A new pass: this pass's rays become the earlier passes' rays.
   void startPass();
 
@@ -102,6 +114,7 @@ class RayChangeMemory {
   struct PositionRays {
     Key key{};
     DirectionSet earlier_present{}, earlier_gone{}, now_present{}, now_gone{};
+    DirectionSet now_present_coarse{};  // this pass's coarse presents (version 3)
     // This pass's frames that saw it gone along a ray an earlier pass saw it present on (and
     // this pass not), by direction cell: a later present ray near one cancels its count.
     std::array<uint8_t, 4> gone_cell{}, gone_count{};
@@ -115,8 +128,11 @@ class RayChangeMemory {
     // Frames that saw it present or gone, any direction (saturating; version 2).
     uint16_t earlier_present_frames = 0, earlier_gone_frames = 0;  // the earlier passes
     uint16_t now_present_frames = 0, now_gone_frames = 0;          // this pass
+    uint16_t now_coarse_frames = 0;  // of now_present_frames, the coarse ones (version 3)
   };
   static int32_t goneFrames(const PositionRays& v);
+  // Seen gone in enough frames: min_gone_frames, and gone_per_coarse_present per coarse present.
+  static bool goneEnough(const PositionRays& v, const RayChangeParams& params);
   void erase(const std::vector<Key>& keys);  // ascending
   PositionRays* find(const Key& key);
   const PositionRays* find(const Key& key) const;
