@@ -133,6 +133,22 @@ TEST(RayChangeMemory, ACoarsePresentNeitherCancelsNorBlocksTheGoneFramesButRaise
   EXPECT_TRUE(pass(true).gone(keyAt(0), off));
 }
 
+TEST(RayChangeMemory, ASplitPartReturnsOnPresentsAlongItsGoneRaysNotOnCoarseOnes) {
+  RayChangeParams params;
+  RayChangeMemory m;
+  m.record(keyAt(0), dirAt(0), true, 1, params);
+  m.startPass();
+  for (int frame = 0; frame < 2; ++frame) m.record(keyAt(0), dirAt(0), false, 100 + frame, params);
+  RayChangeMemory part = m.extract({keyAt(0)});
+  EXPECT_TRUE(m.presentNowKeys().empty() && !m.gone(keyAt(0), params)) << "moved to the part";
+  EXPECT_EQ(part.backAlongGoneRays(1), 0);
+  for (int frame = 0; frame < 3; ++frame)
+    part.record(keyAt(0), dirAt(3), true, 200 + frame, params, true);
+  EXPECT_EQ(part.backAlongGoneRays(1), 0) << "coarse presents say nothing of its return";
+  part.record(keyAt(0), dirAt(3), true, 300, params);
+  EXPECT_EQ(part.backAlongGoneRays(1), 1);
+}
+
 TEST(RayChangeMemory, AnEarlierPassesCoarsePresentIsAPresent) {
   RayChangeParams params;
   RayChangeMemory m;

@@ -16,7 +16,8 @@
 // A present seen coarsely (record's `coarse`: the detector's depth tolerance there is wider than
 // a thin object, as from a few metres away, where the side of the book beside a removed one lies
 // within it) cannot tell the position's object from its neighbour. It neither cancels nor blocks
-// the gone counts along its ray; instead this pass must see the position gone in at least
+// the gone counts along its ray (nor counts for a split part's return along them, as in
+// backAlongGoneRays); instead this pass must see the position gone in at least
 // gone_per_coarse_present times as many frames as it saw it coarsely present. An earlier pass's
 // coarse presents count as presents. Traced on living_room-default: book 24, removed, held by an
 // instance that also covers books 25 and 26; the later pass saw its positions through 15-40
