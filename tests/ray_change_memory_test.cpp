@@ -235,6 +235,10 @@ TEST(RayChangeMemory, AVersion2MemoryLoadsWithNoCoarsePresents) {
   bad[bad.size() - 2] = char(9);
   EXPECT_NE(readError(bad).find("more coarse presents than presents"), std::string::npos)
       << readError(bad);
+  // A coarse direction beyond the 96 cells (the top byte of its second word, before the count).
+  std::string bad_cell = s.str();
+  bad_cell[bad_cell.size() - 3] = char(0x80);
+  EXPECT_NE(readError(bad_cell).find("beyond the 96"), std::string::npos) << readError(bad_cell);
 }
 
 TEST(RayChangeMemory, APartIsTheLargestLinkedSetOfGonePositionsOfTheMinimumSize) {

@@ -26,6 +26,15 @@ DirectionSet single(int cell) {
   return set;
 }
 bool empty(const DirectionSet& set) { return set[0] == 0 && set[1] == 0; }
+// A direction set as writeTo puts it, with no bit beyond the cells.
+DirectionSet readDirections(std::istream& is) {
+  DirectionSet set{};
+  for (uint64_t& w : set) w = binio::get<uint64_t>(is, "ray directions");
+  if (set[1] >> (kDirectionCells - 64))
+    throw std::runtime_error("ray change memory: a direction cell beyond the " +
+                             std::to_string(kDirectionCells));
+  return set;
+}
 constexpr uint16_t kMaxFrames = 0xffff;
 uint16_t saturatedSum(uint16_t a, uint16_t b) {
   return uint16_t(std::min<uint32_t>(kMaxFrames, uint32_t(a) + b));
@@ -344,12 +353,8 @@ RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
   for (PositionRays& v : m.positions_) {
     for (int32_t& c : v.key) c = binio::get<int32_t>(is, "ray change position key");
     for (DirectionSet* d :
-         {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted}) {
-      for (uint64_t& w : *d) w = binio::get<uint64_t>(is, "ray directions");
-      if ((*d)[1] >> (kDirectionCells - 64))
-        throw std::runtime_error("ray change memory: a direction cell beyond the " +
-                                 std::to_string(kDirectionCells));
-    }
+         {&v.earlier_present, &v.earlier_gone, &v.now_present, &v.now_gone, &v.gone_counted})
+      *d = readDirections(is);
     for (size_t i = 0; i < v.gone_cell.size(); ++i) {
       v.gone_cell[i] = binio::get<uint8_t>(is, "ray change gone cell");
       v.gone_count[i] = binio::get<uint8_t>(is, "ray change gone count");
@@ -367,10 +372,7 @@ RayChangeMemory RayChangeMemory::readFrom(std::istream& is) {
                         &v.now_gone_frames})
       *c = binio::get<uint16_t>(is, "ray change frame count");
     if (version < 3) continue;  // version 2 told no coarse presents apart
-    for (uint64_t& w : v.now_present_coarse) w = binio::get<uint64_t>(is, "ray directions");
-    if (v.now_present_coarse[1] >> (kDirectionCells - 64))
-      throw std::runtime_error("ray change memory: a direction cell beyond the " +
-                               std::to_string(kDirectionCells));
+    v.now_present_coarse = readDirections(is);
     v.now_coarse_frames = binio::get<uint16_t>(is, "ray change frame count");
     if (v.now_coarse_frames > v.now_present_frames)
       throw std::runtime_error("ray change memory: more coarse presents than presents");
