@@ -147,6 +147,12 @@ detection:
   min_coverage: 0.5
   # frames contributing evidence before any decision (frames, 1 .. 100000)
   min_evidence_frames: 3
+  # share of what the frames since an instance was last seen revealed at its footprint (support,
+  # seen-through or other-class, and surface without a usable label, voxels summed over the frames)
+  # that must be seen-through or other-class before it is reported removed: a present object the
+  # segmenter keeps missing shows its surface unlabelled, and the few positions seen through beside
+  # it must not add up to a removal over many frames (0: off) (0 .. 1)
+  removed_min_contradicted_share: 0.55
   # probability of absence at which an instance is reported removed (0.5 .. 0.9999)
   removed_confidence: 0.95
   # share of a frame's evidence that must be support to count the instance as seen (a removed

@@ -15,9 +15,13 @@ struct DetectionConfig {
   int knn_every_frames = 0;          // 0: decide at the end of each session only
   int knn_max_fresh_points = 20000;  // per instance and session (reservoir beyond that)
   // --- visibility detector: decision ---
-  double min_coverage = 0.5;          // share of the footprint that must be observed before REMOVED
-  int min_evidence_frames = 3;        // frames with evidence before any decision
-  double removed_confidence = 0.95;   // P(absent) that decides REMOVED
+  double min_coverage = 0.5;         // share of the footprint that must be observed before REMOVED
+  int min_evidence_frames = 3;       // frames with evidence before any decision
+  double removed_confidence = 0.95;  // P(absent) that decides REMOVED
+  // Share of what the absent episode revealed at the footprint (support, contradiction and
+  // surface without a usable label, voxels summed over its frames) that must be contradiction
+  // before REMOVED (see InstanceEvidenceParams).
+  double removed_min_contradicted_share = 0.55;
   double returned_support = 0.6;      // support share of a frame's evidence that means "present"
   double logodds_seen_through = 1.0;  // per frame, times the seen-through share of the evidence
   double logodds_other_class = 0.6;   // per frame, times the other-class share (segmenter noise)
@@ -70,6 +74,14 @@ struct DetectionConfig {
             1.0);
     v.field("min_evidence_frames", min_evidence_frames,
             "frames contributing evidence before any decision", "frames", 1, 100000);
+    v.field("removed_min_contradicted_share", removed_min_contradicted_share,
+            "share of what the frames since an instance was last seen revealed at its footprint "
+            "(support, seen-through or other-class, and surface without a usable label, voxels "
+            "summed over the frames) that must be seen-through or other-class before it is "
+            "reported removed: a present object the segmenter keeps missing shows its surface "
+            "unlabelled, and the few positions seen through beside it must not add up to a removal "
+            "over many frames (0: off)",
+            "", 0.0, 1.0);
     v.field("removed_confidence", removed_confidence,
             "probability of absence at which an instance is reported removed", "", 0.5, 0.9999);
     v.field("returned_support", returned_support,

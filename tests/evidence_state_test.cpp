@@ -1,14 +1,17 @@
 // The per-instance evidence state's record of where its absent episode was contradicted (state
-// version 2) and where a removed instance must be seen again to return (version 3), and that
-// older states still load.
+// version 2), where a removed instance must be seen again to return (version 3) and how much
+// unlabelled surface its frames saw (version 4, for the REMOVED decision), and that older
+// states still load.
 #include "detection/decision/instance_evidence_state.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "detection/detection_config.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -16,9 +19,10 @@ namespace {
 
 constexpr char kTag[4] = {'C', 'M', 'E', 'S'};
 
-// One episode in the layout of EvidenceEpisode::writeTo; `version` 1 has no contradicted bits.
+// One episode in the layout of EvidenceEpisode::writeTo; `version` 1 has no contradicted bits,
+// versions before 4 no unlabelled voxels.
 void putEpisode(std::ostream& os, uint32_t version, uint64_t observed, uint64_t contradicted,
-                int32_t observed_voxels, int32_t frames) {
+                int32_t observed_voxels, int32_t frames, int64_t unlabelled = 0) {
   binio::putVector(os, std::vector<uint64_t>{observed});
   if (version >= 2) binio::putVector(os, std::vector<uint64_t>{contradicted});
   if (version >= 3) binio::putVector(os, std::vector<uint64_t>{0});  // supported bits
@@ -27,17 +31,19 @@ void putEpisode(std::ostream& os, uint32_t version, uint64_t observed, uint64_t 
   binio::put<int64_t>(os, frames ? 5000 : 0);  // first utime
   binio::put<int64_t>(os, 6);                  // evidence voxels
   binio::put<int64_t>(os, frames ? 4 : 0);     // contradicted voxels
+  if (version >= 4) binio::put<int64_t>(os, unlabelled);
 }
 
 // A state of a 10-voxel footprint whose absent episode observed voxels 0-2 in two frames.
-std::string stateBytes(uint32_t version, uint64_t absent_contradicted) {
+std::string stateBytes(uint32_t version, uint64_t absent_contradicted,
+                       int64_t absent_unlabelled = 0) {
   std::ostringstream os;
   binio::putHeader(os, kTag, version);
   binio::put<uint64_t>(os, 10);   // footprint size
   binio::put<double>(os, 1.5);    // log-odds
   binio::put<int64_t>(os, 4000);  // last seen
   binio::put<int64_t>(os, 7);     // frames with evidence
-  putEpisode(os, version, 0b111, absent_contradicted, 3, 2);
+  putEpisode(os, version, 0b111, absent_contradicted, 3, 2, absent_unlabelled);
   putEpisode(os, version, 0, 0, 0, 0);
   if (version >= 3) binio::putVector(os, std::vector<uint64_t>{});  // gone bits: none
   return os.str();
@@ -86,10 +92,10 @@ TEST(EvidenceState, AVersionOneStateLoadsWithNoContradictedVoxels) {
   EXPECT_EQ(s.absentEpisode().observed_voxels, 3);
   EXPECT_EQ(s.absentEpisode().frames, 2);
   for (size_t i = 0; i < 10; ++i) EXPECT_FALSE(s.absentEpisode().contradictedAt(i)) << i;
-  // Written back as version 3, which reads the same.
+  // Written back as version 4, which reads the same.
   std::ostringstream os;
   s.writeTo(os);
-  EXPECT_EQ(os.str(), stateBytes(3, 0));
+  EXPECT_EQ(os.str(), stateBytes(4, 0));
   EXPECT_EQ(read(stateBytes(2, 0)).absentEpisode().observed_voxels, 3);
 }
 
@@ -102,7 +108,7 @@ TEST(EvidenceState, ContradictedVoxelsTheEpisodeNeverObservedAreRejected) {
     EXPECT_NE(std::string(e.what()).find("contradicted voxels not observed"), std::string::npos)
         << e.what();
   }
-  EXPECT_THROW(read(stateBytes(4, 0)), std::runtime_error);  // a version from the future
+  EXPECT_THROW(read(stateBytes(5, 0)), std::runtime_error);  // a version from the future
 }
 
 // Expects reading `bytes` to fail with a message containing `what`.
@@ -134,6 +140,61 @@ TEST(EvidenceState, SupportedVoxelsTheEpisodeNeverObservedAndWrongGoneBitsAreRej
   ASSERT_EQ(bytes.substr(bytes.size() - empty.str().size()), empty.str());
   expectRejected(bytes.substr(0, bytes.size() - empty.str().size()) + gone.str(),
                  "gone bit words for a footprint of 10");
+}
+
+TEST(EvidenceState, AVersionThreeStateLoadsWithNoUnlabelledSurfaceAndANegativeCountIsRejected) {
+  EXPECT_EQ(read(stateBytes(3, 0)).absentEpisode().unlabelled_voxels, 0);
+  const InstanceEvidenceState s = read(stateBytes(4, 0, 7));
+  EXPECT_EQ(s.absentEpisode().unlabelled_voxels, 7);
+  // 4 contradicted of 6 evidence voxels and 7 unlabelled ones.
+  EXPECT_DOUBLE_EQ(s.absentEpisode().contradictedShareOfRevealed(), 4.0 / 13.0);
+  expectRejected(stateBytes(4, 0, -1), "inconsistent counts");
+}
+
+// A 50-voxel instance whose frames each see `seen_through` voxels through and the rest of it as
+// a surface without a usable label, `frames` times.
+InstanceEvidenceState seenThroughBesideUnlabelled(int seen_through, int frames,
+                                                  const InstanceEvidenceParams& params) {
+  using V = VoxelEvidence;
+  InstanceEvidenceState s(50, 0);
+  std::vector<V> per_voxel(50, V::kUnlabelledSurface);
+  std::fill(per_voxel.begin(), per_voxel.begin() + seen_through, V::kSeenThrough);
+  FootprintEvidence e;
+  e.seen_through = seen_through;
+  e.unlabelled_surface = 50 - seen_through;
+  for (int f = 0; f < frames; ++f) s.update(e, per_voxel, 1000 * (f + 1), params);
+  return s;
+}
+
+TEST(EvidenceState, ARemovalNeedsContradictionOverEnoughOfWhatTheFramesRevealed) {
+  // A present book the segmenter keeps missing: its surface is there, unlabelled, and 10 of its
+  // 50 positions (an edge) are seen through in each of 20 frames. The log-odds reach the
+  // confidence and all of it was observed, yet a fifth of what was seen says it is gone.
+  InstanceEvidenceParams params;
+  ASSERT_DOUBLE_EQ(params.removed_min_contradicted_share, 0.55);
+  const InstanceEvidenceState missed = seenThroughBesideUnlabelled(10, 20, params);
+  ASSERT_GE(missed.absentProbability(), params.removed_confidence);
+  ASSERT_DOUBLE_EQ(missed.coverage(), 1.0);
+  EXPECT_DOUBLE_EQ(missed.absentEpisode().contradictedShareOfRevealed(), 0.2);
+  EXPECT_FALSE(missed.removalDecided(params));
+  InstanceEvidenceParams off = params;
+  off.removed_min_contradicted_share = 0;
+  EXPECT_TRUE(missed.removalDecided(off)) << "the share is what keeps it";
+  // The setting comes from the configuration (detection.removed_min_contradicted_share).
+  DetectionConfig config;
+  EXPECT_DOUBLE_EQ(InstanceEvidenceParams::fromConfig(config).removed_min_contradicted_share,
+                   params.removed_min_contradicted_share);
+  config.removed_min_contradicted_share = 0.2;
+  EXPECT_TRUE(missed.removalDecided(InstanceEvidenceParams::fromConfig(config)));
+  // 30 of the 50 seen through, frame after frame: removed.
+  const InstanceEvidenceState gone = seenThroughBesideUnlabelled(30, 20, params);
+  EXPECT_DOUBLE_EQ(gone.absentEpisode().contradictedShareOfRevealed(), 0.6);
+  EXPECT_TRUE(gone.removalDecided(params));
+  // The count survives a round trip, so a restarted daemon decides the same.
+  std::ostringstream os;
+  missed.writeTo(os);
+  EXPECT_FALSE(read(os.str()).removalDecided(params));
+  EXPECT_TRUE(read(os.str()).removalDecided(off));
 }
 
 TEST(EvidenceState, AReturnNeedsSupportOverAsMuchOfTheFootprintAsARemoval) {

@@ -11,8 +11,8 @@ namespace changemon {
 namespace {
 constexpr char kEvidenceTag[4] = {'C', 'M', 'E', 'S'};
 // Version 2 adds each episode's contradicted_bits; version 3 its supported_bits and the
-// positions seen gone at the last REMOVED.
-constexpr uint32_t kEvidenceVersion = 3;
+// positions seen gone at the last REMOVED; version 4 its unlabelled_voxels.
+constexpr uint32_t kEvidenceVersion = 4;
 
 int32_t popcount(const std::vector<uint64_t>& bits) {
   int32_t n = 0;
@@ -33,6 +33,7 @@ InstanceEvidenceParams InstanceEvidenceParams::fromConfig(const DetectionConfig&
   p.removed_confidence = config.removed_confidence;
   p.min_coverage = config.min_coverage;
   p.min_evidence_frames = config.min_evidence_frames;
+  p.removed_min_contradicted_share = config.removed_min_contradicted_share;
   return p;
 }
 
@@ -45,6 +46,7 @@ void EvidenceEpisode::reset(size_t footprint_size) {
   first_utime = 0;
   evidence_voxels = 0;
   contradicted_voxels = 0;
+  unlabelled_voxels = 0;
 }
 
 void EvidenceEpisode::add(const std::vector<VoxelEvidence>& per_voxel, const FootprintEvidence& e,
@@ -69,6 +71,7 @@ void EvidenceEpisode::add(const std::vector<VoxelEvidence>& per_voxel, const Foo
   ++frames;
   evidence_voxels += e.support + e.contradicted();
   contradicted_voxels += e.contradicted();
+  unlabelled_voxels += e.unlabelled_surface;
 }
 
 InstanceEvidenceState::InstanceEvidenceState(size_t footprint_size, int64_t last_seen_utime)
@@ -135,7 +138,8 @@ double InstanceEvidenceState::supportCoverage() const {
 
 bool InstanceEvidenceState::removalDecided(const InstanceEvidenceParams& params) const {
   return absentProbability() >= params.removed_confidence && coverage() >= params.min_coverage &&
-         absent_.frames >= params.min_evidence_frames;
+         absent_.frames >= params.min_evidence_frames &&
+         absent_.contradictedShareOfRevealed() >= params.removed_min_contradicted_share;
 }
 
 // A return is decided on as much of the footprint as a removal: a removed book's instance that
@@ -168,6 +172,7 @@ void EvidenceEpisode::writeTo(std::ostream& os) const {
   binio::put(os, first_utime);
   binio::put(os, evidence_voxels);
   binio::put(os, contradicted_voxels);
+  binio::put(os, unlabelled_voxels);
 }
 
 EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_size,
@@ -198,8 +203,12 @@ EvidenceEpisode EvidenceEpisode::readFrom(std::istream& is, size_t footprint_siz
   e.first_utime = binio::get<int64_t>(is, "evidence episode first utime");
   e.evidence_voxels = binio::get<int64_t>(is, "evidence episode evidence voxels");
   e.contradicted_voxels = binio::get<int64_t>(is, "evidence episode contradicted voxels");
+  // Before version 4 the unlabelled surface is unknown: none (the share is then of the support
+  // and contradiction alone, as a REMOVED was decided before).
+  if (version >= 4)
+    e.unlabelled_voxels = binio::get<int64_t>(is, "evidence episode unlabelled voxels");
   if (popcount(e.observed_bits) != e.observed_voxels || e.frames < 0 || e.contradicted_voxels < 0 ||
-      e.contradicted_voxels > e.evidence_voxels)
+      e.contradicted_voxels > e.evidence_voxels || e.unlabelled_voxels < 0)
     throw std::runtime_error("evidence episode: inconsistent counts");
   return e;
 }

@@ -33,6 +33,13 @@ struct InstanceEvidenceParams {
   double removed_confidence = 0.95;
   double min_coverage = 0.5;
   int min_evidence_frames = 3;
+  // REMOVED also needs the absent episode's contradicted voxels to be at least this share of
+  // everything it revealed (support, contradiction and unlabelled surface, summed over its
+  // frames). The log-odds already weigh each frame's contradiction against the unlabelled
+  // surface beside it, but summed over many frames a small share still adds up to the
+  // confidence: a present book the segmenter keeps missing (its surface there, unlabelled, at
+  // most positions) seen through at a few edge positions every frame. 0: off.
+  double removed_min_contradicted_share = 0.55;
 
   static InstanceEvidenceParams fromConfig(const DetectionConfig& config);
 };
@@ -60,6 +67,7 @@ struct EvidenceEpisode {
   int64_t first_utime = 0;      // first of those frames (0 = none yet)
   int64_t evidence_voxels = 0;  // support + contradiction voxels summed over the frames
   int64_t contradicted_voxels = 0;
+  int64_t unlabelled_voxels = 0;  // surface without a usable label, summed (version 4)
 
   void reset(size_t footprint_size);
   void add(const std::vector<VoxelEvidence>& per_voxel, const FootprintEvidence& e, int64_t utime);
@@ -68,6 +76,11 @@ struct EvidenceEpisode {
   }
   double contradictedFraction() const {
     return evidence_voxels ? static_cast<double>(contradicted_voxels) / evidence_voxels : 0.0;
+  }
+  // Contradicted voxels over everything the frames revealed, unlabelled surface included.
+  double contradictedShareOfRevealed() const {
+    const int64_t revealed = evidence_voxels + unlabelled_voxels;
+    return revealed ? static_cast<double>(contradicted_voxels) / revealed : 0.0;
   }
 
   // Binary form for the daemon's snapshots (mapping/io/binary_stream.h); readFrom throws
@@ -107,7 +120,8 @@ class InstanceEvidenceState {
   int64_t lastSeenUtime() const { return last_seen_utime_; }
   int64_t framesWithEvidence() const { return frames_with_evidence_; }
 
-  // REMOVED: confident of absence, enough of the footprint observed, over enough frames.
+  // REMOVED: confident of absence, enough of the footprint observed, over enough frames, and
+  // contradiction a large enough share of what those frames revealed.
   bool removalDecided(const InstanceEvidenceParams& params) const;
   // The REMOVED was reported: the positions seen gone in the absent episode are where a return
   // must be seen (returnDecided).
