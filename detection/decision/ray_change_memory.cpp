@@ -154,6 +154,10 @@ bool RayChangeMemory::goneEnough(const PositionRays& v, const RayChangeParams& p
   return goneFrames(v) >= std::max(params.min_gone_frames, per_coarse * v.now_coarse_frames);
 }
 
+bool RayChangeMemory::seenPresentNow(const PositionRays& v) {
+  return !empty(v.now_present) || !empty(v.now_present_coarse);
+}
+
 int32_t RayChangeMemory::goneFrames(const PositionRays& v) {
   int32_t n = 0;
   for (uint8_t c : v.gone_count) n += c;
@@ -166,8 +170,7 @@ void RayChangeMemory::startPass() {
       v.earlier_present[size_t(w)] |= v.now_present[size_t(w)] | v.now_present_coarse[size_t(w)];
       v.earlier_gone[size_t(w)] |= v.now_gone[size_t(w)];
     }
-    if (!empty(v.now_present) || !empty(v.now_present_coarse))
-      v.last_present_utime = v.now_present_utime;
+    if (seenPresentNow(v)) v.last_present_utime = v.now_present_utime;
     v.earlier_present_frames = saturatedSum(v.earlier_present_frames, v.now_present_frames);
     v.earlier_gone_frames = saturatedSum(v.earlier_gone_frames, v.now_gone_frames);
     v.now_present_frames = 0;
@@ -247,8 +250,7 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
   // keeps it when the part is split off: it does not count.
   std::set<std::array<int64_t, 3>> kept;
   for (const PositionRays& v : positions_)
-    if ((!empty(v.now_present) || !empty(v.now_present_coarse)) &&
-        !std::binary_search(best.begin(), best.end(), v.key))
+    if (seenPresentNow(v) && !std::binary_search(best.begin(), best.end(), v.key))
       kept.insert(voxelOf(v.key));
   std::set<std::array<int64_t, 3>> voxels;
   for (const Key& k : best) {
@@ -262,7 +264,7 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
 std::vector<RayChangeMemory::Key> RayChangeMemory::presentNowKeys() const {
   std::vector<Key> keys;
   for (const PositionRays& v : positions_)
-    if (!empty(v.now_present) || !empty(v.now_present_coarse)) keys.push_back(v.key);
+    if (seenPresentNow(v)) keys.push_back(v.key);
   return keys;
 }
 

@@ -132,6 +132,8 @@ class RayChangeMemory {
     uint16_t now_coarse_frames = 0;  // of now_present_frames, the coarse ones (version 3)
   };
   static int32_t goneFrames(const PositionRays& v);
+  // This pass saw it present, coarsely or not.
+  static bool seenPresentNow(const PositionRays& v);
   // Seen gone in enough frames: min_gone_frames, and gone_per_coarse_present per coarse present.
   static bool goneEnough(const PositionRays& v, const RayChangeParams& params);
   void erase(const std::vector<Key>& keys);  // ascending
