@@ -39,6 +39,15 @@ mapping:
   # desk top where a phone now lies): fragments lie where earlier passes saw objects, new objects
   # where they saw none (0: off; mapping/core/fresh_space.h) (0 .. 1)
   confirm_fresh_points_share: 0.5
+  # frames an instance found as consistently must be seen in to be confirmed at the end of its pass
+  # when it lies apart from the confirmed instances of its class (a small object the pass showed
+  # briefly: a thin book passed in a few frames) (frames, 1 .. 100000)
+  confirm_apart_frames: 4
+  # share of n_discard such an instance needs (0: no confirmation at the pass end) (0 .. 1)
+  confirm_apart_points_share: 0.4
+  # largest share of its voxels inside the box of one confirmed instance of its class for it to lie
+  # apart: a fragment lies inside its object's box, a missed neighbour beside it (0 .. 1)
+  confirm_apart_max_inside: 0.3
   # integrated frames after which a tentative instance no frame has seen again is forgotten
   # (spurious detections, fragments), so a long-running map does not accumulate them
   # (frames, 1 .. 100000000)

@@ -287,6 +287,8 @@ int runMap(int argc, char** argv) {
         continue;
       }
       if (counter && per_pass && decoded.frame->session_id != pass) {
+        // The pass ends before it is scored, as the next frame would end it.
+        if (!pass.empty()) map->finishPass();
         if (!pass.empty()) snapshots.push_back({pass, metricInstances(true)});
         pass = decoded.frame->session_id;
       }
@@ -311,6 +313,8 @@ int runMap(int argc, char** argv) {
       }
     }
 
+    // The scan ended: so did its last pass.
+    map->finishPass();
     const auto& registry = map->registry();
     if (!json) {
       if (!quiet) printInstanceTable(registry.infos(!tentative));

@@ -24,6 +24,11 @@ struct MappingConfig {
   double confirm_consistent_points_share = 0.7;
   double confirm_consistent_frames_share = 0.5;  // found in this share of the frames showing it
   double confirm_fresh_points_share = 0.5;  // ... this share, where earlier sessions saw it empty
+  // ... or, found as consistently, at the end of its pass: seen in this many frames, with this
+  // share of n_discard, and at most this share of its voxels in a confirmed same-class box
+  int confirm_apart_frames = 4;
+  double confirm_apart_points_share = 0.4;
+  double confirm_apart_max_inside = 0.3;
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
@@ -94,6 +99,19 @@ struct MappingConfig {
             "class's surface there: a desk top where a phone now lies): fragments lie where "
             "earlier passes saw objects, new objects where they saw none (0: off; "
             "mapping/core/fresh_space.h)",
+            "", 0.0, 1.0);
+    v.field("confirm_apart_frames", confirm_apart_frames,
+            "frames an instance found as consistently must be seen in to be confirmed at the end "
+            "of its pass when it lies apart from the confirmed instances of its class (a small "
+            "object the pass showed briefly: a thin book passed in a few frames)",
+            "frames", 1, 100000);
+    v.field("confirm_apart_points_share", confirm_apart_points_share,
+            "share of n_discard such an instance needs (0: no confirmation at the pass end)", "",
+            0.0, 1.0);
+    v.field("confirm_apart_max_inside", confirm_apart_max_inside,
+            "largest share of its voxels inside the box of one confirmed instance of its class "
+            "for it to lie apart: a fragment lies inside its object's box, a missed neighbour "
+            "beside it",
             "", 0.0, 1.0);
     v.field("tentative_max_idle_frames", tentative_max_idle_frames,
             "integrated frames after which a tentative instance no frame has seen again is "

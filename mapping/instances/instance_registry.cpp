@@ -255,6 +255,48 @@ bool InstanceRegistry::awaitsFreshSpace(uint32_t id) const {
          foundConsistently(*r);
 }
 
+std::vector<uint32_t> InstanceRegistry::confirmApartAtPassEnd(const std::string& session) {
+  std::vector<uint32_t> apart;
+  if (params_.apart_points_share <= 0) return apart;
+  for (const auto& [id, r] : records_)
+    if (r.state == InstanceState::kTentative && r.last_session == session && !r.footprint.empty() &&
+        r.frames_seen >= params_.apart_frames &&
+        r.equivalent_points >= params_.apart_points_share * params_.n_discard &&
+        foundConsistently(r))
+      apart.push_back(id);
+  apart.erase(std::remove_if(apart.begin(), apart.end(),
+                             [&](uint32_t id) {
+                               return largestShareInConfirmedBox(id) > params_.apart_max_inside;
+                             }),
+              apart.end());
+  for (uint32_t id : apart) records_.at(id).state = InstanceState::kPresent;
+  return apart;
+}
+
+double InstanceRegistry::largestShareInConfirmedBox(uint32_t id) {
+  const InstanceRecord* r = instance(id);
+  Eigen::Vector3d lo, hi;
+  if (!r || !bbox(r->id, &lo, &hi)) return 0;
+  const uint32_t root = r->id;
+  std::vector<uint32_t> near;
+  rootsNear(Eigen::AlignedBox3d(lo, hi), &near);
+  size_t most = 0;
+  for (uint32_t other : near) {
+    const InstanceRecord* o = instance(other);
+    octomap::OcTreeKey a, b;  // its exact box, in keys
+    if (!o || o->id == root || !o->confirmed() || o->class_id != r->class_id ||
+        !footprintKeyBox(*o, &a, &b))
+      continue;
+    size_t inside = 0;
+    for (const auto& k : r->footprint)
+      if (k[0] >= a[0] && k[0] <= b[0] && k[1] >= a[1] && k[1] <= b[1] && k[2] >= a[2] &&
+          k[2] <= b[2])
+        ++inside;
+    most = std::max(most, inside);
+  }
+  return double(most) / double(r->footprint.size());
+}
+
 void InstanceRegistry::recordInView(uint32_t id, int64_t frame_index) {
   InstanceRecord* r = mutableRecord(id);
   if (!r || frame_index == r->last_view_frame_index) return;
@@ -306,15 +348,23 @@ Eigen::Vector3d InstanceRegistry::voxelCenter(const octomap::OcTreeKey& key) con
                          (int(key[2]) - 32768 + 0.5) * resolution_);
 }
 
+bool InstanceRegistry::footprintKeyBox(const InstanceRecord& r, octomap::OcTreeKey* lo,
+                                       octomap::OcTreeKey* hi) {
+  if (r.footprint.empty()) return false;
+  *lo = octomap::OcTreeKey(65535, 65535, 65535);
+  *hi = octomap::OcTreeKey(0, 0, 0);
+  for (const auto& k : r.footprint)
+    for (int a = 0; a < 3; ++a) {
+      (*lo)[a] = std::min((*lo)[a], k[a]);
+      (*hi)[a] = std::max((*hi)[a], k[a]);
+    }
+  return true;
+}
+
 bool InstanceRegistry::bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const {
   const InstanceRecord* r = instance(id);
-  if (!r || r->footprint.empty()) return false;
-  int lo[3] = {65536, 65536, 65536}, hi[3] = {-1, -1, -1};
-  for (const auto& k : r->footprint)
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min<int>(lo[a], k[a]);
-      hi[a] = std::max<int>(hi[a], k[a]);
-    }
+  octomap::OcTreeKey lo, hi;
+  if (!r || !footprintKeyBox(*r, &lo, &hi)) return false;
   for (int a = 0; a < 3; ++a) {
     (*min)[a] = (lo[a] - 32768) * resolution_;
     (*max)[a] = (hi[a] - 32768 + 1) * resolution_;

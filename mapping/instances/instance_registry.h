@@ -33,6 +33,13 @@
 // registry holds none): fragments lie on or beside objects that earlier passes saw there, so a
 // place they saw empty and the segmenter's consistent masks are evidence the points need not
 // repeat (random-default's phone 155, put on a shelf: 59 points in the 6 frames that found it).
+// Or, found as consistently, at the end of the pass that last saw it (confirmApartAtPassEnd):
+// seen in apart_frames frames with apart_points_share * n_discard points, and lying apart from
+// the confirmed instances of its class (at most apart_max_inside of its voxels inside any one's
+// box). A pass that sweeps a shelf shows a thin book in 4-6 frames with a few points each, too
+// few for the rules above. The fragments that collect as many lie inside the box of their
+// object's instance, which the rest of the pass confirmed; asked during the pass, before that
+// instance is confirmed, a fragment lies apart too (session 34's route, README "Instances").
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -73,6 +80,11 @@ struct RegistryParams {
   // Confirmation on consistent evidence in a place earlier sessions saw empty (see above); 0
   // disables it, and so does consistent_frames_share 0.
   double fresh_points_share = 0.5;
+  // Confirmation at the end of a pass of an instance lying apart (see above); apart_points_share
+  // 0 disables it, and so does consistent_frames_share 0.
+  int apart_frames = 4;
+  double apart_points_share = 0.4;
+  double apart_max_inside = 0.3;
 };
 
 // Packs an octree key into one integer (hash-map key, sort key).
@@ -176,6 +188,14 @@ class InstanceRegistry {
   // A tentative instance that the fresh-space rule confirms if earlier sessions saw its place
   // empty (see above; the caller asks the view history and then sets the state).
   bool awaitsFreshSpace(uint32_t id) const;
+  // The end of a pass (LabelledMap calls it when a frame of the next session arrives, and
+  // changemon map at the end of its input): confirms the tentative instances last seen in
+  // `session` that lie apart (see above), judged against the instances confirmed before it, so
+  // the order they are asked in does not matter. Returns their ids, ascending.
+  std::vector<uint32_t> confirmApartAtPassEnd(const std::string& session);
+  // Of the instance's voxels, the largest share inside the footprint box of one other
+  // confirmed instance of its class (0 when none is near).
+  double largestShareInConfirmedBox(uint32_t id);
 
   // --- reading ---
   const InstanceRecord* instance(uint32_t id) const;  // resolves id to its root; null if none
@@ -208,6 +228,9 @@ class InstanceRegistry {
  private:
   InstanceRecord* mutableRecord(uint32_t id);
   void maybeConfirm(InstanceRecord& r) const;
+  // The footprint's exact box in keys (inclusive); false when it is empty.
+  static bool footprintKeyBox(const InstanceRecord& r, octomap::OcTreeKey* lo,
+                              octomap::OcTreeKey* hi);
   // Found (a segment associated) in consistent_frames_share of the frames that showed it.
   bool foundConsistently(const InstanceRecord& r) const;
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <numeric>
 #include <random>
@@ -98,6 +99,9 @@ RegistryParams LabelledMap::registryParams(const MappingConfig& c) {
   p.consistent_points_share = c.confirm_consistent_points_share;
   p.consistent_frames_share = c.confirm_consistent_frames_share;
   p.fresh_points_share = c.confirm_fresh_points_share;
+  p.apart_frames = c.confirm_apart_frames;
+  p.apart_points_share = c.confirm_apart_points_share;
+  p.apart_max_inside = c.confirm_apart_max_inside;
   return p;
 }
 
@@ -305,11 +309,41 @@ void LabelledMap::confirmOnFreshSpace(const DecodedFrame& frame) {
   }
 }
 
+std::vector<uint32_t> LabelledMap::finishPass() {
+  std::vector<uint32_t> confirmed;
+  for (const auto& [rig, session] : pass_of_rig_) {
+    const std::vector<uint32_t> ids = registry_.confirmApartAtPassEnd(session);
+    confirmed.insert(confirmed.end(), ids.begin(), ids.end());
+  }
+  std::sort(confirmed.begin(), confirmed.end());
+  return confirmed;
+}
+
 IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   IntegrationResult result;
   const auto t0 = Clock::now();
   const size_t n = size_t(frame.width()) * size_t(frame.height());
   if (frame.width() <= 0 || frame.height() <= 0 || frame.depth_m.size() != n) return result;
+  auto pass = pass_of_rig_.find(frame.rig_id);
+  if (pass == pass_of_rig_.end()) {
+    std::string session;
+    if (pass_of_rig_.empty()) {
+      // The first rig of a restored map: its pass is the session its newest instance was last
+      // seen in (none for a new map).
+      int64_t newest = INT64_MIN;
+      for (const auto& [id, r] : registry_.records())
+        if (r.last_seen_utime > newest && !r.last_session.empty()) {
+          newest = r.last_seen_utime;
+          session = r.last_session;
+        }
+    }
+    pass = pass_of_rig_.emplace(frame.rig_id, session).first;
+  }
+  if (frame.session_id != pass->second) {
+    if (!pass->second.empty())
+      result.confirmed_at_pass_end = registry_.confirmApartAtPassEnd(pass->second).size();
+    pass->second = frame.session_id;
+  }
   ++frames_;
   selectPixels(frame);
   backProject(frame);

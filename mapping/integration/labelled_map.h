@@ -53,6 +53,7 @@
 #include <cstdint>
 #include <functional>
 #include <istream>
+#include <map>
 #include <memory>
 #include <ostream>
 #include <unordered_map>
@@ -86,6 +87,7 @@ struct IntegrationResult {
   size_t tentative_discarded = 0;  // stale tentative instances forgotten with this frame
   int new_instances = 0;
   int merges = 0;
+  size_t confirmed_at_pass_end = 0;  // instances the end of the previous pass confirmed
   size_t label_changes = 0;
   bool keyframe = false;
   IntegrationTiming timing;
@@ -129,6 +131,12 @@ class LabelledMap {
               InstanceRegistry registry, ViewHistory views);
 
   IntegrationResult integrate(const DecodedFrame& frame);
+  // Ends the passes being integrated (one per rig): confirms the instances they showed briefly
+  // that lie apart (InstanceRegistry::confirmApartAtPassEnd). integrate() ends a rig's pass
+  // when a frame of that rig with another session arrives; an offline run calls this at the end
+  // of its input. Asking again confirms nothing the pass's frames since did not earn. Returns
+  // the ids it confirmed, ascending.
+  std::vector<uint32_t> finishPass();
   // Splits the voxels `keys` off instance `id` into a new instance (InstanceRegistry::splitOff),
   // relabelling them in the tree too. Returns the new id, 0 when nothing was split.
   uint32_t splitInstance(uint32_t id, const std::vector<octomap::OcTreeKey>& keys);
@@ -232,6 +240,9 @@ class LabelledMap {
   SegmentOwnerParams owner_params_;
   RenderedOverlapParams render_params_;
   int64_t frames_ = 0;
+  // Per rig, the session of its frames being integrated. A restored map's first rig starts in
+  // the session its newest instance was last seen in (a saved map holds no rig per instance).
+  std::map<std::string, std::string> pass_of_rig_;
   AssociationOracle oracle_;
   std::unordered_map<int64_t, uint32_t> oracle_instances_;  // oracle key -> first instance id
   AssociationOracle audit_names_;
