@@ -188,9 +188,9 @@ class InstanceRegistry {
   // A tentative instance that the fresh-space rule confirms if earlier sessions saw its place
   // empty (see above; the caller asks the view history and then sets the state).
   bool awaitsFreshSpace(uint32_t id) const;
-  // The end of a pass (LabelledMap calls it when a frame of the next session arrives, and
-  // changemon map at the end of its input): confirms the tentative instances last seen in
-  // `session` that lie apart (see above), judged against the instances confirmed before it, so
+  // The end of a pass (LabelledMap calls it when a frame of the same rig with another session
+  // arrives, and changemon map at the end of its input): confirms the tentative instances last seen
+  // in `session` that lie apart (see above), judged against the instances confirmed before it, so
   // the order they are asked in does not matter. Returns their ids, ascending.
   std::vector<uint32_t> confirmApartAtPassEnd(const std::string& session);
   // Of the instance's voxels, the largest share inside the footprint box of one other

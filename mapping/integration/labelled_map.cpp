@@ -344,6 +344,7 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
       result.confirmed_at_pass_end = registry_.confirmApartAtPassEnd(pass->second).size();
     pass->second = frame.session_id;
   }
+  const auto t_pass = Clock::now();  // the pass end, once a pass, counts as registry work
   ++frames_;
   selectPixels(frame);
   backProject(frame);
@@ -411,11 +412,11 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   result.points = int64_t(points_.size());
   result.unique_voxels = voxels_.size();
   result.label_changes = changes_.size();
-  result.timing.backproject_us = micros(t0, t1);
+  result.timing.backproject_us = micros(t_pass, t1);
   result.timing.dedup_us = micros(t1, t2);
   result.timing.associate_us = micros(t2, t3);
   result.timing.tree_us = micros(t3, t4);
-  result.timing.registry_us = micros(t4, t5);
+  result.timing.registry_us = micros(t0, t_pass) + micros(t4, t5);
   result.timing.views_us = micros(t5, t6);
   result.timing.total_us = micros(t0, t6);
   return result;
