@@ -287,9 +287,10 @@ int runMap(int argc, char** argv) {
         continue;
       }
       if (counter && per_pass && decoded.frame->session_id != pass) {
-        // The pass ends before it is scored, as the next frame would end it.
-        if (!pass.empty()) map->finishPass();
-        if (!pass.empty()) snapshots.push_back({pass, metricInstances(true)});
+        if (!pass.empty()) {
+          map->finishPass();  // before it is scored, as the next frame would end it
+          snapshots.push_back({pass, metricInstances(true)});
+        }
         pass = decoded.frame->session_id;
       }
       const int64_t cpu0 = threadCpuMicros();

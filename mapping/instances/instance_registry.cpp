@@ -236,10 +236,8 @@ void InstanceRegistry::rootsNear(const Eigen::AlignedBox3d& region, std::vector<
 void InstanceRegistry::maybeConfirm(InstanceRecord& r) const {
   if (r.state != InstanceState::kTentative || r.frames_seen < params_.min_frames) return;
   const bool enough_points = r.equivalent_points >= params_.n_discard;
-  const bool consistent =
-      r.equivalent_points >= params_.consistent_points_share * params_.n_discard &&
-      foundConsistently(r);
-  if (enough_points || consistent) r.state = InstanceState::kPresent;
+  if (enough_points || consistentWith(r, params_.min_frames, params_.consistent_points_share))
+    r.state = InstanceState::kPresent;
 }
 
 bool InstanceRegistry::foundConsistently(const InstanceRecord& r) const {
@@ -247,22 +245,24 @@ bool InstanceRegistry::foundConsistently(const InstanceRecord& r) const {
          double(r.frames_seen) >= params_.consistent_frames_share * double(r.frames_in_view);
 }
 
+bool InstanceRegistry::consistentWith(const InstanceRecord& r, int min_frames,
+                                      double points_share) const {
+  return r.state == InstanceState::kTentative && r.frames_seen >= min_frames &&
+         r.equivalent_points >= points_share * params_.n_discard && foundConsistently(r);
+}
+
 bool InstanceRegistry::awaitsFreshSpace(uint32_t id) const {
   const InstanceRecord* r = instance(id);
-  return r && r->state == InstanceState::kTentative && r->frames_seen >= params_.min_frames &&
-         params_.fresh_points_share > 0 &&
-         r->equivalent_points >= params_.fresh_points_share * params_.n_discard &&
-         foundConsistently(*r);
+  return r && params_.fresh_points_share > 0 &&
+         consistentWith(*r, params_.min_frames, params_.fresh_points_share);
 }
 
 std::vector<uint32_t> InstanceRegistry::confirmApartAtPassEnd(const std::string& session) {
   std::vector<uint32_t> apart;
   if (params_.apart_points_share <= 0) return apart;
   for (const auto& [id, r] : records_)
-    if (r.state == InstanceState::kTentative && r.last_session == session && !r.footprint.empty() &&
-        r.frames_seen >= params_.apart_frames &&
-        r.equivalent_points >= params_.apart_points_share * params_.n_discard &&
-        foundConsistently(r))
+    if (r.last_session == session && !r.footprint.empty() &&
+        consistentWith(r, params_.apart_frames, params_.apart_points_share))
       apart.push_back(id);
   apart.erase(std::remove_if(apart.begin(), apart.end(),
                              [&](uint32_t id) {

@@ -233,6 +233,9 @@ class InstanceRegistry {
                               octomap::OcTreeKey* hi);
   // Found (a segment associated) in consistent_frames_share of the frames that showed it.
   bool foundConsistently(const InstanceRecord& r) const;
+  // Tentative, seen in min_frames frames with points_share * n_discard points, and found
+  // consistently: what each rule that confirms on less than n_discard asks first.
+  bool consistentWith(const InstanceRecord& r, int min_frames, double points_share) const;
 
   struct Slot {
     uint32_t root = 0;

@@ -319,30 +319,32 @@ std::vector<uint32_t> LabelledMap::finishPass() {
   return confirmed;
 }
 
+std::string& LabelledMap::passOf(const std::string& rig) {
+  auto it = pass_of_rig_.find(rig);
+  if (it != pass_of_rig_.end()) return it->second;
+  std::string session;
+  if (pass_of_rig_.empty()) {
+    // The first rig of a restored map: its pass is the session its newest instance was last
+    // seen in (none for a new map).
+    int64_t newest = INT64_MIN;
+    for (const auto& [id, r] : registry_.records())
+      if (r.last_seen_utime > newest && !r.last_session.empty()) {
+        newest = r.last_seen_utime;
+        session = r.last_session;
+      }
+  }
+  return pass_of_rig_.emplace(rig, session).first->second;
+}
+
 IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   IntegrationResult result;
   const auto t0 = Clock::now();
   const size_t n = size_t(frame.width()) * size_t(frame.height());
   if (frame.width() <= 0 || frame.height() <= 0 || frame.depth_m.size() != n) return result;
-  auto pass = pass_of_rig_.find(frame.rig_id);
-  if (pass == pass_of_rig_.end()) {
-    std::string session;
-    if (pass_of_rig_.empty()) {
-      // The first rig of a restored map: its pass is the session its newest instance was last
-      // seen in (none for a new map).
-      int64_t newest = INT64_MIN;
-      for (const auto& [id, r] : registry_.records())
-        if (r.last_seen_utime > newest && !r.last_session.empty()) {
-          newest = r.last_seen_utime;
-          session = r.last_session;
-        }
-    }
-    pass = pass_of_rig_.emplace(frame.rig_id, session).first;
-  }
-  if (frame.session_id != pass->second) {
-    if (!pass->second.empty())
-      result.confirmed_at_pass_end = registry_.confirmApartAtPassEnd(pass->second).size();
-    pass->second = frame.session_id;
+  std::string& pass = passOf(frame.rig_id);
+  if (frame.session_id != pass) {
+    if (!pass.empty()) result.confirmed_at_pass_end = registry_.confirmApartAtPassEnd(pass).size();
+    pass = frame.session_id;
   }
   const auto t_pass = Clock::now();  // the pass end, once a pass, counts as registry work
   ++frames_;

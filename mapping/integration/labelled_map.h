@@ -243,6 +243,7 @@ class LabelledMap {
   // Per rig, the session of its frames being integrated. A restored map's first rig starts in
   // the session its newest instance was last seen in (a saved map holds no rig per instance).
   std::map<std::string, std::string> pass_of_rig_;
+  std::string& passOf(const std::string& rig);  // pass_of_rig_'s entry, added if new
   AssociationOracle oracle_;
   std::unordered_map<int64_t, uint32_t> oracle_instances_;  // oracle key -> first instance id
   AssociationOracle audit_names_;
