@@ -47,7 +47,7 @@ mapping:
   confirm_apart_points_share: 0.4
   # largest share of its voxels inside the box of one confirmed instance of its class for it to lie
   # apart: a fragment lies inside its object's box, a missed neighbour beside it (0 .. 1)
-  confirm_apart_max_inside: 0.3
+  confirm_apart_max_inside: 0.7
   # integrated frames after which a tentative instance no frame has seen again is forgotten
   # (spurious detections, fragments), so a long-running map does not accumulate them
   # (frames, 1 .. 100000000)

@@ -136,6 +136,11 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
   for (uint32_t raw : seen)
     if (raw != 0) sync(reg.root(raw));
+  // Confirmed at a pass end, without a segment of this frame on them.
+  for (uint32_t id : map_->takeConfirmedAtPassEnd()) {
+    sync(reg.root(id));
+    if (visibility_) visibility_->creditMapSupport(reg.root(id));
+  }
   // While a later pass's correction still moves, its pose can be centimetres off: a present
   // object seen through there would read as gone. Such frames give no evidence (the map still
   // integrates them, and the k-NN baseline, the paper's method, still gathers their points).

@@ -166,6 +166,11 @@ void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
   }
 }
 
+void VisibilityDetector::creditMapSupport(int64_t id) {
+  auto it = tracked_.find(id);
+  if (it != tracked_.end() && it->second.supported_frames == 0) it->second.supported_frames = 1;
+}
+
 void VisibilityDetector::eraseInstance(int64_t id) {
   tracked_.erase(id);
   view_index_.erase(id);

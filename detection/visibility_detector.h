@@ -122,6 +122,12 @@ class VisibilityDetector {
   // instance keeps the footprint it had, so the map relabelling its old voxels cannot hide the
   // evidence).
   void upsertInstance(const MonitoredInstance& instance);
+  // The map confirmed the instance when the pass that showed it ended (LabelledMap::
+  // takeConfirmedAtPassEnd): this detector did not track it while it was in view, so it never
+  // saw it supported, and without support nothing is removed. The frames the map found it in
+  // stand for that support, so a later pass that sees it gone can report it. Only for a tracked
+  // instance this detector has no support for yet.
+  void creditMapSupport(int64_t id);
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
 

@@ -4,6 +4,7 @@
 // object's box, an instance of another pass, or one with too few frames or points is not.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <vector>
 
 #include "mapping/integration/labelled_map.h"
@@ -72,12 +73,12 @@ TEST(ApartConfirmation, APassEndConfirmsABriefInstanceLyingApartAndOnlyOnce) {
 
 TEST(ApartConfirmation, AFragmentInsideItsObjectsBoxStaysTentative) {
   // 10 voxels between the book's two rows, k of them inside its box, the rest beyond its end.
-  for (int k : {3, 4, 10}) {
+  for (int k : {7, 8, 10}) {
     InstanceRegistry reg(0.02, params());
     confirmedBook(&reg);
     const uint32_t piece = seen(&reg, "book", row(10 - k, 10, 1), 4, 10.0);
     EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(piece), k / 10.0) << k;
-    const bool apart = k <= 3;  // apart_max_inside 0.3
+    const bool apart = k <= 7;  // apart_max_inside 0.7
     EXPECT_EQ(reg.confirmApartAtPassEnd("t0").size(), apart ? 1u : 0u) << k;
     EXPECT_EQ(reg.instance(piece)->confirmed(), apart) << k;
   }
@@ -85,11 +86,11 @@ TEST(ApartConfirmation, AFragmentInsideItsObjectsBoxStaysTentative) {
 
 TEST(ApartConfirmation, ItsObjectIsOneInstanceNotTheBooksAroundItTogether) {
   InstanceRegistry reg(0.02, params());
-  // Two confirmed books whose boxes hold 2 of its 10 voxels each: 0.2 in either, 0.4 in both.
-  seen(&reg, "book", rows(row(0, 2, 0), row(0, 2, 2)), 8, 20.0);
-  seen(&reg, "book", rows(row(8, 2, 0), row(8, 2, 2)), 8, 20.0);
+  // Two confirmed books whose boxes hold 4 of its 10 voxels each: 0.4 in either, 0.8 in both.
+  seen(&reg, "book", rows(row(0, 4, 0), row(0, 4, 2)), 8, 20.0);
+  seen(&reg, "book", rows(row(6, 4, 0), row(6, 4, 2)), 8, 20.0);
   const uint32_t book = seen(&reg, "book", row(0, 10, 1), 4, 10.0);
-  EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(book), 0.2);
+  EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(book), 0.4);
   EXPECT_EQ(reg.confirmApartAtPassEnd("t0"), std::vector<uint32_t>{book});
 }
 
@@ -146,12 +147,18 @@ uint32_t cupOf(const LabelledMap& map) {
   return 0;
 }
 
+// A map that integrated the cup's 4 frames of t0.
+std::unique_ptr<LabelledMap> briefCupMap() {
+  auto map = std::make_unique<LabelledMap>(briefConfig());
+  for (int i = 0; i < 4; ++i)
+    map->integrate(test::renderBoxes({test::tableBox(), kCup}, test::frontView(i), i, 100000 * i,
+                                     "t0", 128, 96, 106.0, 100 * i + 1));
+  return map;
+}
+
 TEST(ApartConfirmation, TheFirstFrameOfTheNextPassEndsThePassAlsoAfterARestart) {
   for (bool restart : {false, true}) {
-    auto map = std::make_unique<LabelledMap>(briefConfig());
-    for (int i = 0; i < 4; ++i)
-      map->integrate(test::renderBoxes({test::tableBox(), kCup}, test::frontView(i), i, 100000 * i,
-                                       "t0", 128, 96, 106.0, 100 * i + 1));
+    auto map = briefCupMap();
     const uint32_t cup = cupOf(*map);
     ASSERT_NE(cup, 0u);
     ASSERT_FALSE(map->registry().instance(cup)->confirmed());
@@ -182,6 +189,23 @@ TEST(ApartConfirmation, TheFirstFrameOfTheNextPassEndsThePassAlsoAfterARestart) 
     EXPECT_TRUE(map->registry().instance(cup)->confirmed()) << restart;
     EXPECT_TRUE(map->finishPass().empty());  // t1 showed nothing brief
   }
+}
+
+TEST(ApartConfirmation, ARestoredMapsPassEndsWhereItWasSaved) {
+  auto map = briefCupMap();
+  const uint32_t cup = cupOf(*map);
+  ASSERT_NE(cup, 0u);
+  StateMeta meta;
+  map = restoreLabelledMap(briefConfig(), labelledMapSnapshot(*map, meta));
+  ASSERT_FALSE(map->registry().instance(cup)->confirmed());
+  // No frame since the restart: finishing the pass finishes t0, and the loop can take the cup.
+  EXPECT_EQ(map->finishPass(), std::vector<uint32_t>{cup});
+  EXPECT_TRUE(map->registry().instance(cup)->confirmed());
+  EXPECT_EQ(map->takeConfirmedAtPassEnd(), std::vector<uint32_t>{cup});
+  EXPECT_TRUE(map->takeConfirmedAtPassEnd().empty());
+  // A new map has no pass to finish.
+  LabelledMap fresh(briefConfig());
+  EXPECT_TRUE(fresh.finishPass().empty());
 }
 
 }  // namespace

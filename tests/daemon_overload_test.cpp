@@ -31,6 +31,7 @@
 #include "daemon/lcm/event_message.h"
 #include "detection/evaluation/change_metrics.h"
 #include "detection/io/event_json.h"
+#include "mapping/integration/labelled_map.h"
 #include "mapping/io/map_state.h"
 #include "mapping/io/state_store.h"
 #include "mapping/simulation/ground_truth.h"
@@ -257,14 +258,24 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   // The map of pass 1, saved at the end of the log; the live daemon starts from it.
   runOffline(dir / "pass1.lcmlog", dir / "state");
   const size_t pass1_events = readEventsJsonl(dir / "state/events.jsonl").size();
-  // The instances the map monitored before the overload: those pass 1 confirmed. Not every id
-  // below the state's next id: a tentative fragment of pass 1 may be confirmed during the minute
-  // (lab instance 134, a one-voxel-thick sliver of book 71's face, was on a CI machine).
+  // The instances the map monitored before the overload: those pass 1 confirmed, and those the
+  // end of pass 1 confirms (pass 2's first frame ends it, before any of the minute's evidence:
+  // LabelledMap::finishPass, with the daemon's mapping settings). Not every id below the state's
+  // next id: a tentative fragment of pass 1 may be confirmed during the minute (lab instance
+  // 134, a one-voxel-thick sliver of book 71's face, was on a CI machine).
   const LoadResult pass1_state = StateStore(dir / "state", 2).loadNewestValid();
   ASSERT_TRUE(pass1_state.loaded);
+  MappingConfig daemon_mapping;
+  daemon_mapping.n_sample = 0;
+  daemon_mapping.n_discard = 200;
+  daemon_mapping.keyframe_capacity = kKeyframeCapacity;
+  const auto pass1_map = restoreLabelledMap(daemon_mapping, pass1_state.snapshot);
+  const std::vector<uint32_t> at_pass_end = pass1_map->finishPass();
   std::set<int64_t> confirmed_before;
-  for (const InstanceInfo& info : restoreMapState(pass1_state.snapshot).registry->infos(true))
+  for (const InstanceInfo& info : pass1_map->registry().infos(true))
     confirmed_before.insert(info.id);
+  std::printf("pass 1 confirmed %zu instances, %zu of them at its end\n", confirmed_before.size(),
+              at_pass_end.size());
   ASSERT_GE(confirmed_before.size(), 20u) << "pass 1 confirmed too few instances";
 
   pid_t logger =

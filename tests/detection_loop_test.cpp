@@ -192,5 +192,48 @@ TEST(DetectionLoop, AShortVisitIsDecidedWhenTheCameraLooksAwayNotWhenTheInputEnd
   }
 }
 
+// A cup the earlier pass showed in 4 frames only, confirmed when that pass ends (the first frame
+// of the next: InstanceRegistry::confirmApartAtPassEnd). No segment of the later pass is on it,
+// since it is gone, so the loop learns of it from the map (takeConfirmedAtPassEnd), not from the
+// frame's segments, and reports it removed.
+TEST(DetectionLoop, AnInstanceConfirmedAtAPassEndIsMonitoredWithoutASegmentOnIt) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box cup{Eigen::Vector3d(0.0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  MappingConfig mapping = everyPixelConfig();
+  mapping.min_frames = 6;  // 4 frames: only the pass end confirms it
+  mapping.n_discard = 100;
+  LabelledMap map(mapping);
+  DetectionLoop loop(DetectionConfig{}, &map, {true, false});
+  std::vector<ChangeEvent> events;
+  int64_t t = 0;
+  const auto step = [&](const std::vector<Box>& boxes, const std::string& session) {
+    const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t)), t, t * 33333, session, 128,
+                                       96, 106.0, 100 * t + 1);
+    ++t;
+    map.integrate(f);
+    auto ev = loop.afterIntegrate(f).visibility;
+    events.insert(events.end(), ev.begin(), ev.end());
+  };
+  for (int i = 0; i < 4; ++i) step({tableBox(), wall, cup}, "t0");
+  uint32_t id = 0;
+  for (const auto& [root, rec] : map.registry().records())
+    if (map.registry().category(rec.class_id).name == "cup") id = root;
+  ASSERT_NE(id, 0u);
+  ASSERT_FALSE(map.registry().instance(id)->confirmed());
+  EXPECT_FALSE(loop.visibility()->status(id).has_value());
+  step({tableBox(), wall}, "t1");
+  ASSERT_TRUE(map.registry().instance(id)->confirmed());
+  EXPECT_TRUE(loop.visibility()->status(id).has_value()) << "monitored from the pass end on";
+  EXPECT_TRUE(map.takeConfirmedAtPassEnd().empty()) << "the loop took it";
+  for (int i = 0; i < 9; ++i) step({tableBox(), wall}, "t1");
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+  EXPECT_EQ(events[0].instance_id, int64_t(id));
+  EXPECT_EQ(events[0].session_id, "t1");
+  EXPECT_EQ(events[0].last_seen_utime, 3 * 33333) << "the last frame of t0";
+  EXPECT_FLOAT_EQ(events[0].observed_fraction, 1.0f);
+  EXPECT_EQ(loop.visibility()->status(id)->state, MonitoredState::kRemoved);
+}
+
 }  // namespace
 }  // namespace changemon

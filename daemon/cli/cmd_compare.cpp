@@ -261,7 +261,12 @@ int run(int argc, char** argv) {
         if (totals.before_session.empty()) totals.before_session = frame.session_id;
         bool is_after = single_log ? frame.session_id != totals.before_session : part > 0;
         if (is_after) {
-          if (totals.after_frames == 0) writeMonitored(monitored_out, map, frame.session_id);
+          if (totals.after_frames == 0) {
+            // The earlier pass ends here, as the frame's integration would end it: the
+            // instances it confirms are monitored from this frame on.
+            map.finishPass();
+            writeMonitored(monitored_out, map, frame.session_id);
+          }
           ++totals.after_frames;
           if (totals.after_sessions.find(frame.session_id) == std::string::npos)
             totals.after_sessions += (totals.after_sessions.empty() ? "" : ",") + frame.session_id;

@@ -28,7 +28,7 @@ struct MappingConfig {
   // share of n_discard, and at most this share of its voxels in a confirmed same-class box
   int confirm_apart_frames = 4;
   double confirm_apart_points_share = 0.4;
-  double confirm_apart_max_inside = 0.3;
+  double confirm_apart_max_inside = 0.7;
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten

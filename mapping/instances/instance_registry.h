@@ -84,7 +84,7 @@ struct RegistryParams {
   // 0 disables it, and so does consistent_frames_share 0.
   int apart_frames = 4;
   double apart_points_share = 0.4;
-  double apart_max_inside = 0.3;
+  double apart_max_inside = 0.7;
 };
 
 // Packs an octree key into one integer (hash-map key, sort key).

@@ -315,24 +315,39 @@ std::vector<uint32_t> LabelledMap::finishPass() {
     const std::vector<uint32_t> ids = registry_.confirmApartAtPassEnd(session);
     confirmed.insert(confirmed.end(), ids.begin(), ids.end());
   }
+  // Restored and given no frame yet: the pass it was saved in.
+  if (pass_of_rig_.empty()) {
+    const std::string session = restoredPass();
+    if (!session.empty()) confirmed = registry_.confirmApartAtPassEnd(session);
+  }
   std::sort(confirmed.begin(), confirmed.end());
+  confirmed_at_pass_end_.insert(confirmed_at_pass_end_.end(), confirmed.begin(), confirmed.end());
   return confirmed;
+}
+
+std::vector<uint32_t> LabelledMap::takeConfirmedAtPassEnd() {
+  std::vector<uint32_t> ids;
+  ids.swap(confirmed_at_pass_end_);
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+std::string LabelledMap::restoredPass() const {
+  std::string session;
+  int64_t newest = INT64_MIN;
+  for (const auto& [id, r] : registry_.records())
+    if (r.last_seen_utime > newest && !r.last_session.empty()) {
+      newest = r.last_seen_utime;
+      session = r.last_session;
+    }
+  return session;
 }
 
 std::string& LabelledMap::passOf(const std::string& rig) {
   auto it = pass_of_rig_.find(rig);
   if (it != pass_of_rig_.end()) return it->second;
-  std::string session;
-  if (pass_of_rig_.empty()) {
-    // The first rig of a restored map: its pass is the session its newest instance was last
-    // seen in (none for a new map).
-    int64_t newest = INT64_MIN;
-    for (const auto& [id, r] : registry_.records())
-      if (r.last_seen_utime > newest && !r.last_session.empty()) {
-        newest = r.last_seen_utime;
-        session = r.last_session;
-      }
-  }
+  // The first rig of a restored map continues the pass it was saved in.
+  const std::string session = pass_of_rig_.empty() ? restoredPass() : std::string();
   return pass_of_rig_.emplace(rig, session).first->second;
 }
 
@@ -343,7 +358,11 @@ IntegrationResult LabelledMap::integrate(const DecodedFrame& frame) {
   if (frame.width() <= 0 || frame.height() <= 0 || frame.depth_m.size() != n) return result;
   std::string& pass = passOf(frame.rig_id);
   if (frame.session_id != pass) {
-    if (!pass.empty()) result.confirmed_at_pass_end = registry_.confirmApartAtPassEnd(pass).size();
+    if (!pass.empty()) {
+      const std::vector<uint32_t> ids = registry_.confirmApartAtPassEnd(pass);
+      confirmed_at_pass_end_.insert(confirmed_at_pass_end_.end(), ids.begin(), ids.end());
+      result.confirmed_at_pass_end = ids.size();
+    }
     pass = frame.session_id;
   }
   const auto t_pass = Clock::now();  // the pass end, once a pass, counts as registry work

@@ -131,12 +131,18 @@ class LabelledMap {
               InstanceRegistry registry, ViewHistory views);
 
   IntegrationResult integrate(const DecodedFrame& frame);
-  // Ends the passes being integrated (one per rig): confirms the instances they showed briefly
-  // that lie apart (InstanceRegistry::confirmApartAtPassEnd). integrate() ends a rig's pass
+  // Ends the passes being integrated (one per rig; a restored map not yet given a frame: the pass
+  // it was saved in): confirms the instances they showed briefly that lie apart
+  // (InstanceRegistry::confirmApartAtPassEnd). integrate() ends a rig's pass
   // when a frame of that rig with another session arrives; an offline run calls this at the end
   // of its input. Asking again confirms nothing the pass's frames since did not earn. Returns
   // the ids it confirmed, ascending.
   std::vector<uint32_t> finishPass();
+  // The instances pass ends confirmed (finishPass(), or integrate() at a pass's first frame)
+  // since the last call, ascending, and forgets them. They were not seen by the frame that
+  // confirmed them, so the detection loop, which otherwise learns of instances from the frame's
+  // segments, takes them here to start monitoring them.
+  std::vector<uint32_t> takeConfirmedAtPassEnd();
   // Splits the voxels `keys` off instance `id` into a new instance (InstanceRegistry::splitOff),
   // relabelling them in the tree too. Returns the new id, 0 when nothing was split.
   uint32_t splitInstance(uint32_t id, const std::vector<octomap::OcTreeKey>& keys);
@@ -244,6 +250,9 @@ class LabelledMap {
   // the session its newest instance was last seen in (a saved map holds no rig per instance).
   std::map<std::string, std::string> pass_of_rig_;
   std::string& passOf(const std::string& rig);  // pass_of_rig_'s entry, added if new
+  // The pass a restored map was in: the session its newest instance was last seen in (none for
+  // a new map).
+  std::string restoredPass() const;
   AssociationOracle oracle_;
   std::unordered_map<int64_t, uint32_t> oracle_instances_;  // oracle key -> first instance id
   AssociationOracle audit_names_;
@@ -264,6 +273,7 @@ class LabelledMap {
   std::vector<uint16_t> segment_class_;
   std::vector<uint8_t> segment_monitored_;  // monitored thing segments, sampled or not
   std::vector<uint32_t> segment_instance_;
+  std::vector<uint32_t> confirmed_at_pass_end_;  // not yet taken (takeConfirmedAtPassEnd)
   std::vector<uint32_t> segment_owner_;
   std::vector<LabelChange> changes_;
   std::vector<RenderedOverlap> rendered_;
