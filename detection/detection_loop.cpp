@@ -39,6 +39,16 @@ DetectionLoop::DetectionLoop(const DetectionConfig& config, LabelledMap* map, De
     : config_(config), map_(map), prior_views_(map->viewHistory()) {
   if (which.visibility) visibility_ = std::make_unique<VisibilityDetector>(config_, &prior_views_);
   if (which.knn) knn_ = std::make_unique<KnnChangeClassifier>(config_);
+  // A map that already has instances (restored; readStateFrom() replaces this when the loop's
+  // own state was saved with it): monitor every present one from the start, with the frames the
+  // map found it in as its support. Otherwise only instances a segment shows again would be
+  // checked, and a removed object's instance is shown by none (a `changemon map --state` map
+  // found none of 17 removals).
+  for (const auto& [id, r] : map_->registry().records()) {
+    if (r.state != InstanceState::kPresent) continue;
+    sync(id);
+    if (visibility_) visibility_->creditMapSupport(id);
+  }
 }
 
 void DetectionLoop::sync(uint32_t id) {

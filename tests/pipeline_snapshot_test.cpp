@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -111,6 +112,56 @@ TEST_F(PipelineSnapshotTest, WithoutTheEvidenceSectionTheRestartForgetsWhatItWas
     if (got != reference) ++differing;
   }
   EXPECT_GT(differing, 0);
+}
+
+// A state with the map only (`changemon map --state`, or a snapshot from before the loop's
+// state was saved), restored between the passes: the loop monitors the map's instances from the
+// start, so the second pass finds every removal of an instance the map had, as the
+// uninterrupted run does, and reports nothing that run did not.
+TEST_F(PipelineSnapshotTest, AMapOnlyStateRestoredBetweenPassesFindsTheMapsRemovals) {
+  const auto removedIds = [](const std::vector<ChangeEvent>& events) {
+    std::set<int64_t> ids;
+    for (const ChangeEvent& e : events)
+      if (e.kind == ChangeKind::kRemoved) ids.insert(e.instance_id);
+    return ids;
+  };
+  const auto runEvents = [](ChangePipeline& p, size_t begin, size_t end, bool last,
+                            std::vector<ChangeEvent>* out) {
+    for (size_t i = begin; i < end; ++i) {
+      const auto ev = p.process((*frames_)[i]).events;
+      out->insert(out->end(), ev.begin(), ev.end());
+    }
+    if (last) {
+      const auto ev = p.finish();
+      out->insert(out->end(), ev.begin(), ev.end());
+    }
+  };
+  std::vector<ChangeEvent> reference;
+  {
+    ChangePipeline p(mapping_, detection_);
+    runEvents(p, 0, frames_->size(), true, &reference);
+  }
+  StateSnapshot saved;
+  std::set<int64_t> mapped;  // the map's instances at the cut
+  {
+    ChangePipeline p(mapping_, detection_);
+    std::vector<ChangeEvent> first;
+    runEvents(p, 0, 90, false, &first);
+    for (const auto& info : p.map().registry().infos(true)) mapped.insert(info.id);
+    saved = roundTrip(p.snapshot(StateMeta{}));
+  }
+  saved.sections.erase("detection");
+  ChangePipeline restored(mapping_, detection_, saved);
+  std::vector<ChangeEvent> second;
+  runEvents(restored, 90, frames_->size(), true, &second);
+  const std::set<int64_t> want = removedIds(reference), got = removedIds(second);
+  std::set<int64_t> want_mapped;
+  for (int64_t id : want)
+    if (mapped.count(id)) want_mapped.insert(id);
+  ASSERT_GE(want_mapped.size(), 10u);
+  for (int64_t id : want_mapped) EXPECT_TRUE(got.count(id)) << "instance " << id << " missed";
+  for (int64_t id : got)
+    EXPECT_TRUE(want.count(id)) << "instance " << id << " not in the reference";
 }
 
 TEST_F(PipelineSnapshotTest, BrokenEvidenceSectionIsRejectedByName) {
