@@ -44,11 +44,13 @@ DetectionLoop::DetectionLoop(const DetectionConfig& config, LabelledMap* map, De
   // map found it in as its support. Otherwise only instances a segment shows again would be
   // checked, and a removed object's instance is shown by none (a `changemon map --state` map
   // found none of 17 removals).
-  for (const auto& [id, r] : map_->registry().records()) {
-    if (r.state != InstanceState::kPresent) continue;
-    sync(id);
-    if (visibility_) visibility_->creditMapSupport(id);
-  }
+  for (const auto& [id, r] : map_->registry().records())
+    if (r.state == InstanceState::kPresent) monitorOnTheMapsWord(id);
+}
+
+void DetectionLoop::monitorOnTheMapsWord(uint32_t id) {
+  sync(id);
+  if (visibility_) visibility_->creditMapSupport(id);
 }
 
 void DetectionLoop::sync(uint32_t id) {
@@ -147,10 +149,7 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   for (uint32_t raw : seen)
     if (raw != 0) sync(reg.root(raw));
   // Confirmed at a pass end, without a segment of this frame on them.
-  for (uint32_t id : map_->takeConfirmedAtPassEnd()) {
-    sync(reg.root(id));
-    if (visibility_) visibility_->creditMapSupport(reg.root(id));
-  }
+  for (uint32_t id : map_->takeConfirmedAtPassEnd()) monitorOnTheMapsWord(reg.root(id));
   // While a later pass's correction still moves, its pose can be centimetres off: a present
   // object seen through there would read as gone. Such frames give no evidence (the map still
   // integrates them, and the k-NN baseline, the paper's method, still gathers their points).

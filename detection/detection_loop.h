@@ -75,6 +75,10 @@ class DetectionLoop {
 
  private:
   void sync(uint32_t id);
+  // An instance the map confirmed while this loop was not watching it (a restored map, or a
+  // pass end): monitored from now on, with the map's frames standing for the detector's own
+  // support (VisibilityDetector::creditMapSupport).
+  void monitorOnTheMapsWord(uint32_t id);
   void dropMerged();
   void applyStates(const std::vector<ChangeEvent>& events);
   // Splits the visibility detector's gone parts off their instances in the map; their REMOVED

@@ -28,6 +28,7 @@
 #include <mutex>
 #include <set>
 
+#include "daemon/config/app_config.h"
 #include "daemon/lcm/event_message.h"
 #include "detection/evaluation/change_metrics.h"
 #include "detection/io/event_json.h"
@@ -78,14 +79,19 @@ constexpr double kSnapshotPeriodS = 10;
 constexpr int kKeyframeCapacity = 400;
 constexpr int64_t kKeyframeBytes = 12 << 10;  // mapping_config.h: about 12 KB each
 
+// The daemon's settings beyond its bus and state directory.
+std::vector<std::string> daemonSettings(int queue_capacity) {
+  return {"service.queue_capacity=" + std::to_string(queue_capacity),
+          "service.status_period_s=" + std::to_string(kStatusPeriodS),
+          "state.snapshot_period_s=" + std::to_string(kSnapshotPeriodS),
+          "mapping.n_sample=0",
+          "mapping.n_discard=200",
+          "mapping.keyframe_capacity=" + std::to_string(kKeyframeCapacity)};
+}
+
 std::vector<std::string> daemonArgs(const std::string& input, const std::string& output,
                                     const std::string& state, int queue_capacity) {
-  return test::daemonCommand(
-      input, output, state,
-      {"service.queue_capacity=" + std::to_string(queue_capacity),
-       "service.status_period_s=" + std::to_string(kStatusPeriodS),
-       "state.snapshot_period_s=" + std::to_string(kSnapshotPeriodS), "mapping.n_sample=0",
-       "mapping.n_discard=200", "mapping.keyframe_capacity=" + std::to_string(kKeyframeCapacity)});
+  return test::daemonCommand(input, output, state, daemonSettings(queue_capacity));
 }
 
 // Runs the daemon on a log through file:// (back-pressure, so nothing is dropped) to its end.
@@ -265,11 +271,8 @@ TEST(DaemonOverload, AMinuteAtFourTimesTheIntegrateRateStaysBoundedCountsDropsAn
   // 134, a one-voxel-thick sliver of book 71's face, was on a CI machine).
   const LoadResult pass1_state = StateStore(dir / "state", 2).loadNewestValid();
   ASSERT_TRUE(pass1_state.loaded);
-  MappingConfig daemon_mapping;
-  daemon_mapping.n_sample = 0;
-  daemon_mapping.n_discard = 200;
-  daemon_mapping.keyframe_capacity = kKeyframeCapacity;
-  const auto pass1_map = restoreLabelledMap(daemon_mapping, pass1_state.snapshot);
+  const auto pass1_map = restoreLabelledMap(
+      loadAppConfig("", daemonSettings(kQueueCapacity)).mapping, pass1_state.snapshot);
   const std::vector<uint32_t> at_pass_end = pass1_map->finishPass();
   std::set<int64_t> confirmed_before;
   for (const InstanceInfo& info : pass1_map->registry().infos(true))
