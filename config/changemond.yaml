@@ -48,6 +48,13 @@ mapping:
   # largest share of its voxels inside the box of one confirmed instance of its class for it to lie
   # apart: a fragment lies inside its object's box, a missed neighbour beside it (0 .. 1)
   confirm_apart_max_inside: 0.7
+  # frames in which an instance found as consistently and lying apart, with
+  # confirm_apart_large_points_share of n_discard, is confirmed at the end of its pass: a large
+  # object the pass showed briefly (a chair in 3 frames) collects many points in each, a wrong class
+  # found consistently few (frames, 1 .. 100000)
+  confirm_apart_large_frames: 3
+  # share of n_discard such a large instance needs (0: this part off) (0 .. 1000)
+  confirm_apart_large_points_share: 5.0
   # integrated frames after which a tentative instance no frame has seen again is forgotten
   # (spurious detections, fragments), so a long-running map does not accumulate them
   # (frames, 1 .. 100000000)

@@ -1,7 +1,8 @@
 // Confirmation at the end of a pass (instance_registry.h, confirmApartAtPassEnd): a tentative
 // instance the pass showed in a few frames, found consistently and lying apart from the
-// confirmed instances of its class, is confirmed when the pass ends; a fragment inside its
-// object's box, an instance of another pass, or one with too few frames or points is not.
+// confirmed instances of its class, is confirmed when the pass ends, and so is a large one seen
+// in fewer frames with many points; a fragment inside its object's box, an instance of another
+// pass, or one with too few frames or points is not.
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -130,6 +131,30 @@ TEST(ApartConfirmation, TooFewFramesOrPointsOrFoundInFewFramesStayTentative) {
   const uint32_t id = seen(&none, "book", row(0, 10, 2), 4, 10.0);
   EXPECT_TRUE(none.confirmApartAtPassEnd("t0").empty());
   EXPECT_FALSE(none.instance(id)->confirmed());
+}
+
+TEST(ApartConfirmation, ALargeInstanceNeedsFewerFramesButManyPoints) {
+  InstanceRegistry reg(0.02, params());
+  confirmedBook(&reg);
+  // Chairs apart from the book: 3 frames of 200 points (600, 6 times n_discard) confirm; 3 of
+  // 160 (480, under the 500 asked) and 2 of 300 (under the 3 frames asked) do not.
+  const uint32_t large = seen(&reg, "chair", row(0, 10, 4), 3, 200.0);
+  const uint32_t fewer_points = seen(&reg, "chair", row(0, 10, 6), 3, 160.0);
+  const uint32_t two_frames = seen(&reg, "chair", row(0, 10, 8), 2, 300.0);
+  // Found in 3 of the 7 frames showing it: not consistently.
+  const uint32_t rarely_found = seen(&reg, "chair", row(0, 10, 10), 3, 200.0, "t0", 7);
+  // A large fragment inside the book's box stays tentative too.
+  const uint32_t inside = seen(&reg, "book", row(0, 10, 1), 3, 200.0);
+  EXPECT_EQ(reg.confirmApartAtPassEnd("t0"), std::vector<uint32_t>{large});
+  for (uint32_t id : {fewer_points, two_frames, rarely_found, inside})
+    EXPECT_FALSE(reg.instance(id)->confirmed()) << id;
+  // This part off: the large instance waits for the regular rules.
+  RegistryParams off = params();
+  off.apart_large_points_share = 0;
+  InstanceRegistry none(0.02, off);
+  const uint32_t chair = seen(&none, "chair", row(0, 10, 4), 3, 200.0);
+  EXPECT_TRUE(none.confirmApartAtPassEnd("t0").empty());
+  EXPECT_FALSE(none.instance(chair)->confirmed());
 }
 
 // A cup on the table, shown in the first 4 frames of pass t0 at every pixel.

@@ -29,6 +29,9 @@ struct MappingConfig {
   int confirm_apart_frames = 4;
   double confirm_apart_points_share = 0.4;
   double confirm_apart_max_inside = 0.7;
+  // ... or seen in this many frames with this share (above 1) of n_discard: a large object
+  int confirm_apart_large_frames = 3;
+  double confirm_apart_large_points_share = 5.0;
   std::vector<std::string> monitored_categories = {"book",     "bottle", "cup",       "chair",
                                                    "keyboard", "laptop", "cell phone"};
   int tentative_max_idle_frames = 900;  // a tentative instance unseen this long is forgotten
@@ -113,6 +116,14 @@ struct MappingConfig {
             "for it to lie apart: a fragment lies inside its object's box, a missed neighbour "
             "beside it",
             "", 0.0, 1.0);
+    v.field("confirm_apart_large_frames", confirm_apart_large_frames,
+            "frames in which an instance found as consistently and lying apart, with "
+            "confirm_apart_large_points_share of n_discard, is confirmed at the end of its pass: "
+            "a large object the pass showed briefly (a chair in 3 frames) collects many points "
+            "in each, a wrong class found consistently few",
+            "frames", 1, 100000);
+    v.field("confirm_apart_large_points_share", confirm_apart_large_points_share,
+            "share of n_discard such a large instance needs (0: this part off)", "", 0.0, 1000.0);
     v.field("tentative_max_idle_frames", tentative_max_idle_frames,
             "integrated frames after which a tentative instance no frame has seen again is "
             "forgotten (spurious detections, fragments), so a long-running map does not "

@@ -262,7 +262,9 @@ std::vector<uint32_t> InstanceRegistry::confirmApartAtPassEnd(const std::string&
   if (params_.apart_points_share <= 0) return apart;
   for (const auto& [id, r] : records_)
     if (r.last_session == session && !r.footprint.empty() &&
-        consistentWith(r, params_.apart_frames, params_.apart_points_share))
+        (consistentWith(r, params_.apart_frames, params_.apart_points_share) ||
+         (params_.apart_large_points_share > 0 &&
+          consistentWith(r, params_.apart_large_frames, params_.apart_large_points_share))))
       apart.push_back(id);
   apart.erase(std::remove_if(apart.begin(), apart.end(),
                              [&](uint32_t id) {

@@ -40,6 +40,11 @@
 // few for the rules above. The fragments that collect as many lie inside the box of their
 // object's instance, which the rest of the pass confirmed; asked during the pass, before that
 // instance is confirmed, a fragment lies apart too (session 34's route, README "Instances").
+// A large object the pass showed briefly (a chair passed in 3 frames: some 300 points a frame)
+// collects in fewer frames what a thin book does in a pass: apart_large_frames frames with
+// apart_large_points_share * n_discard points confirm it too. A wrong class found consistently
+// (the error min_frames guards against) collects fewer: a phantom "laptop" of 84 voxels, 380
+// points over 3 frames, in the validation scenes (README "Instances", session 40).
 // Only confirmed instances (state != tentative) are monitored and reported.
 
 // OcTreeKey.h uses uint16_t and std::vector without including their headers.
@@ -85,6 +90,10 @@ struct RegistryParams {
   int apart_frames = 4;
   double apart_points_share = 0.4;
   double apart_max_inside = 0.7;
+  // ... or seen in fewer frames with many points (see above); apart_large_points_share 0
+  // disables this part.
+  int apart_large_frames = 3;
+  double apart_large_points_share = 5.0;
 };
 
 // Packs an octree key into one integer (hash-map key, sort key).
