@@ -251,6 +251,10 @@ detection:
   # most this (3.8 m away with the defaults): farther, the wall or shelf a few centimetres behind an
   # object is within the tolerance too (m, 0 .. 1)
   other_class_max_tolerance: 0.12
+  # another class's surface in front of a voxel by more than this share of the depth tolerance
+  # occludes it rather than contradicting it: where an object stood, what is seen is what was behind
+  # or under it (1: the whole tolerance, as support) (0 .. 1)
+  other_class_front_share: 0.3
 
 # LCM transport: where frames come from and results go
 lcm:

@@ -54,6 +54,7 @@ struct DetectionConfig {
   double evidence_max_range = 5.0;          // m
   int mask_bleed_px = 1;                    // pixel radius searched for the instance's class
   double other_class_max_tolerance = 0.12;  // m: beyond, another class at a voxel is no evidence
+  double other_class_front_share = 0.3;     // of the tolerance: farther in front, it occludes
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -186,6 +187,11 @@ struct DetectionConfig {
             "tolerance is at most this (3.8 m away with the defaults): farther, the wall or shelf "
             "a few centimetres behind an object is within the tolerance too",
             "m", 0.0, 1.0);
+    v.field("other_class_front_share", other_class_front_share,
+            "another class's surface in front of a voxel by more than this share of the depth "
+            "tolerance occludes it rather than contradicting it: where an object stood, what is "
+            "seen is what was behind or under it (1: the whole tolerance, as support)",
+            "", 0.0, 1.0);
   }
 };
 

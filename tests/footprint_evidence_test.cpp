@@ -80,6 +80,25 @@ TEST(FootprintEvidence, AnotherClassAtTheVoxelIsContradiction) {
   EXPECT_EQ(e.contradicted(), 25);
 }
 
+TEST(FootprintEvidence, AnotherClassInFrontOfTheVoxelOccludesIt) {
+  // A shelf's side panel in front of the voxels, within the depth tolerance: an occluder, not
+  // the surface where the object stood. Just in front (depth noise), it still contradicts.
+  const FootprintEvidenceParams params;
+  const double tol = surfaceTolerance(params, 1.5, kVoxel);
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, float(1.5 - 0.6 * tol), "shelf");
+  FootprintEvidence e = evaluate(s.frame());
+  EXPECT_EQ(e.occluded, 25);
+  EXPECT_EQ(e.contradicted(), 0);
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, float(1.5 - 0.2 * tol), "shelf");
+  EXPECT_EQ(evaluate(s.frame()).other_class, 25);
+  // With the whole tolerance allowed, as before: the panel 0.6 of it in front contradicts.
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, float(1.5 - 0.6 * tol), "shelf");
+  FootprintEvidenceParams whole;
+  whole.other_class_front_share = 1.0;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, whole).other_class, 25);
+}
+
 TEST(FootprintEvidence, AnotherClassFarAwayIsNoContradiction) {
   // The same table top, but so far that the depth tolerance exceeds other_class_max_tolerance:
   // a shelf's back plank a few centimetres behind an object would be "at the voxel" there too.

@@ -16,6 +16,7 @@ FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfi
   p.max_range = config.evidence_max_range;
   p.max_neighbourhood_px = config.mask_bleed_px;
   p.other_class_max_tolerance = config.other_class_max_tolerance;
+  p.other_class_front_share = config.other_class_front_share;
   return p;
 }
 
@@ -141,6 +142,7 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
       if (iu >= 0 && iv >= 0 && iu < w && iv < h) {
         const double z = p.z();
         const double tol = surfaceTolerance(params, z, voxel_size);
+        const double other_front = params.other_class_front_share * tol;
         Neighbourhood n;
         for (int y = std::max(0, iv - r); y <= std::min(h - 1, iv + r); ++y) {
           for (int x = std::max(0, iu - r); x <= std::min(w - 1, iu + r); ++x) {
@@ -167,7 +169,10 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
               else
                 ++n.at_class;
             } else if (seg >= 0) {
-              ++n.at_other;
+              if (diff < -other_front)
+                ++n.front;  // another object in front of it (see the header)
+              else
+                ++n.at_other;
             } else {
               ++n.at_unlabelled;
             }

@@ -53,6 +53,13 @@ struct FootprintEvidenceParams {
   // shelf's back or the wall behind a book lies within it, and a book is one pixel wide, so
   // "another class at the voxel" would be mask noise.
   double other_class_max_tolerance = 0.12;  // m
+  // Another class's surface in front of the voxel by more than this share of the tolerance is
+  // an occluder, not a contradiction. Where an object was, the surface seen is what stood
+  // behind or under it (the table top, the shelf's back): at or behind the voxel, up to depth
+  // noise. At 3 m the tolerance is about 9 cm, and the side panel of a shelf 5-9 cm in front of
+  // a bottle standing inside it read as "another class at the voxel" (lab-heavy bottle 85,
+  // README "Change detection", session 40).
+  double other_class_front_share = 0.3;
 
   static FootprintEvidenceParams fromConfig(const DetectionConfig& config);
 };
