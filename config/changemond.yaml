@@ -48,6 +48,10 @@ mapping:
   # largest share of its voxels inside the box of one confirmed instance of its class for it to lie
   # apart: a fragment lies inside its object's box, a missed neighbour beside it (0 .. 1)
   confirm_apart_max_inside: 0.7
+  # that box leaves out the confirmed instance's stray voxels, those with no other of its voxels
+  # within this many voxels: one stray label vote must not stretch a book's box over its neighbours
+  # (0: the exact box) (voxels, 0 .. 64)
+  confirm_apart_stray_voxels: 4
   # frames in which an instance found as consistently and lying apart, with
   # confirm_apart_large_points_share of n_discard, is confirmed at the end of its pass: a large
   # object the pass showed briefly (a chair in 3 frames) collects many points in each, a wrong class

@@ -133,6 +133,29 @@ TEST(ApartConfirmation, TooFewFramesOrPointsOrFoundInFewFramesStayTentative) {
   EXPECT_FALSE(none.instance(id)->confirmed());
 }
 
+TEST(ApartConfirmation, AStrayVoxelDoesNotStretchItsInstancesBox) {
+  // The confirmed book (x 0..9, y 0..2) with one more voxel at x 20, y 2: 11 keys from the rest,
+  // its exact box spans x 0..20, over a book at x 12..19 that the pass showed briefly.
+  for (int stray_voxels : {4, 0}) {
+    RegistryParams p = params();
+    p.apart_stray_voxels = stray_voxels;
+    InstanceRegistry reg(0.02, p);
+    const uint32_t book = confirmedBook(&reg);
+    reg.assignVoxel(row(20, 1, 2)[0], book);
+    const uint32_t brief = seen(&reg, "book", row(12, 8, 1), 4, 10.0);
+    EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(brief), stray_voxels ? 0.0 : 1.0);
+    EXPECT_EQ(reg.instance(brief)->confirmed(), false);
+    EXPECT_EQ(reg.confirmApartAtPassEnd("t0").size(), stray_voxels ? 1u : 0u) << stray_voxels;
+  }
+  // A voxel 4 keys from the rest (x 13) is no stray: the box reaches x 13 and holds 2 of the
+  // brief book's 8 voxels (x 12, 13).
+  InstanceRegistry reg(0.02, params());
+  const uint32_t book = confirmedBook(&reg);
+  reg.assignVoxel(row(13, 1, 2)[0], book);
+  const uint32_t brief = seen(&reg, "book", row(12, 8, 1), 4, 10.0);
+  EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(brief), 0.25);
+}
+
 TEST(ApartConfirmation, ALargeInstanceNeedsFewerFramesButManyPoints) {
   InstanceRegistry reg(0.02, params());
   confirmedBook(&reg);

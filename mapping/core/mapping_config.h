@@ -29,6 +29,7 @@ struct MappingConfig {
   int confirm_apart_frames = 4;
   double confirm_apart_points_share = 0.4;
   double confirm_apart_max_inside = 0.7;
+  int confirm_apart_stray_voxels = 4;  // voxels: a box leaves out voxels this far from the rest
   // ... or seen in this many frames with this share (above 1) of n_discard: a large object
   int confirm_apart_large_frames = 3;
   double confirm_apart_large_points_share = 5.0;
@@ -116,6 +117,11 @@ struct MappingConfig {
             "for it to lie apart: a fragment lies inside its object's box, a missed neighbour "
             "beside it",
             "", 0.0, 1.0);
+    v.field("confirm_apart_stray_voxels", confirm_apart_stray_voxels,
+            "that box leaves out the confirmed instance's stray voxels, those with no other of "
+            "its voxels within this many voxels: one stray label vote must not stretch a book's "
+            "box over its neighbours (0: the exact box)",
+            "voxels", 0, 64);
     v.field("confirm_apart_large_frames", confirm_apart_large_frames,
             "frames in which an instance found as consistently and lying apart, with "
             "confirm_apart_large_points_share of n_discard, is confirmed at the end of its pass: "

@@ -287,7 +287,7 @@ double InstanceRegistry::largestShareInConfirmedBox(uint32_t id) {
     const InstanceRecord* o = instance(other);
     octomap::OcTreeKey a, b;  // its exact box, in keys
     if (!o || o->id == root || !o->confirmed() || o->class_id != r->class_id ||
-        !footprintKeyBox(*o, &a, &b))
+        !coreKeyBox(*o, params_.apart_stray_voxels, &a, &b))
       continue;
     size_t inside = 0;
     for (const auto& k : r->footprint)
@@ -361,6 +361,44 @@ bool InstanceRegistry::footprintKeyBox(const InstanceRecord& r, octomap::OcTreeK
       (*hi)[a] = std::max((*hi)[a], k[a]);
     }
   return true;
+}
+
+bool InstanceRegistry::ownsVoxelNear(const octomap::OcTreeKey& key, uint32_t root,
+                                     int radius) const {
+  // The 26 neighbours first: nearly every voxel of an object has one, so the wider search runs
+  // for the few that do not.
+  for (int r : {1, radius}) {
+    if (r > radius) break;
+    for (int dx = -r; dx <= r; ++dx)
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dz = -r; dz <= r; ++dz) {
+          const int x = key[0] + dx, y = key[1] + dy, z = key[2] + dz;
+          if ((dx == 0 && dy == 0 && dz == 0) || x < 0 || y < 0 || z < 0 || x > 65535 ||
+              y > 65535 || z > 65535)
+            continue;
+          const auto it = voxel_owner_.find(
+              packKey(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z))));
+          if (it != voxel_owner_.end() && it->second.root == root) return true;
+        }
+  }
+  return false;
+}
+
+bool InstanceRegistry::coreKeyBox(const InstanceRecord& r, int radius, octomap::OcTreeKey* lo,
+                                  octomap::OcTreeKey* hi) const {
+  if (radius <= 0) return footprintKeyBox(r, lo, hi);
+  *lo = octomap::OcTreeKey(65535, 65535, 65535);
+  *hi = octomap::OcTreeKey(0, 0, 0);
+  bool any = false;
+  for (const auto& k : r.footprint) {
+    if (!ownsVoxelNear(k, r.id, radius)) continue;
+    any = true;
+    for (int a = 0; a < 3; ++a) {
+      (*lo)[a] = std::min((*lo)[a], k[a]);
+      (*hi)[a] = std::max((*hi)[a], k[a]);
+    }
+  }
+  return any;
 }
 
 bool InstanceRegistry::bbox(uint32_t id, Eigen::Vector3d* min, Eigen::Vector3d* max) const {

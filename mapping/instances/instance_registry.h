@@ -40,6 +40,10 @@
 // few for the rules above. The fragments that collect as many lie inside the box of their
 // object's instance, which the rest of the pass confirmed; asked during the pass, before that
 // instance is confirmed, a fragment lies apart too (session 34's route, README "Instances").
+// The box leaves out the confirmed instance's stray voxels, those with no other of its voxels
+// within apart_stray_voxels: one stray label vote 12 cm off a book's spine stretched its box
+// over the two books beside it and kept the removed one's instance tentative (dense_shelf
+// book 42, README "Instances", session 40).
 // A large object the pass showed briefly (a chair passed in 3 frames: some 300 points a frame)
 // collects in fewer frames what a thin book does in a pass: apart_large_frames frames with
 // apart_large_points_share * n_discard points confirm it too. A wrong class found consistently
@@ -90,6 +94,7 @@ struct RegistryParams {
   int apart_frames = 4;
   double apart_points_share = 0.4;
   double apart_max_inside = 0.7;
+  int apart_stray_voxels = 4;  // 0: the exact box
   // ... or seen in fewer frames with many points (see above); apart_large_points_share 0
   // disables this part.
   int apart_large_frames = 3;
@@ -240,6 +245,12 @@ class InstanceRegistry {
   // The footprint's exact box in keys (inclusive); false when it is empty.
   static bool footprintKeyBox(const InstanceRecord& r, octomap::OcTreeKey* lo,
                               octomap::OcTreeKey* hi);
+  // The same without its stray voxels: those with no other voxel of the instance within
+  // `radius` keys (Chebyshev). False when every voxel is stray.
+  bool coreKeyBox(const InstanceRecord& r, int radius, octomap::OcTreeKey* lo,
+                  octomap::OcTreeKey* hi) const;
+  // Whether the instance `root` owns a voxel other than `key` within `radius` keys of it.
+  bool ownsVoxelNear(const octomap::OcTreeKey& key, uint32_t root, int radius) const;
   // Found (a segment associated) in consistent_frames_share of the frames that showed it.
   bool foundConsistently(const InstanceRecord& r) const;
   // Tentative, seen in min_frames frames with points_share * n_discard points, and found

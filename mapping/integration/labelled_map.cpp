@@ -102,6 +102,7 @@ RegistryParams LabelledMap::registryParams(const MappingConfig& c) {
   p.apart_frames = c.confirm_apart_frames;
   p.apart_points_share = c.confirm_apart_points_share;
   p.apart_max_inside = c.confirm_apart_max_inside;
+  p.apart_stray_voxels = c.confirm_apart_stray_voxels;
   p.apart_large_frames = c.confirm_apart_large_frames;
   p.apart_large_points_share = c.confirm_apart_large_points_share;
   return p;
