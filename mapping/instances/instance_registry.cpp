@@ -376,8 +376,8 @@ bool InstanceRegistry::ownsVoxelNear(const octomap::OcTreeKey& key, uint32_t roo
           if ((dx == 0 && dy == 0 && dz == 0) || x < 0 || y < 0 || z < 0 || x > 65535 ||
               y > 65535 || z > 65535)
             continue;
-          const auto it = voxel_owner_.find(
-              packKey(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z))));
+          const auto it =
+              voxel_owner_.find(packKey(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z))));
           if (it != voxel_owner_.end() && it->second.root == root) return true;
         }
   }
