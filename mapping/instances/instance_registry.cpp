@@ -285,7 +285,7 @@ double InstanceRegistry::largestShareInConfirmedBox(uint32_t id) {
   size_t most = 0;
   for (uint32_t other : near) {
     const InstanceRecord* o = instance(other);
-    octomap::OcTreeKey a, b;  // its exact box, in keys
+    octomap::OcTreeKey a, b;  // its box without its stray voxels, in keys
     if (!o || o->id == root || !o->confirmed() || o->class_id != r->class_id ||
         !coreKeyBox(*o, params_.apart_stray_voxels, &a, &b))
       continue;
