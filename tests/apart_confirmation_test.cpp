@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "mapping/integration/labelled_map.h"
@@ -56,6 +57,16 @@ uint32_t confirmedBook(InstanceRegistry* reg) {
   const uint32_t id = seen(reg, "book", rows(row(0, 10, 0), row(0, 10, 2)), 8, 20.0);
   EXPECT_TRUE(reg->instance(id)->confirmed());
   return id;
+}
+
+// With the route (or a part of it) off in `off`, an instance of `category` seen in `frames`
+// frames of `points` each, alone on the map, stays tentative at its pass end.
+void expectTentativeWithRuleOff(const RegistryParams& off, const std::string& category, int frames,
+                                double points) {
+  InstanceRegistry none(0.02, off);
+  const uint32_t id = seen(&none, category, row(0, 10, 2), frames, points);
+  EXPECT_TRUE(none.confirmApartAtPassEnd("t0").empty());
+  EXPECT_FALSE(none.instance(id)->confirmed());
 }
 
 TEST(ApartConfirmation, APassEndConfirmsABriefInstanceLyingApartAndOnlyOnce) {
@@ -127,10 +138,7 @@ TEST(ApartConfirmation, TooFewFramesOrPointsOrFoundInFewFramesStayTentative) {
   // The rule off: nothing is confirmed.
   RegistryParams off = params();
   off.apart_points_share = 0;
-  InstanceRegistry none(0.02, off);
-  const uint32_t id = seen(&none, "book", row(0, 10, 2), 4, 10.0);
-  EXPECT_TRUE(none.confirmApartAtPassEnd("t0").empty());
-  EXPECT_FALSE(none.instance(id)->confirmed());
+  expectTentativeWithRuleOff(off, "book", 4, 10.0);
 }
 
 TEST(ApartConfirmation, AStrayVoxelDoesNotStretchItsInstancesBox) {
@@ -144,7 +152,7 @@ TEST(ApartConfirmation, AStrayVoxelDoesNotStretchItsInstancesBox) {
     reg.assignVoxel(row(20, 1, 2)[0], book);
     const uint32_t brief = seen(&reg, "book", row(12, 8, 1), 4, 10.0);
     EXPECT_DOUBLE_EQ(reg.largestShareInConfirmedBox(brief), stray_voxels ? 0.0 : 1.0);
-    EXPECT_EQ(reg.instance(brief)->confirmed(), false);
+    EXPECT_FALSE(reg.instance(brief)->confirmed());
     EXPECT_EQ(reg.confirmApartAtPassEnd("t0").size(), stray_voxels ? 1u : 0u) << stray_voxels;
   }
   // A voxel 4 keys from the rest (x 13) is no stray: the box reaches x 13 and holds 2 of the
@@ -174,10 +182,7 @@ TEST(ApartConfirmation, ALargeInstanceNeedsFewerFramesButManyPoints) {
   // This part off: the large instance waits for the regular rules.
   RegistryParams off = params();
   off.apart_large_points_share = 0;
-  InstanceRegistry none(0.02, off);
-  const uint32_t chair = seen(&none, "chair", row(0, 10, 4), 3, 200.0);
-  EXPECT_TRUE(none.confirmApartAtPassEnd("t0").empty());
-  EXPECT_FALSE(none.instance(chair)->confirmed());
+  expectTentativeWithRuleOff(off, "chair", 3, 200.0);
 }
 
 // A cup on the table, shown in the first 4 frames of pass t0 at every pixel.

@@ -365,10 +365,7 @@ bool InstanceRegistry::footprintKeyBox(const InstanceRecord& r, octomap::OcTreeK
 
 bool InstanceRegistry::ownsVoxelNear(const octomap::OcTreeKey& key, uint32_t root,
                                      int radius) const {
-  // The 26 neighbours first: nearly every voxel of an object has one, so the wider search runs
-  // for the few that do not.
-  for (int r : {1, radius}) {
-    if (r > radius) break;
+  const auto ownsWithin = [&](int r) {
     for (int dx = -r; dx <= r; ++dx)
       for (int dy = -r; dy <= r; ++dy)
         for (int dz = -r; dz <= r; ++dz) {
@@ -380,8 +377,11 @@ bool InstanceRegistry::ownsVoxelNear(const octomap::OcTreeKey& key, uint32_t roo
               voxel_owner_.find(packKey(octomap::OcTreeKey(uint16_t(x), uint16_t(y), uint16_t(z))));
           if (it != voxel_owner_.end() && it->second.root == root) return true;
         }
-  }
-  return false;
+    return false;
+  };
+  // The 26 neighbours first: nearly every voxel of an object has one, so the wider search runs
+  // for the few that do not.
+  return radius >= 1 && (ownsWithin(1) || (radius > 1 && ownsWithin(radius)));
 }
 
 bool InstanceRegistry::coreKeyBox(const InstanceRecord& r, int radius, octomap::OcTreeKey* lo,

@@ -207,8 +207,8 @@ class InstanceRegistry {
   // in `session` that lie apart (see above), judged against the instances confirmed before it, so
   // the order they are asked in does not matter. Returns their ids, ascending.
   std::vector<uint32_t> confirmApartAtPassEnd(const std::string& session);
-  // Of the instance's voxels, the largest share inside the footprint box of one other
-  // confirmed instance of its class (0 when none is near).
+  // Of the instance's voxels, the largest share inside the footprint box (stray voxels left
+  // out, see above) of one other confirmed instance of its class (0 when none is near).
   double largestShareInConfirmedBox(uint32_t id);
 
   // --- reading ---
