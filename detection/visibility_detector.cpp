@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <tuple>
+#include "detection/core/linked_components.h"
 
 #include "detection/core/monitored_instance_io.h"
 #include "mapping/core/view_frustum.h"
@@ -51,12 +52,21 @@ const std::vector<Eigen::Vector3f>& evidencePositions(const MonitoredInstance& i
 }
 
 // The box of `positions` robustly: mixed pixels at depth edges or mask bleed onto the
-// background leave a few stray voxels far off (a bottle's box reaching 1.5 m across the floor),
-// so it drops the outermost 5 % of the positions at each end of every axis (none of fewer than
-// 20), is grown by half a voxel (to the voxels' faces), and stays inside `bound`.
-Eigen::AlignedBox3d trimmedBox(const std::vector<Eigen::Vector3f>& positions, double voxel_size,
+// background leave a few stray voxels far off (a bottle's box reaching 1.5 m across the floor).
+// So it leaves out the positions of pieces holding under kMinPieceShare of them, pieces being
+// positions linked within kPieceLink voxels (a small instance's stray pair is two of 27
+// positions, which trimming alone keeps one of: lab-s303's bottle, its box 25 cm off), then drops
+// the outermost 5 % at each end of every axis (none of fewer than 20), is grown by half a voxel
+// (to the voxels' faces), and stays inside `bound`.
+Eigen::AlignedBox3d trimmedBox(const std::vector<Eigen::Vector3f>& all, double voxel_size,
                                const Eigen::AlignedBox3d& bound) {
   constexpr double kTrim = 0.05;
+  constexpr double kMinPieceShare = 0.1;
+  constexpr double kPieceLink = 4.0;  // voxels: wider than a footprint subsample's spacing
+  std::vector<Eigen::Vector3f> positions;
+  for (const std::vector<size_t>& piece : linkedComponents(all, kPieceLink * voxel_size))
+    if (double(piece.size()) >= kMinPieceShare * double(all.size()))
+      for (size_t i : piece) positions.push_back(all[i]);
   const size_t n = positions.size();
   Eigen::AlignedBox3d box;
   if (n == 0) return box;

@@ -448,6 +448,40 @@ TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
   EXPECT_NEAR(e.bbox_max[2], 1.51, 1e-6);
 }
 
+TEST(VisibilityDetector, TheEventBoxIgnoresAStrayPairThatTrimmingAloneWouldKeepHalfOf) {
+  // The same book with two stray voxels side by side 0.5 m off (lab-s303's bottle had two of 27
+  // positions 25 cm off): trimming drops the outermost position of each axis end, one of the
+  // pair, so the box would still reach to the other. The pair is a piece of 2 of 32 positions:
+  // left out. The earlier pass saw the pair as the book's class (mask bleed), so the later pass
+  // sees it gone with the book.
+  VisibilityDetector d{DetectionConfig{}};
+  MonitoredInstance m;
+  m.id = 9;
+  m.category = "book";
+  m.voxels = voxelBlock({-0.06, -0.04, 1.5}, {0.04, 0.04, 1.5}, kVoxel);
+  m.voxels.emplace_back(0.5f, 0.3f, 1.5f);
+  m.voxels.emplace_back(0.52f, 0.3f, 1.5f);
+  m.bbox =
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.53, 0.31, 1.51));
+  m.voxel_size = kVoxel;
+  m.first_seen_utime = m.last_seen_utime = 1000000;
+  d.upsertInstance(m);
+  Session t0("t0", 1000000), t1("t1", 9000000);
+  const auto book_and_bleed = [](SyntheticFrame& s) {
+    s.paint(70, 86, kV0, kV1, 1.5f, "book");
+    s.paint(144, 151, 97, 102, 1.5f, "book");  // u = 200 x / 1.5 + 79.5, v likewise
+  };
+  EXPECT_TRUE(run(d, t0, 10, {}, book_and_bleed).empty());
+  const auto events = run(d, t1, 20, {});
+  ASSERT_EQ(events.size(), 1u);
+  const ChangeEvent& e = events[0];
+  EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+  EXPECT_EQ(e.voxel_count, 32);
+  EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-6);
+  EXPECT_NEAR(e.bbox_max[0], 0.05, 1e-6);
+  EXPECT_NEAR(e.bbox_max[1], 0.05, 1e-6);
+}
+
 // An instance that took in book A and a strip of book B beside it (the map merged the two where
 // they touch): when A is taken away, the frames see through A's part and B's strip keeps showing
 // its surface; the evidence of the whole footprint decides REMOVED, and the event's box is the

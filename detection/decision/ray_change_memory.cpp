@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "detection/core/linked_components.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -210,33 +211,16 @@ std::vector<RayChangeMemory::Key> RayChangeMemory::gonePart(const RayChangeParam
   for (const PositionRays& v : positions_)
     if (goneEnough(v, params)) gone_keys.push_back(v.key);
   if (int(gone_keys.size()) < params.min_part_positions) return {};
-  // Linked components: the positions are few (a footprint subsample), so pairs are compared.
-  const double link2 = params.link_distance * params.link_distance;
   std::vector<Eigen::Vector3f> at;
   for (const Key& k : gone_keys) at.push_back(positionOf(k));
-  std::vector<char> taken(gone_keys.size(), 0);
-  std::vector<Key> best, component;
-  std::vector<size_t> stack;
-  for (size_t start = 0; start < gone_keys.size(); ++start) {
-    if (taken[start]) continue;
-    taken[start] = 1;
-    component.clear();
-    stack.assign(1, start);
-    while (!stack.empty()) {
-      const size_t i = stack.back();
-      stack.pop_back();
-      component.push_back(gone_keys[i]);
-      for (size_t j = 0; j < gone_keys.size(); ++j) {
-        if (taken[j] || (at[i] - at[j]).squaredNorm() > link2) continue;
-        taken[j] = 1;
-        stack.push_back(j);
-      }
-    }
-    // The larger component; of equal ones the first in key order (deterministic).
-    if (component.size() > best.size()) best = component;
+  // The largest component; of equal ones the first in key order (deterministic).
+  std::vector<Key> best;
+  for (const std::vector<size_t>& component : linkedComponents(at, params.link_distance)) {
+    if (component.size() <= best.size()) continue;
+    best.clear();
+    for (size_t i : component) best.push_back(gone_keys[i]);
   }
   if (int(best.size()) < params.min_part_positions) return {};
-  std::sort(best.begin(), best.end());
   // The map's voxel grid: floor(position / size), of the position as the part reports it
   // (positionOf), as the map's keys are taken when the part is split off.
   const auto voxelOf = [&](const Key& k) {
