@@ -259,6 +259,11 @@ detection:
   # occludes it rather than contradicting it: where an object stood, what is seen is what was behind
   # or under it (1: the whole tolerance, as support) (0 .. 1)
   other_class_front_share: 0.3
+  # another class's surface at a voxel whose pixel neighbourhood also holds pixels clearly in front
+  # of it, at least this many per pixel of that class, occludes it rather than contradicting it: it
+  # lies at an occluder's edge, where mixed pixels and the occluder's bleeding mask put its depth
+  # and label at the voxel (0: off) (0 .. 100)
+  other_class_edge_share: 0.5
 
 # LCM transport: where frames come from and results go
 lcm:

@@ -55,6 +55,7 @@ struct DetectionConfig {
   int mask_bleed_px = 1;                    // pixel radius searched for the instance's class
   double other_class_max_tolerance = 0.12;  // m: beyond, another class at a voxel is no evidence
   double other_class_front_share = 0.3;     // of the tolerance: farther in front, it occludes
+  double other_class_edge_share = 0.5;      // nearer pixels per other-class one: an edge, occluded
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -192,6 +193,13 @@ struct DetectionConfig {
             "tolerance occludes it rather than contradicting it: where an object stood, what is "
             "seen is what was behind or under it (1: the whole tolerance, as support)",
             "", 0.0, 1.0);
+    v.field(
+        "other_class_edge_share", other_class_edge_share,
+        "another class's surface at a voxel whose pixel neighbourhood also holds pixels clearly "
+        "in front of it, at least this many per pixel of that class, occludes it rather than "
+        "contradicting it: it lies at an occluder's edge, where mixed pixels and the "
+        "occluder's bleeding mask put its depth and label at the voxel (0: off)",
+        "", 0.0, 100.0);
   }
 };
 

@@ -99,6 +99,32 @@ TEST(FootprintEvidence, AnotherClassInFrontOfTheVoxelOccludesIt) {
   EXPECT_EQ(evaluate(s.frame(), nullptr, whole).other_class, 25);
 }
 
+TEST(FootprintEvidence, AnotherClassAtAnOccludersEdgeOccludesTheVoxel) {
+  // The table top where the cup was, and a person's arm 0.5 m in front reaching to pixel column
+  // 73. The leftmost voxel column projects to u = 74, so its 3 x 3 pixels are one third arm
+  // (3 pixels in front) and two thirds table (6 at the voxel): the occluder's edge, where mixed
+  // pixels and its bleeding mask put another class at the voxel. It occludes those 5 voxels; the
+  // other 20 voxels see only the table and are contradicted.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0 - 20, kU1 + 20, kV0 - 20, kV1 + 20, 1.505f, "table");
+  s.paint(kU0 - 20, 73, kV0 - 20, kV1 + 20, 1.0f, "person");
+  std::vector<VoxelEvidence> per_voxel;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel);
+  EXPECT_EQ(e.occluded, 5);
+  EXPECT_EQ(e.other_class, 20);
+  const std::vector<Eigen::Vector3f> voxels = cupVoxels();
+  for (size_t i = 0; i < voxels.size(); ++i)
+    EXPECT_EQ(per_voxel[i],
+              voxels[i].x() < -0.03f ? VoxelEvidence::kOccluded : VoxelEvidence::kOtherClass);
+  // Fewer nearer pixels than the share asks (3 of 6 is 0.5), or the rule off: contradicted.
+  FootprintEvidenceParams strict;
+  strict.other_class_edge_share = 0.6;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, strict).other_class, 25);
+  FootprintEvidenceParams off;
+  off.other_class_edge_share = 0;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, off).other_class, 25);
+}
+
 TEST(FootprintEvidence, AnotherClassFarAwayIsNoContradiction) {
   // The same table top, but so far that the depth tolerance exceeds other_class_max_tolerance:
   // a shelf's back plank a few centimetres behind an object would be "at the voxel" there too.

@@ -17,6 +17,7 @@ FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfi
   p.max_neighbourhood_px = config.mask_bleed_px;
   p.other_class_max_tolerance = config.other_class_max_tolerance;
   p.other_class_front_share = config.other_class_front_share;
+  p.other_class_edge_share = config.other_class_edge_share;
   return p;
 }
 
@@ -99,7 +100,7 @@ struct Neighbourhood {
   bool centre_valid = false;
 };
 
-VoxelEvidence classify(const Neighbourhood& n, bool other_class_is_evidence) {
+VoxelEvidence classify(const Neighbourhood& n, bool other_class_is_evidence, double edge_share) {
   if (n.at_class > 0) return VoxelEvidence::kSupport;
   if (n.valid == 0 || (!n.centre_valid && 2 * n.valid < 3)) return VoxelEvidence::kUnobserved;
   if (n.at_other_instance > 0) return VoxelEvidence::kOtherObject;
@@ -109,6 +110,9 @@ VoxelEvidence classify(const Neighbourhood& n, bool other_class_is_evidence) {
     // right next to it this is most likely mask bleed: no evidence either way.
     if (n.class_near || n.at_unlabelled > n.at_other || !other_class_is_evidence)
       return VoxelEvidence::kUnlabelledSurface;
+    // An occluder's edge (FootprintEvidenceParams::other_class_edge_share).
+    if (edge_share > 0 && n.front > 0 && n.front >= edge_share * n.at_other)
+      return VoxelEvidence::kOccluded;
     return VoxelEvidence::kOtherClass;
   }
   if (n.front == 0) return VoxelEvidence::kSeenThrough;  // every valid pixel is behind it
@@ -178,7 +182,7 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
             }
           }
         }
-        e = classify(n, tol <= params.other_class_max_tolerance);
+        e = classify(n, tol <= params.other_class_max_tolerance, params.other_class_edge_share);
       }
     }
     switch (e) {

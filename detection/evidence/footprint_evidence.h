@@ -60,6 +60,14 @@ struct FootprintEvidenceParams {
   // a bottle standing inside it read as "another class at the voxel" (lab-heavy bottle 85,
   // README "Change detection", session 40).
   double other_class_front_share = 0.3;
+  // Another class's surface at the voxel, with pixels clearly in front of it in the same
+  // neighbourhood (at least this many per other-class pixel), is an occluder's edge: mixed pixels
+  // between the occluder and what lies behind it, and the occluder's mask bleeding over its
+  // outline, carry a depth at the voxel and another class's label there. It occludes the voxel.
+  // Traced on dense_shelf-heavy: present bottle 441, behind another object in the last ten frames
+  // of the later pass, read 11-41 of its 167 positions per frame as another class (the rest
+  // occluded), until it was nearly reported removed. 0: off.
+  double other_class_edge_share = 0.5;
 
   static FootprintEvidenceParams fromConfig(const DetectionConfig& config);
 };
