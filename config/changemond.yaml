@@ -211,6 +211,11 @@ detection:
   # reported removed (a book taken from a row its instance also covers) (0: off)
   # (positions, 0 .. 100000)
   part_min_positions: 5
+  # classes whose instances can hold several objects that stand touching in a row, one of which can
+  # leave (books on a shelf): only their instances lose a part seen gone. Of another class, a part
+  # seen gone was a sliver along the object's outline where the passes' registration differs (4 of
+  # the 5 such parts on the benchmark scenes) (list)
+  part_categories: [book]
   # frames of the pass that must see each position of such a part gone (frames, 1 .. 100000)
   part_min_gone_frames: 2
   # map voxels such a part's positions must lie in, at least: one or two are a sliver along an edge

@@ -3,6 +3,7 @@
 // fields used by the YAML loader and --print-config (see mapping/core/mapping_config.h).
 
 #include <string>
+#include <vector>
 
 namespace changemon {
 
@@ -35,6 +36,8 @@ struct DetectionConfig {
   double earlier_gone_share = 0.25;  // share of the frames that saw it (0: off)
   int earlier_gone_min_frames = 4;   // and at least this many frames
   // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
+  // Classes whose instances may lose a part: objects that stand in touching rows (books).
+  std::vector<std::string> part_categories = {"book"};
   int part_min_positions = 5;      // evidence positions of the smallest part split off (0: off)
   int part_min_gone_frames = 2;    // frames that saw each of them gone
   int part_min_voxels = 3;         // voxels they lie in, at least (fewer: a sliver)
@@ -131,6 +134,11 @@ struct DetectionConfig {
             "instance of its own and reported removed (a book taken from a row its instance also "
             "covers) (0: off)",
             "positions", 0, 100000);
+    v.field("part_categories", part_categories,
+            "classes whose instances can hold several objects that stand touching in a row, one "
+            "of which can leave (books on a shelf): only their instances lose a part seen gone. "
+            "Of another class, a part seen gone was a sliver along the object's outline where "
+            "the passes' registration differs (4 of the 5 such parts on the benchmark scenes)");
     v.field("part_min_gone_frames", part_min_gone_frames,
             "frames of the pass that must see each position of such a part gone", "frames", 1,
             100000);

@@ -417,7 +417,10 @@ void VisibilityDetector::decideParts(int64_t utime) {
       gone_visits_.push_back(t.info.id);
       continue;
     }
-    if (config_.part_min_positions <= 0) continue;
+    if (config_.part_min_positions <= 0 ||
+        std::find(config_.part_categories.begin(), config_.part_categories.end(),
+                  t.info.category) == config_.part_categories.end())
+      continue;
     // Neighbouring surface points of one part: within a voxel and a half (the subsample's
     // spacing on a small object is about a voxel).
     RayChangeParams params = ray_params_;

@@ -139,7 +139,8 @@ class VisibilityDetector {
                                         const std::vector<uint32_t>* segment_instances = nullptr,
                                         std::function<bool(uint32_t, uint32_t)> distinct = nullptr);
 
-  // The parts the last processFrame found gone (at most one per instance). A part is decided
+  // The parts the last processFrame found gone (at most one per instance, and only of instances
+  // of config part_categories, the classes standing in touching rows). A part is decided
   // when its instance's visit is over: part_decision_delay_s after the last frame that saw it,
   // or when the next pass starts.
   const std::vector<GonePart>& goneParts() const { return gone_parts_; }

@@ -588,6 +588,30 @@ TEST(VisibilityDetector, ACoarseSupportDoesNotCancelTheFramesThatSawAPartGone) {
   EXPECT_TRUE(d.finishParts().empty());
 }
 
+// The part rule is for classes that stand in touching rows (part_categories, books by default):
+// the same row taken apart, as bottles, loses no part unless bottles are listed.
+TEST(VisibilityDetector, OnlyInstancesOfThePartCategoriesLoseAPart) {
+  const Object row{9, "bottle", -0.06, 0.10, 70, 100};
+  const Object rest{9, "bottle", 0.0, 0.10, 79, 100};
+  for (const bool listed : {false, true}) {
+    SCOPED_TRACE(listed);
+    DetectionConfig config;
+    if (listed) config.part_categories.push_back("bottle");
+    VisibilityDetector d(config);
+    d.upsertInstance(instanceOf(row));
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    EXPECT_TRUE(run(d, t0, 10, {row}).empty());
+    EXPECT_TRUE(run(d, t1, 4, {rest}).empty());
+    const std::vector<GonePart> parts = d.finishParts();
+    if (!listed) {
+      EXPECT_TRUE(parts.empty());
+      continue;
+    }
+    ASSERT_EQ(parts.size(), 1u);
+    EXPECT_EQ(parts[0].gone.size(), 15u);  // the left 3 columns of 5
+  }
+}
+
 TEST(VisibilityDetector, RemovedCupOnATableIsRemovedByTheTableBeneath) {
   // After removal the camera sees the table top at the cup's voxels: another class, not
   // seen-through; it still decides, a little later.
