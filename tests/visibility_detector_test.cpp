@@ -418,26 +418,39 @@ TEST(VisibilityDetector, ASegmenterMissOnAPresentCupIsNotARemoval) {
   EXPECT_EQ(gone[0].kind, ChangeKind::kRemoved);
 }
 
-TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
-  // A 6 x 5 voxel book whose instance also owns one stray voxel 0.5 m off (mixed pixels at a
-  // depth edge): the map's box spans both, the REMOVED event's box is where the book was.
+// A 6 x 5 voxel book whose instance also owns stray voxels far off (mixed pixels at a depth
+// edge, mask bleed): the map's box spans them all. The earlier pass sees the book and `t0_extra`;
+// the later pass sees through all of it. Returns the one REMOVED.
+ChangeEvent removedBookWithStrays(const std::vector<Eigen::Vector3f>& strays,
+                                  const std::function<void(SyntheticFrame&)>& t0_extra) {
   VisibilityDetector d{DetectionConfig{}};
   MonitoredInstance m;
   m.id = 9;
   m.category = "book";
   m.voxels = voxelBlock({-0.06, -0.04, 1.5}, {0.04, 0.04, 1.5}, kVoxel);
-  m.voxels.emplace_back(0.5f, 0.3f, 1.5f);
   m.bbox =
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.51, 0.31, 1.51));
+      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.05, 0.05, 1.51));
+  for (const Eigen::Vector3f& p : strays) {
+    m.voxels.push_back(p);
+    m.bbox.extend(
+        Eigen::AlignedBox3d(p.cast<double>().array() - 0.01, p.cast<double>().array() + 0.01));
+  }
   m.voxel_size = kVoxel;
   m.first_seen_utime = m.last_seen_utime = 1000000;
   d.upsertInstance(m);
   Session t0("t0", 1000000), t1("t1", 9000000);
-  const auto book = [](SyntheticFrame& s) { s.paint(70, 86, kV0, kV1, 1.5f, "book"); };
-  EXPECT_TRUE(run(d, t0, 10, {}, book).empty());
+  EXPECT_TRUE(run(d, t0, 10, {}, [&](SyntheticFrame& s) {
+                s.paint(70, 86, kV0, kV1, 1.5f, "book");
+                if (t0_extra) t0_extra(s);
+              }).empty());
   const auto events = run(d, t1, 20, {});
-  ASSERT_EQ(events.size(), 1u);
-  const ChangeEvent& e = events[0];
+  EXPECT_EQ(events.size(), 1u);
+  return events.empty() ? ChangeEvent{} : events[0];
+}
+
+TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
+  // One stray voxel 0.5 m off: the REMOVED event's box is where the book was.
+  const ChangeEvent e = removedBookWithStrays({{0.5f, 0.3f, 1.5f}}, nullptr);
   EXPECT_EQ(e.kind, ChangeKind::kRemoved);
   EXPECT_EQ(e.voxel_count, 31);
   EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-6);
@@ -449,32 +462,15 @@ TEST(VisibilityDetector, TheEventBoxIgnoresAFewStrayVoxels) {
 }
 
 TEST(VisibilityDetector, TheEventBoxIgnoresAStrayPairThatTrimmingAloneWouldKeepHalfOf) {
-  // The same book with two stray voxels side by side 0.5 m off (lab-s303's bottle had two of 27
-  // positions 25 cm off): trimming drops the outermost position of each axis end, one of the
-  // pair, so the box would still reach to the other. The pair is a piece of 2 of 32 positions:
-  // left out. The earlier pass saw the pair as the book's class (mask bleed), so the later pass
-  // sees it gone with the book.
-  VisibilityDetector d{DetectionConfig{}};
-  MonitoredInstance m;
-  m.id = 9;
-  m.category = "book";
-  m.voxels = voxelBlock({-0.06, -0.04, 1.5}, {0.04, 0.04, 1.5}, kVoxel);
-  m.voxels.emplace_back(0.5f, 0.3f, 1.5f);
-  m.voxels.emplace_back(0.52f, 0.3f, 1.5f);
-  m.bbox =
-      Eigen::AlignedBox3d(Eigen::Vector3d(-0.07, -0.05, 1.49), Eigen::Vector3d(0.53, 0.31, 1.51));
-  m.voxel_size = kVoxel;
-  m.first_seen_utime = m.last_seen_utime = 1000000;
-  d.upsertInstance(m);
-  Session t0("t0", 1000000), t1("t1", 9000000);
-  const auto book_and_bleed = [](SyntheticFrame& s) {
-    s.paint(70, 86, kV0, kV1, 1.5f, "book");
-    s.paint(144, 151, 97, 102, 1.5f, "book");  // u = 200 x / 1.5 + 79.5, v likewise
-  };
-  EXPECT_TRUE(run(d, t0, 10, {}, book_and_bleed).empty());
-  const auto events = run(d, t1, 20, {});
-  ASSERT_EQ(events.size(), 1u);
-  const ChangeEvent& e = events[0];
+  // Two stray voxels side by side 0.5 m off (lab-s303's bottle had two of 27 positions 25 cm
+  // off): trimming drops the outermost position of each axis end, one of the pair, so the box
+  // would still reach to the other. The pair is a piece of 2 of 32 positions: left out. The
+  // earlier pass saw the pair as the book's class (mask bleed), so the later pass sees it gone
+  // with the book.
+  const ChangeEvent e =
+      removedBookWithStrays({{0.5f, 0.3f, 1.5f}, {0.52f, 0.3f, 1.5f}}, [](SyntheticFrame& s) {
+        s.paint(144, 151, 97, 102, 1.5f, "book");  // u = 200 x / 1.5 + 79.5, v likewise
+      });
   EXPECT_EQ(e.kind, ChangeKind::kRemoved);
   EXPECT_EQ(e.voxel_count, 32);
   EXPECT_NEAR(e.bbox_min[0], -0.07, 1e-6);
