@@ -5,8 +5,8 @@
 #include <limits>
 #include <stdexcept>
 #include <tuple>
-#include "detection/core/linked_components.h"
 
+#include "detection/core/linked_components.h"
 #include "detection/core/monitored_instance_io.h"
 #include "mapping/core/view_frustum.h"
 #include "mapping/io/binary_stream.h"
@@ -247,8 +247,10 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   // unlabelled. Only objects of another class, mapped before this one, decided REMOVED.
   std::vector<Eigen::AlignedBox3d> gone;
   for (const auto& [id, r] : tracked_) {
+    // The map's box holds the event box (evidenceBox): the cheap test first.
     if (id == t.info.id || r.decided != MonitoredState::kRemoved ||
-        r.info.category == t.info.category || r.info.first_seen_utime >= t.info.first_seen_utime)
+        r.info.category == t.info.category || r.info.first_seen_utime >= t.info.first_seen_utime ||
+        !r.info.bbox.intersects(t.info.bbox))
       continue;
     Eigen::AlignedBox3d box = evidenceBox(r.info);
     if (box.isEmpty() || !box.intersects(t.info.bbox)) continue;
