@@ -243,8 +243,15 @@ detection:
   # min_coverage of its footprint: a visit of two or three frames (a cup passed at the edge of the
   # view) never reaches removed_confidence (0: off) (0 .. 1)
   visit_end_confidence: 0.8
-  # depth tolerance in sigmas of the sensor noise sigma(d) = 1 mm + 2.5 mm * d^2 (0 .. 100)
+  # depth tolerance in sigmas of the sensor noise sigma(d) = depth_noise_base +
+  # depth_noise_quadratic * d^2 (0 .. 100)
   depth_noise_sigmas: 2.5
+  # the depth sensor's noise sigma at zero range (set it, with depth_noise_quadratic, to the rig's
+  # sensor: a noisier sensor spreads a surface over more voxels, and a tolerance too tight for it
+  # reads the spread as seen through) (m, 0 .. 0.1)
+  depth_noise_base: 0.001
+  # growth of the depth sensor's noise sigma with the square of the range (m/m^2, 0 .. 0.1)
+  depth_noise_quadratic: 0.0025
   # pose error between passes added to every depth tolerance (m, 0 .. 1)
   registration_tolerance: 0.015
   # lowest ARKit depth confidence used as evidence: 0 low, 1 medium, 2 high (high, as the map: an

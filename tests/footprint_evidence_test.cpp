@@ -330,5 +330,24 @@ TEST(FootprintEvidence, ToleranceGrowsWithDepth) {
   EXPECT_GT(far, near + 0.03);
 }
 
+TEST(FootprintEvidence, TheConfiguredSensorNoiseSetsTheTolerance) {
+  // A surface 6 cm behind the voxels at 1.5 m: beyond the tolerance of the default (LiDAR-like)
+  // noise, 4.2 cm, so seen through; within that of a noisier RGB-D camera configured as
+  // sigma(d) = 2 mm + 10 mm d^2 (8.6 cm), so support.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.56f, "cup");
+  DetectionConfig config;
+  FootprintEvidence lidar = evaluate(s.frame(), nullptr, FootprintEvidenceParams::fromConfig(config));
+  EXPECT_EQ(lidar.seen_through, 25);
+  config.depth_noise_base = 0.002;
+  config.depth_noise_quadratic = 0.01;
+  const FootprintEvidenceParams noisy = FootprintEvidenceParams::fromConfig(config);
+  EXPECT_NEAR(surfaceTolerance(noisy, 1.5, kVoxel), 2.5 * (0.002 + 0.01 * 2.25) + 0.01 + 0.015,
+              1e-12);
+  FootprintEvidence rgbd = evaluate(s.frame(), nullptr, noisy);
+  EXPECT_EQ(rgbd.support, 25);
+  EXPECT_EQ(rgbd.contradicted(), 0);
+}
+
 }  // namespace
 }  // namespace changemon

@@ -10,6 +10,8 @@ namespace changemon {
 FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfig& config) {
   FootprintEvidenceParams p;
   p.depth_noise_sigmas = config.depth_noise_sigmas;
+  p.depth_noise_base = config.depth_noise_base;
+  p.depth_noise_quadratic = config.depth_noise_quadratic;
   p.registration_tolerance = config.registration_tolerance;
   p.min_confidence = config.evidence_min_confidence;
   p.min_range = config.evidence_min_range;
