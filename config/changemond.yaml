@@ -246,9 +246,8 @@ detection:
   # depth tolerance in sigmas of the sensor noise sigma(d) = depth_noise_base +
   # depth_noise_quadratic * d^2 (0 .. 100)
   depth_noise_sigmas: 2.5
-  # the depth sensor's noise sigma at zero range (set it, with depth_noise_quadratic, to the rig's
-  # sensor: a noisier sensor spreads a surface over more voxels, and a tolerance too tight for it
-  # reads the spread as seen through) (m, 0 .. 0.1)
+  # the depth sensor's noise sigma at zero range; set it and depth_noise_quadratic to the rig's
+  # sensor (a tolerance too tight for it reads a surface's spread as seen through) (m, 0 .. 0.1)
   depth_noise_base: 0.001
   # growth of the depth sensor's noise sigma with the square of the range (m/m^2, 0 .. 0.1)
   depth_noise_quadratic: 0.0025

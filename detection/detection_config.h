@@ -51,7 +51,7 @@ struct DetectionConfig {
   double visit_end_confidence = 0.8;   // P(absent) that removes an instance a short visit saw gone
   // --- visibility detector: sensor and registration tolerances ---
   double depth_noise_sigmas = 2.5;          // tolerance in sigmas of the sensor's depth noise:
-  double depth_noise_base = 0.001;          // m: sigma(d) = base + quadratic * d^2 (ARKit LiDAR-like)
+  double depth_noise_base = 0.001;          // m: sigma(d) = base + quadratic * d^2
   double depth_noise_quadratic = 0.0025;    // m per m^2
   double registration_tolerance = 0.015;    // m
   int evidence_min_confidence = 2;          // lowest ARKit confidence used as evidence
@@ -182,9 +182,9 @@ struct DetectionConfig {
             "depth_noise_quadratic * d^2",
             "", 0.0, 100.0);
     v.field("depth_noise_base", depth_noise_base,
-            "the depth sensor's noise sigma at zero range (set it, with depth_noise_quadratic, to "
-            "the rig's sensor: a noisier sensor spreads a surface over more voxels, and a tolerance "
-            "too tight for it reads the spread as seen through)",
+            "the depth sensor's noise sigma at zero range; set it and depth_noise_quadratic to "
+            "the rig's sensor (a tolerance too tight for it reads a surface's spread as seen "
+            "through)",
             "m", 0.0, 0.1);
     v.field("depth_noise_quadratic", depth_noise_quadratic,
             "growth of the depth sensor's noise sigma with the square of the range", "m/m^2", 0.0,

@@ -337,7 +337,8 @@ TEST(FootprintEvidence, TheConfiguredSensorNoiseSetsTheTolerance) {
   SyntheticFrame s = wallFrame();
   s.paint(kU0, kU1, kV0, kV1, 1.56f, "cup");
   DetectionConfig config;
-  FootprintEvidence lidar = evaluate(s.frame(), nullptr, FootprintEvidenceParams::fromConfig(config));
+  FootprintEvidence lidar =
+      evaluate(s.frame(), nullptr, FootprintEvidenceParams::fromConfig(config));
   EXPECT_EQ(lidar.seen_through, 25);
   config.depth_noise_base = 0.002;
   config.depth_noise_quadratic = 0.01;
