@@ -1,0 +1,50 @@
+// `changemon noise` on simulated scans: it recovers the simulator's depth-noise model at the
+// default and the heavy noise level (sigma = 1 mm + 2.5 mm/m^2 d^2, and twice that), and names
+// a missing scan.
+#include <gtest/gtest.h>
+
+#include "mapping/io/json_reader.h"
+#include "tests/support/test_util.h"
+
+namespace changemon {
+namespace {
+
+using test::runCommand;
+using test::shellQuote;
+using test::TempDir;
+
+YAML::Node noiseOfSimulatedScan(const TempDir& dir, const std::string& level) {
+  const std::string scene = dir / level;
+  auto sim = runCommand(std::string(CHANGEMON_BIN) +
+                        " sim --preset office --seed 5 --frames-per-session 20 --noise " + level +
+                        " --out " + shellQuote(scene));
+  EXPECT_EQ(sim.exit_code, 0) << sim.output;
+  auto r = runCommand(std::string(CHANGEMON_BIN) + " noise --json " +
+                      shellQuote(scene + "/scan.lcmlog"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  return parseJson(r.output);
+}
+
+TEST(NoiseCli, RecoversTheSimulatorsDepthNoiseModel) {
+  TempDir dir;
+  const YAML::Node normal = noiseOfSimulatedScan(dir, "default");
+  ASSERT_TRUE(normal["fit"]["ok"].as<bool>());
+  EXPECT_NEAR(normal["fit"]["depth_noise_base"].as<double>(), 0.001, 0.0005);
+  EXPECT_NEAR(normal["fit"]["depth_noise_quadratic"].as<double>(), 0.0025, 0.00025);
+  EXPECT_EQ(normal["frames"].as<int>(), 40);
+  EXPECT_GT(normal["tiles_used"].as<int>(), 1000);
+
+  const YAML::Node heavy = noiseOfSimulatedScan(dir, "heavy");
+  ASSERT_TRUE(heavy["fit"]["ok"].as<bool>());
+  EXPECT_NEAR(heavy["fit"]["depth_noise_quadratic"].as<double>(), 0.005, 0.0005);
+  EXPECT_NEAR(heavy["fit"]["depth_noise_base"].as<double>(), 0.002, 0.001);
+}
+
+TEST(NoiseCli, NamesAMissingScan) {
+  auto r = runCommand(std::string(CHANGEMON_BIN) + " noise /nonexistent/scan.lcmlog");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("/nonexistent/scan.lcmlog"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace changemon
