@@ -40,6 +40,34 @@ TEST(NoiseCli, RecoversTheSimulatorsDepthNoiseModel) {
   EXPECT_NEAR(heavy["fit"]["depth_noise_base"].as<double>(), 0.002, 0.001);
 }
 
+TEST(NoiseCli, ComparesWithTheConfiguredModel) {
+  TempDir dir;
+  const std::string scene = dir / "scene";
+  ASSERT_EQ(
+      runCommand(std::string(CHANGEMON_BIN) +
+                 " sim --preset office --seed 5 --frames-per-session 20 --noise heavy --out " +
+                 shellQuote(scene))
+          .exit_code,
+      0);
+  const std::string noise =
+      std::string(CHANGEMON_BIN) + " noise " + shellQuote(scene + "/scan.lcmlog");
+  auto json = runCommand(noise + " --json --set detection.depth_noise_quadratic=0.005");
+  ASSERT_EQ(json.exit_code, 0) << json.output;
+  const YAML::Node r = parseJson(json.output);
+  EXPECT_DOUBLE_EQ(r["configured"]["depth_noise_base"].as<double>(), 0.001);
+  EXPECT_DOUBLE_EQ(r["configured"]["depth_noise_quadratic"].as<double>(), 0.005);
+  // Against the defaults the heavy scan's sigma at 2 m is about twice the configured one.
+  auto text = runCommand(noise);
+  ASSERT_EQ(text.exit_code, 0) << text.output;
+  EXPECT_NE(text.output.find("configured: sigma(d) = 1.00 mm + 2.50 mm/m^2"), std::string::npos)
+      << text.output;
+  EXPECT_NE(text.output.find("(2."), std::string::npos) << text.output;
+  EXPECT_NE(text.output.find("depth_noise_quadratic: 0.00"), std::string::npos);
+  auto bad = runCommand(noise + " --set detection.depth_noise_nope=1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("detection.depth_noise_nope"), std::string::npos) << bad.output;
+}
+
 TEST(NoiseCli, NamesAMissingScan) {
   auto r = runCommand(std::string(CHANGEMON_BIN) + " noise /nonexistent/scan.lcmlog");
   EXPECT_EQ(r.exit_code, 2);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "daemon/cli/command.h"
+#include "daemon/config/config_options.h"
 #include "daemon/lcm/scan_source.h"
 #include "daemon/util/arg_parser.h"
 #include "mapping/core/depth_noise_estimate.h"
@@ -29,9 +30,23 @@ int runNoise(int argc, char** argv) {
   args.option("format", "arkit|frames|lcmlog|auto", "scan format (default auto)", &format);
   args.option("fps", "F", "frame rate of formats without timestamps (default 30)", &fps_text);
   args.flag("json", "print the result as one JSON object", &json);
+  ConfigOptions config_options;  // the model it is compared with, and the map's depth limits
+  config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
 
-  DepthNoiseEstimator estimator;
+  AppConfig config;
+  try {
+    config = config_options.load();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", kProgram, e.what());
+    return 2;
+  }
+  DepthNoiseEstimateParams params;
+  params.min_confidence = config.mapping.min_confidence;
+  params.max_range = config.mapping.max_range;
+  DepthNoiseEstimator estimator(params);
+  const double configured_base = config.detection.depth_noise_base;
+  const double configured_quadratic = config.detection.depth_noise_quadratic;
   int64_t frames = 0, rejected = 0;
   try {
     ScanOptions options;
@@ -85,6 +100,10 @@ int runNoise(int argc, char** argv) {
     j.field("depth_noise_quadratic", fit.quadratic);
     j.field("bins_used", int64_t(fit.bins_used));
     j.endObject();
+    j.key("configured").beginObject();
+    j.field("depth_noise_base", configured_base);
+    j.field("depth_noise_quadratic", configured_quadratic);
+    j.endObject();
     j.endObject();
     std::printf("%s\n", j.str().c_str());
   } else {
@@ -101,13 +120,20 @@ int runNoise(int argc, char** argv) {
         std::printf(" %10.2f", 1000 * (fit.base_m + fit.quadratic * b.depth_m * b.depth_m));
       std::printf("\n");
     }
-    if (fit.ok)
+    std::printf("configured: sigma(d) = %.2f mm + %.2f mm/m^2 * d^2 (detection.depth_noise_*)\n",
+                1000 * configured_base, 1000 * configured_quadratic);
+    if (fit.ok) {
+      const double at2 = fit.base_m + 4 * fit.quadratic;
+      const double configured_at2 = configured_base + 4 * configured_quadratic;
       std::printf(
-          "sigma(d) = %.2f mm + %.2f mm/m^2 * d^2 over %d bins; for changemond.yaml:\n"
+          "measured:   sigma(d) = %.2f mm + %.2f mm/m^2 * d^2 over %d bins (%.2f times the "
+          "configured sigma at 2 m); for changemond.yaml:\n"
           "detection:\n  depth_noise_base: %.5f\n  depth_noise_quadratic: %.5f\n",
-          1000 * fit.base_m, 1000 * fit.quadratic, fit.bins_used, fit.base_m, fit.quadratic);
-    else
+          1000 * fit.base_m, 1000 * fit.quadratic, fit.bins_used,
+          configured_at2 > 0 ? at2 / configured_at2 : 0.0, fit.base_m, fit.quadratic);
+    } else {
       std::printf("too few planar tiles at two depths to fit sigma(d)\n");
+    }
   }
   return fit.ok ? 0 : 1;
 }
