@@ -49,17 +49,28 @@ std::map<std::string, int64_t> decodeRigClocks(const std::string& text) {
   return clocks;
 }
 
+// The sensor check measures depth as the map uses it, against the detector's model.
+SensorNoiseCheck noiseCheckFor(const MappingConfig& mapping, const DetectionConfig& detection) {
+  DepthNoiseEstimateParams params;
+  params.min_confidence = mapping.min_confidence;
+  params.max_range = mapping.max_range;
+  return SensorNoiseCheck(detection.depth_noise_base, detection.depth_noise_quadratic, params);
+}
+
 }  // namespace
 
 ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection)
     : mapping_config_(mapping),
       detection_config_(detection),
       map_(std::make_unique<LabelledMap>(mapping)),
-      loop_(std::make_unique<DetectionLoop>(detection, map_.get(), detectorsFor(detection))) {}
+      loop_(std::make_unique<DetectionLoop>(detection, map_.get(), detectorsFor(detection))),
+      noise_check_(noiseCheckFor(mapping, detection)) {}
 
 ChangePipeline::ChangePipeline(const MappingConfig& mapping, const DetectionConfig& detection,
                                const StateSnapshot& saved)
-    : mapping_config_(mapping), detection_config_(detection) {
+    : mapping_config_(mapping),
+      detection_config_(detection),
+      noise_check_(noiseCheckFor(mapping, detection)) {
   if (!saved.meta.config_fingerprint.empty() &&
       saved.meta.config_fingerprint != configFingerprint(mapping))
     throw std::runtime_error("state was built with another mapping configuration (" +
@@ -113,6 +124,7 @@ FrameOutcome ChangePipeline::process(const RawFrame& raw) {
   out.unknown_label_pixels = frame.unknown_label_pixels;
   out.integration = map_->integrate(frame);
   out.timing.integrate = out.integration.timing;
+  noise_check_.observe(frame);
   auto detect_start = std::chrono::steady_clock::now();
   DetectionLoop::Events events = loop_->afterIntegrate(frame);
   out.timing.detect_us = microsSince(detect_start);

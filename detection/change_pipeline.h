@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include "detection/detection_config.h"
 #include "detection/detection_loop.h"
 #include "mapping/core/frame_decoder.h"
+#include "mapping/core/sensor_noise_check.h"
 #include "mapping/instances/instance_info.h"
 #include "mapping/integration/labelled_map.h"
 #include "mapping/io/state_store.h"
@@ -68,6 +70,9 @@ class ChangePipeline {
   InstanceCounts counts() const;
   const LabelledMap& map() const { return *map_; }
   const FrameDecoder& decoder() const { return decoder_; }
+  // The depth sensor's noise measured over the current session against the configured model,
+  // once per rig session when enough frames are in (sensor_noise_check.h); for the log.
+  std::optional<SensorNoiseReport> takeSensorNoiseReport() { return noise_check_.takeReport(); }
   int64_t lastFrameUtime() const { return last_frame_utime_; }
 
   // What a snapshot's map must have been built with (resolution and everything that changes
@@ -82,6 +87,7 @@ class ChangePipeline {
   FrameDecoder decoder_;
   std::unique_ptr<LabelledMap> map_;
   std::unique_ptr<DetectionLoop> loop_;
+  SensorNoiseCheck noise_check_;
   int64_t last_frame_utime_ = 0;
 };
 

@@ -270,6 +270,30 @@ TEST_F(DaemonServiceTest, JournalsEveryEventBeforePublishingIt) {
   EXPECT_FALSE(fs::is_empty(run / "state"));
 }
 
+TEST_F(DaemonServiceTest, LogsTheSensorsNoisePerSessionAndWarnsWhenTheModelIsOff) {
+  // Configured three times too quiet at 2 m (0.3 mm + 0.8 mm/m^2 against the simulator's 1 mm +
+  // 2.5 mm/m^2): each pass's log line says so and names the settings that match the sensor.
+  test::TempDir run;
+  ASSERT_EQ(runDaemon(daemonArgs(scanLog(), run / "out.lcmlog", run / "state", 0,
+                                 {"--set", "detection.depth_noise_base=0.0003", "--set",
+                                  "detection.depth_noise_quadratic=0.0008"}),
+                      run / "log"),
+            0);
+  const std::string log = test::runCommand("cat " + run / "log").output;
+  for (const std::string session : {"t0", "t1"}) {
+    const std::string line = "sensor: rig sim session " + session + ": depth noise sigma(d) = ";
+    const size_t at = log.find(line);
+    ASSERT_NE(at, std::string::npos) << log;
+    const std::string rest = log.substr(at, log.find('\n', at) - at);
+    EXPECT_NE(rest.find("(0.30 mm + 0.80 mm/m^2); set detection.depth_noise_base: 0.00"),
+              std::string::npos)
+        << rest;
+    const double ratio = std::stod(rest.substr(rest.find(" times the configured") - 4, 4));
+    EXPECT_GT(ratio, 2.5) << rest;
+    EXPECT_LT(ratio, 3.7) << rest;
+  }
+}
+
 TEST_F(DaemonServiceTest, CountsEveryKindOfBadInputAndGoesOn) {
   test::TempDir run;
   // The first 20 good frames, with every kind of bad message mixed in.

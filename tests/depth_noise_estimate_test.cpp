@@ -6,32 +6,17 @@
 
 #include <random>
 
+#include "tests/support/noisy_plane.h"
 #include "tests/support/synthetic_frame.h"
 
 namespace changemon {
 namespace {
 
+using test::noisyPlane;
 using test::SyntheticFrame;
 
 constexpr int kW = 160, kH = 120;
-constexpr double kFx = 150;
-
-// A plane Z = depth + tilt Y in camera coordinates (a wall leaning back), with noise of
-// sigma = base + quadratic * Z^2 along the depth.
-DecodedFrame noisyPlane(double depth, double base, double quadratic, std::mt19937_64& rng,
-                        double tilt = 0.3) {
-  SyntheticFrame s(kW, kH, kFx, Eigen::Isometry3d::Identity(), 1.0f);
-  DecodedFrame f = s.frame();
-  std::normal_distribution<double> normal(0.0, 1.0);
-  for (int v = 0; v < kH; ++v)
-    for (int u = 0; u < kW; ++u) {
-      const double y = (v - f.camera.cy) / f.camera.fy;
-      const double z = depth / (1.0 - tilt * y);
-      f.depth_m[size_t(v) * kW + size_t(u)] =
-          static_cast<float>(z + (base + quadratic * z * z) * normal(rng));
-    }
-  return f;
-}
+constexpr double kFx = 150;  // as noisyPlane
 
 TEST(DepthNoiseEstimate, RecoversTheNoiseModelOfPlanesAtSeveralDepths) {
   std::mt19937_64 rng(7);

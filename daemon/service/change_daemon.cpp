@@ -245,7 +245,22 @@ void ChangeDaemon::processFrame(const rgbd_frame_t& msg) {
     if (outcome.unsettled) ++counters_.unsettled;
   }
   latency_.add(static_cast<double>(outcome.timing.total_us) / 1000.0);
+  if (auto noise = pipeline_->takeSensorNoiseReport()) logSensorNoise(*noise);
   for (ChangeEvent& event : outcome.events) announce(std::move(event));
+}
+
+void ChangeDaemon::logSensorNoise(const SensorNoiseReport& r) {
+  const std::string text = fmt::format(
+      "sensor: rig {} session {}: depth noise sigma(d) = {:.2f} mm + {:.2f} mm/m^2 d^2 over {} "
+      "planar tiles in {} sampled frames, {:.2f} times the configured sigma at 2 m ({:.2f} mm + "
+      "{:.2f} mm/m^2)",
+      r.rig_id, r.session_id, 1000 * r.measured.base_m, 1000 * r.measured.quadratic, r.tiles,
+      r.frames_sampled, r.ratio_at_2m, 1000 * r.configured_base, 1000 * r.configured_quadratic);
+  if (r.mismatch)
+    spdlog::warn("{}; set detection.depth_noise_base: {:.5f} and depth_noise_quadratic: {:.5f}",
+                 text, r.measured.base_m, r.measured.quadratic);
+  else
+    spdlog::info("{}", text);
 }
 
 void ChangeDaemon::announce(ChangeEvent event) {

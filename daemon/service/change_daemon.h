@@ -56,6 +56,7 @@ class ChangeDaemon {
   void onQuery(const lcm::ReceiveBuffer* rbuf, const std::string& channel, const query_t* q);
   void processFrame(const rgbd_frame_t& msg);
   void countReject(const std::string& reason, const std::string& message);
+  void logSensorNoise(const SensorNoiseReport& report);
   void announce(ChangeEvent event);
   void publishEvent(const ChangeEvent& event);
   void republishUnpublished();
