@@ -20,6 +20,7 @@
 
 #include "detection/detection_config.h"
 #include "detection/evidence/footprint_evidence.h"
+#include "mapping/core/depth_noise_estimate.h"
 #include "mapping/core/frame_decoder.h"
 #include "mapping/integration/labelled_map.h"
 #include "mapping/octree/labelled_octree.h"
@@ -183,6 +184,17 @@ void BM_FootprintProjection(benchmark::State& state) {
   state.counters["voxels"] = double(voxels.size());
 }
 BENCHMARK(BM_FootprintProjection)->Arg(256)->Arg(4096)->Unit(benchmark::kMicrosecond);
+
+// The sensor check's work on one sampled frame: the noise estimate's plane fits over every
+// 5 x 5 tile of a full 256 x 192 frame (the daemon samples every 4th frame of a session).
+void BM_DepthNoiseTiles(benchmark::State& state) {
+  const DecodedFrame& frame = decodedFrames()[8];
+  DepthNoiseEstimator estimator;
+  for (auto _ : state) estimator.addFrame(frame);
+  state.counters["tiles_per_frame"] =
+      double(estimator.tilesUsed() + estimator.tilesRejected()) / double(state.iterations());
+}
+BENCHMARK(BM_DepthNoiseTiles)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace changemon
