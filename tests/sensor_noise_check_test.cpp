@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 #include "tests/support/noisy_plane.h"
 
 namespace changemon {
@@ -46,6 +48,29 @@ TEST(SensorNoiseCheck, ReportsEachSessionOnceAndFlagsANoisierSensor) {
   EXPECT_NEAR(noisy->ratio_at_2m, 2.0, 0.3);
   EXPECT_TRUE(noisy->mismatch);
   EXPECT_NEAR(noisy->measured.quadratic, 0.005, 0.0006);
+}
+
+TEST(SensorNoiseCheck, FollowsInterleavedRigsApart) {
+  // Two rigs' frames alternate on one bus; the noisy one is flagged, the other is not.
+  std::mt19937_64 rng(13);
+  SensorNoiseCheck check(0.001, 0.0025);
+  const int enough = SensorNoiseCheck::kSampleEvery * SensorNoiseCheck::kSamplesPerTry;
+  std::vector<SensorNoiseReport> reports;
+  for (int k = 0; k < enough; ++k)
+    for (const std::string rig : {"quiet", "noisy"}) {
+      const bool noisy = rig == "noisy";
+      DecodedFrame f =
+          noisyPlane(0.8 + 0.2 * (k % 12), noisy ? 0.002 : 0.001, noisy ? 0.005 : 0.0025, rng);
+      f.rig_id = rig;
+      f.session_id = "s1";
+      check.observe(f);
+      while (auto r = check.takeReport()) reports.push_back(*r);
+    }
+  ASSERT_EQ(reports.size(), 2u);
+  EXPECT_EQ(reports[0].rig_id, "quiet");
+  EXPECT_FALSE(reports[0].mismatch);
+  EXPECT_EQ(reports[1].rig_id, "noisy");
+  EXPECT_TRUE(reports[1].mismatch);
 }
 
 TEST(SensorNoiseCheck, GivesUpOnASessionWithoutPlanesAtTwoDepths) {

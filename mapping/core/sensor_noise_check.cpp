@@ -6,30 +6,29 @@ SensorNoiseCheck::SensorNoiseCheck(double configured_base, double configured_qua
                                    DepthNoiseEstimateParams params)
     : configured_base_(configured_base),
       configured_quadratic_(configured_quadratic),
-      params_(params),
-      estimator_(params) {}
+      params_(params) {}
 
 void SensorNoiseCheck::observe(const DecodedFrame& frame) {
-  if (frame.rig_id != rig_ || frame.session_id != session_) {
-    rig_ = frame.rig_id;
-    session_ = frame.session_id;
-    estimator_ = DepthNoiseEstimator(params_);
-    frames_ = sampled_ = 0;
-    done_ = false;
-  }
-  if (done_ || ++frames_ % kSampleEvery != 0) return;  // the 4th, 8th ... frame
-  estimator_.addFrame(frame);
-  if (++sampled_ % kSamplesPerTry != 0) return;
-  const DepthNoiseFit fit = estimator_.fit();
+  auto it = rigs_.find(frame.rig_id);
+  if (it == rigs_.end() || it->second.session != frame.session_id)
+    it = rigs_
+             .insert_or_assign(frame.rig_id,
+                               RigSession{frame.session_id, DepthNoiseEstimator(params_)})
+             .first;
+  RigSession& rs = it->second;
+  if (rs.done || ++rs.frames % kSampleEvery != 0) return;  // the 4th, 8th ... frame
+  rs.estimator.addFrame(frame);
+  if (++rs.sampled % kSamplesPerTry != 0) return;
+  const DepthNoiseFit fit = rs.estimator.fit();
   if (!fit.ok) {
-    done_ = sampled_ >= int64_t(kSamplesPerTry) * kTries;
+    rs.done = rs.sampled >= int64_t(kSamplesPerTry) * kTries;
     return;
   }
   SensorNoiseReport r;
-  r.rig_id = rig_;
-  r.session_id = session_;
-  r.frames_sampled = sampled_;
-  r.tiles = estimator_.tilesUsed();
+  r.rig_id = frame.rig_id;
+  r.session_id = rs.session;
+  r.frames_sampled = rs.sampled;
+  r.tiles = rs.estimator.tilesUsed();
   r.measured = fit;
   r.configured_base = configured_base_;
   r.configured_quadratic = configured_quadratic_;
@@ -37,13 +36,14 @@ void SensorNoiseCheck::observe(const DecodedFrame& frame) {
   r.ratio_at_2m = configured > 0 ? (fit.base_m + 4 * fit.quadratic) / configured : 0;
   r.mismatch =
       configured <= 0 || r.ratio_at_2m > kMismatchRatio || r.ratio_at_2m < 1.0 / kMismatchRatio;
-  ready_ = r;
-  done_ = true;
+  ready_.push_back(r);
+  rs.done = true;
 }
 
 std::optional<SensorNoiseReport> SensorNoiseCheck::takeReport() {
-  std::optional<SensorNoiseReport> r = std::move(ready_);
-  ready_.reset();
+  if (ready_.empty()) return std::nullopt;
+  SensorNoiseReport r = std::move(ready_.front());
+  ready_.pop_front();
   return r;
 }
 

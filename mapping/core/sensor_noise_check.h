@@ -1,12 +1,16 @@
 #pragma once
 // A running check of the depth sensor against the configured noise model: while a rig's session
-// runs, every kSampleEvery-th frame goes to a DepthNoiseEstimator (depth_noise_estimate.h), and
-// once enough of them are in, the session gets one report of the measured model beside the
-// configured one (detection.depth_noise_base, depth_noise_quadratic). A sensor twice as noisy as
-// configured makes the detector read its surfaces' spread as seen through; the daemon logs the
-// report so that an operator sees that before trusting its REMOVED events. It decides nothing.
+// runs, every kSampleEvery-th frame of it goes to that rig's DepthNoiseEstimator
+// (depth_noise_estimate.h), and once enough of them are in, the session gets one report of the
+// measured model beside the configured one (detection.depth_noise_base, depth_noise_quadratic).
+// Rigs are followed apart, so frames of several rigs interleaved on one bus each get theirs. A
+// sensor twice as noisy as configured makes the detector read its surfaces' spread as seen through;
+// the daemon logs the report so that an operator sees that before trusting its REMOVED events. It
+// decides nothing.
 
 #include <cstdint>
+#include <deque>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -36,17 +40,21 @@ class SensorNoiseCheck {
                    DepthNoiseEstimateParams params = {});
 
   void observe(const DecodedFrame& frame);
-  // The session's report, once, when it is ready.
+  // The next report ready (each rig session's once), oldest first.
   std::optional<SensorNoiseReport> takeReport();
 
  private:
+  struct RigSession {
+    std::string session;
+    DepthNoiseEstimator estimator;
+    int64_t frames = 0, sampled = 0;
+    bool done = false;  // reported, or out of tries, for this session
+  };
+
   double configured_base_, configured_quadratic_;
   DepthNoiseEstimateParams params_;
-  DepthNoiseEstimator estimator_;
-  std::string rig_, session_;
-  int64_t frames_ = 0, sampled_ = 0;
-  bool done_ = false;  // reported, or out of tries, for this session
-  std::optional<SensorNoiseReport> ready_;
+  std::map<std::string, RigSession> rigs_;  // by rig id (a rig's own session at a time)
+  std::deque<SensorNoiseReport> ready_;
 };
 
 }  // namespace changemon
