@@ -3,6 +3,9 @@
 // a missing scan.
 #include <gtest/gtest.h>
 
+#include "daemon/lcm/frame_message.h"
+#include "daemon/lcm/frame_wire_check.h"
+#include "daemon/lcm/lcm_log.h"
 #include "mapping/io/json_reader.h"
 #include "tests/support/test_util.h"
 
@@ -66,6 +69,43 @@ TEST(NoiseCli, ComparesWithTheConfiguredModel) {
   auto bad = runCommand(noise + " --set detection.depth_noise_nope=1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("detection.depth_noise_nope"), std::string::npos) << bad.output;
+}
+
+TEST(NoiseCli, SkipsARejectedFrameAndNamesWhy) {
+  // The simulated scan with one more frame whose pose is scaled, not rigid: that frame is
+  // counted and named, the others are measured as before.
+  TempDir dir;
+  const std::string scene = dir / "scene", log = dir / "with_bad_pose.lcmlog";
+  ASSERT_EQ(
+      runCommand(std::string(CHANGEMON_BIN) +
+                 " sim --preset office --seed 5 --frames-per-session 20 --out " + shellQuote(scene))
+          .exit_code,
+      0);
+  {
+    LcmLogReader in(scene + "/scan.lcmlog");
+    LcmLogWriter out(log);
+    std::optional<LogMessage> first;
+    int64_t t = 0;
+    while (auto m = in.next()) {
+      out.write(++t, m->channel, m->data.data(), static_cast<int32_t>(m->data.size()));
+      if (!first && m->channel == "CHANGEMON_FRAMES") first = m;
+    }
+    ASSERT_TRUE(first.has_value());
+    rgbd_frame_t msg;
+    std::string problem;
+    ASSERT_TRUE(decodeFrameMessage(first->data, &msg, &problem)) << problem;
+    RawFrame bad = toRawFrame(msg);
+    bad.utime += 3600000000;  // after every frame of the scan, so only the pose is wrong
+    bad.world_T_camera[0] = 2;
+    out.write(++t, "CHANGEMON_FRAMES", toFrameMessage(bad));
+  }
+  auto r = runCommand(std::string(CHANGEMON_BIN) + " noise --json " + shellQuote(log));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("bad_pose"), std::string::npos) << r.output;
+  const YAML::Node j = parseJson(r.output.substr(r.output.find('{')));
+  EXPECT_EQ(j["frames"].as<int>(), 40);
+  EXPECT_EQ(j["frames_rejected"].as<int>(), 1);
+  EXPECT_TRUE(j["fit"]["ok"].as<bool>());
 }
 
 TEST(NoiseCli, NamesAMissingScan) {

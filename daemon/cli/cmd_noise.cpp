@@ -10,6 +10,7 @@
 #include "daemon/util/arg_parser.h"
 #include "mapping/core/depth_noise_estimate.h"
 #include "mapping/core/frame_decoder.h"
+#include "mapping/core/sensor_noise_check.h"
 #include "mapping/io/json_writer.h"
 
 namespace changemon::cli {
@@ -116,21 +117,19 @@ int runNoise(int argc, char** argv) {
       if (b.tiles == 0) continue;
       std::printf("%8.2f %8lld %10.2f", b.depth_m, static_cast<long long>(b.tiles),
                   1000 * b.sigma_m);
-      if (fit.ok)
-        std::printf(" %10.2f", 1000 * (fit.base_m + fit.quadratic * b.depth_m * b.depth_m));
+      if (fit.ok) std::printf(" %10.2f", 1000 * fit.sigmaAt(b.depth_m));
       std::printf("\n");
     }
     std::printf("configured: sigma(d) = %.2f mm + %.2f mm/m^2 * d^2 (detection.depth_noise_*)\n",
                 1000 * configured_base, 1000 * configured_quadratic);
     if (fit.ok) {
-      const double at2 = fit.base_m + 4 * fit.quadratic;
-      const double configured_at2 = configured_base + 4 * configured_quadratic;
       std::printf(
           "measured:   sigma(d) = %.2f mm + %.2f mm/m^2 * d^2 over %d bins (%.2f times the "
           "configured sigma at 2 m); for changemond.yaml:\n"
           "detection:\n  depth_noise_base: %.5f\n  depth_noise_quadratic: %.5f\n",
           1000 * fit.base_m, 1000 * fit.quadratic, fit.bins_used,
-          configured_at2 > 0 ? at2 / configured_at2 : 0.0, fit.base_m, fit.quadratic);
+          sigmaRatioToConfigured(fit, configured_base, configured_quadratic), fit.base_m,
+          fit.quadratic);
     } else {
       std::printf("too few planar tiles at two depths to fit sigma(d)\n");
     }

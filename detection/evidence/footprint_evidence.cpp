@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mapping/core/depth_noise_estimate.h"
 #include "mapping/core/frame_decoder.h"
 
 namespace changemon {
@@ -87,7 +88,8 @@ bool EvidenceFrame::boxMayBeInView(const Eigen::AlignedBox3d& world_box) const {
 }
 
 double surfaceTolerance(const FootprintEvidenceParams& params, double depth, double voxel_size) {
-  double sigma = params.depth_noise_base + params.depth_noise_quadratic * depth * depth;
+  const double sigma =
+      depthNoiseSigma(params.depth_noise_base, params.depth_noise_quadratic, depth);
   return params.depth_noise_sigmas * sigma + 0.5 * voxel_size + params.registration_tolerance;
 }
 

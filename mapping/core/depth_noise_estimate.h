@@ -21,6 +21,12 @@
 
 namespace changemon {
 
+// The noise model the detector's tolerance and this estimate share: sigma(d) = base +
+// quadratic * d^2 (m, d in m).
+inline double depthNoiseSigma(double base, double quadratic, double depth) {
+  return base + quadratic * depth * depth;
+}
+
 struct DepthNoiseEstimateParams {
   int window = 5;             // tile edge, pixels (odd: the plane fit is centred on a pixel)
   double bin_m = 0.25;        // depth bin width
@@ -42,6 +48,8 @@ struct DepthNoiseFit {
   double base_m = 0;
   double quadratic = 0;  // m per m^2
   int bins_used = 0;
+
+  double sigmaAt(double depth) const { return depthNoiseSigma(base_m, quadratic, depth); }
 };
 
 class DepthNoiseEstimator {

@@ -2,6 +2,13 @@
 
 namespace changemon {
 
+double sigmaRatioToConfigured(const DepthNoiseFit& measured, double configured_base,
+                              double configured_quadratic) {
+  const double configured =
+      depthNoiseSigma(configured_base, configured_quadratic, kSensorNoiseCompareDepthM);
+  return configured > 0 ? measured.sigmaAt(kSensorNoiseCompareDepthM) / configured : 0;
+}
+
 SensorNoiseCheck::SensorNoiseCheck(double configured_base, double configured_quadratic,
                                    DepthNoiseEstimateParams params)
     : configured_base_(configured_base),
@@ -32,10 +39,9 @@ void SensorNoiseCheck::observe(const DecodedFrame& frame) {
   r.measured = fit;
   r.configured_base = configured_base_;
   r.configured_quadratic = configured_quadratic_;
-  const double configured = configured_base_ + 4 * configured_quadratic_;
-  r.ratio_at_2m = configured > 0 ? (fit.base_m + 4 * fit.quadratic) / configured : 0;
+  r.ratio_at_2m = sigmaRatioToConfigured(fit, configured_base_, configured_quadratic_);
   r.mismatch =
-      configured <= 0 || r.ratio_at_2m > kMismatchRatio || r.ratio_at_2m < 1.0 / kMismatchRatio;
+      r.ratio_at_2m <= 0 || r.ratio_at_2m > kMismatchRatio || r.ratio_at_2m < 1.0 / kMismatchRatio;
   ready_.push_back(r);
   rs.done = true;
 }

@@ -19,6 +19,12 @@
 
 namespace changemon {
 
+// Where a measured model is compared with the configured one: the detector works mostly at 1-3 m.
+constexpr double kSensorNoiseCompareDepthM = 2.0;
+// The measured sigma at that depth over the configured one (0 when the configured one is 0).
+double sigmaRatioToConfigured(const DepthNoiseFit& measured, double configured_base,
+                              double configured_quadratic);
+
 struct SensorNoiseReport {
   std::string rig_id, session_id;
   int64_t frames_sampled = 0;
