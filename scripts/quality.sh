@@ -6,8 +6,10 @@
 #                                               scenes), OUT/default (links to its 5 default-noise
 #                                               scenes), OUT/val and OUT/val2 (10 validation scenes
 #                                               each: other seeds, 2 per preset, 150 frames per
-#                                               pass) and OUT/clean (noise-free twins of the 5
-#                                               default scenes: same rooms and changes)
+#                                               pass), OUT/clean (noise-free twins of the 5
+#                                               default scenes: same rooms and changes) and
+#                                               OUT/multi (6 passes of each preset, seed 901:
+#                                               a room re-scanned, each pass its own changes)
 #   scripts/quality.sh map SET [--set K=V ...]  `changemon map --ground-truth --json` per scene,
 #                                               pooled over objects and instances
 #   scripts/quality.sh detect SET [--set K=V ...]
@@ -28,7 +30,7 @@ cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
 if [ "$cmd" = map ] || [ "$cmd" = detect ] || [ "$cmd" = total ]; then
@@ -64,7 +66,14 @@ case "$cmd" in
       "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 150 --clean \
         --out "$target/clean/$preset-clean$seed" >/dev/null
     done
-    echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2 and $target/clean"
+    # Six passes a room: changes pile up over passes, and a pass need not look where the one
+    # before changed something (eval scores each object against the last pass that saw it).
+    for preset in office lab living_room dense_shelf random; do
+      "$cm" sim --preset "$preset" --seed 901 --sessions 6 --frames-per-session 150 \
+        --out "$target/multi/$preset-6pass901" >/dev/null
+    done
+    echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2, $target/clean" \
+      "and $target/multi"
     ;;
   map)
     rm -f "$work"/*.map.json  # a reused WORK must not pool another set's scenes

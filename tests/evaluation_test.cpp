@@ -389,6 +389,51 @@ TEST(ChangeMetricsTest, LaterPassesAreScoredAgainstThePassBefore) {
   EXPECT_EQ(early.counts.removed_detected, 0);
 }
 
+TEST(ChangeMetricsTest, AChangeMadeWhileThePlaceWentUnseenIsScoredWhenAPassSeesItAgain) {
+  // Three passes; t1 does not look at the shelf. A book taken away after t0 and a cup put there
+  // after t0 are news in t2, the first pass that sees their places again.
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  GroundTruthObject taken = object(1, "book", 0, "removed");
+  taken.present_in = {"t0"};
+  taken.visible_fraction = {{"t0", 0.9}, {"t1", 0.0}, {"t2", 0.9}};
+  GroundTruthObject put = object(2, "cup", 1, "added");
+  put.present_in = {"t1", "t2"};
+  put.visible_fraction = {{"t0", 0.8}, {"t1", 0.05}, {"t2", 0.9}};
+  // Seen in t1: judged against t1, as before.
+  GroundTruthObject stays = object(3, "laptop", 2, "no_change");
+  stays.present_in = {"t0", "t1", "t2"};
+  stays.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
+  gt.objects = {taken, put, stays};
+  EXPECT_EQ(referencePassOf(gt, gt.objects[0], 2), 0u);
+  EXPECT_EQ(referencePassOf(gt, gt.objects[1], 2), 0u);
+  EXPECT_EQ(referencePassOf(gt, gt.objects[2], 2), 1u);
+  // A place no earlier pass saw is judged against the pass before.
+  GroundTruthObject never = object(4, "book", 3, "no_change");
+  never.visible_fraction = {{"t2", 0.9}};
+  EXPECT_EQ(referencePassOf(gt, never, 2), 1u);
+
+  const std::vector<ChangeEvent> events = {
+      event(ChangeKind::kRemoved, "book", 0, 90000000 + 6 * kPeriod, "t2"),
+      event(ChangeKind::kAdded, "cup", 1, 90000000 + 6 * kPeriod, "t2")};
+  const SceneScore s = scoreScene(gt, events, "unseen-shelf");
+  ASSERT_EQ(s.pairs.size(), 2u);
+  const ChangeCounts& t2 = s.pairs[1].counts;
+  EXPECT_EQ(t2.removed_detected, 1);
+  EXPECT_EQ(t2.added_detected, 1);
+  EXPECT_EQ(t2.false_removed_on_present, 0);
+  EXPECT_EQ(t2.false_added_on_present, 0);
+  EXPECT_EQ(t2.unmatched_removed, 0);
+  EXPECT_EQ(t2.no_change, 1);  // the laptop
+  EXPECT_EQ(t2.objects, 3);
+  // In t1 both changes were already there but unseen: a removal and an addition the pass
+  // could not observe, which no event reported.
+  const ChangeCounts& t1 = s.pairs[0].counts;
+  EXPECT_EQ(t1.removed, 1);
+  EXPECT_EQ(t1.added, 1);
+  EXPECT_EQ(t1.removed_detected + t1.added_detected, 0);
+}
+
 TEST(ChangeMetricsTest, AMoveIsScoredInThePairOfItsMoveSession) {
   GroundTruth gt = twoSessions();
   gt.sessions.push_back({"t2", 90000000, kPeriod, 100});

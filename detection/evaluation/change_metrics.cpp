@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 namespace changemon::eval {
 
 VisibilityBucket visibilityBucket(double v) {
   if (v >= 0.5) return kObserved;
-  if (v >= 0.1) return kPartial;
+  if (v >= kPlaceSeenFraction) return kPartial;
   return kUnobservable;
 }
 
@@ -49,6 +50,8 @@ void ChangeCounts::add(const ChangeCounts& o) {
   false_removed_corrected += o.false_removed_corrected;
   false_added_on_present += o.false_added_on_present;
   returned_on_present += o.returned_on_present;
+  removed_late += o.removed_late;
+  added_late += o.added_late;
   returned_on_removed += o.returned_on_removed;
   false_alarms_unobservable += o.false_alarms_unobservable;
   unmatched_removed += o.unmatched_removed;
@@ -134,7 +137,9 @@ void countUnmatched(ChangeCounts* c, ChangeKind kind) {
 // given, says which instances of the map as session `later` began held each object.
 PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<ChangeEvent>& events,
                     const std::string& scene, const MatchParams& params,
-                    const std::map<int32_t, ObjectHolders>* holders, SceneScore* notes) {
+                    const std::map<int32_t, ObjectHolders>* holders,
+                    std::set<int32_t>* reported_removed, std::set<int32_t>* reported_added,
+                    SceneScore* notes) {
   const GroundTruthSession& session = gt.sessions[later];
   PairScore ps;
   ps.reference_session = gt.sessions[later - 1].session_id;
@@ -144,7 +149,8 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
   c.objects = scoredObjectCount(gt, later);
   if (holders) c.monitored_pairs = 1;
 
-  const std::vector<Target> targets = scoringTargets(gt, later);
+  std::vector<Target> targets = lateTargets(gt, later, *reported_removed, *reported_added);
+  for (Target& t : scoringTargets(gt, later)) targets.push_back(std::move(t));
   const std::vector<EventMatch> matches = matchEvents(targets, events, params);
   // Per target, the event of each kind that matched it.
   std::vector<std::optional<size_t>> removed_by(targets.size()), added_by(targets.size()),
@@ -173,6 +179,20 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
   for (size_t t = 0; t < targets.size(); ++t) {
     const Target& tg = targets[t];
     if (tg.moved) moved_ids[tg.gt_id] = true;
+    if (removed_by[t] && tg.truth == TruthClass::kRemoved) reported_removed->insert(tg.gt_id);
+    if (added_by[t] && tg.truth == TruthClass::kAdded) reported_added->insert(tg.gt_id);
+    if (tg.late) {
+      if (removed_by[t]) {
+        ++c.removed_late;
+        ++c.removed_events_true;
+      }
+      if (added_by[t]) {
+        ++c.added_late;
+        ++c.added_events_true;
+      }
+      if (returned_by[t]) ++c.returned_on_removed;  // late targets of a return: object gone
+      continue;
+    }
     const bool unobservable = visibilityBucket(tg.visible_fraction) == kUnobservable;
     const int row = static_cast<int>(tg.truth);
     int predicted = 0;
@@ -311,12 +331,21 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& eve
                                {},
                                0});
   }
+  // Objects whose removal (addition) an event has reported since they were last present
+  // (absent): their change is no longer late news.
+  std::set<int32_t> reported_removed, reported_added;
   for (size_t i = 1; i < gt.sessions.size(); ++i) {
+    for (const GroundTruthObject& o : gt.objects) {
+      const bool present = std::find(o.present_in.begin(), o.present_in.end(),
+                                     gt.sessions[i - 1].session_id) != o.present_in.end();
+      (present ? reported_removed : reported_added).erase(o.gt_id);
+    }
     std::map<int32_t, ObjectHolders> holders;
     const bool monitored_here = monitored && monitored->session == gt.sessions[i].session_id;
     if (monitored_here) holders = objectHolders(gt, gt.sessions[i - 1].session_id, *monitored);
     scene.pairs.push_back(scorePair(gt, i, by_session[i], scene_name, params,
-                                    monitored_here ? &holders : nullptr, &scene));
+                                    monitored_here ? &holders : nullptr, &reported_removed,
+                                    &reported_added, &scene));
     scene.counts.add(scene.pairs.back().counts);
   }
   scene.counts.add(unscored);

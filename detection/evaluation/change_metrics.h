@@ -26,9 +26,12 @@
 // - confusion: rows truth (no_change, removed, added), columns predicted (none, removed, added).
 //   A present object is predicted "removed" if a REMOVED matched it, else "added" if an ADDED
 //   did, else "none".
-// - More than two sessions: each later pass is scored against the pass before it. Totals (of
+// - More than two sessions: each later pass is scored against, per object, the latest earlier
+//   pass that saw its place (scoring_targets.h, referencePassOf), else the pass before. Totals (of
 //   a scene and over scenes) add the counts and recompute ratios from the sums (micro
-//   average); latency statistics pool all latencies. Events of the reference pass or of a
+//   average); latency statistics pool all latencies. An event reporting a change of an earlier
+//   pass that no event had reported (removed_late, added_late) is true for precision and counts
+//   for no pass's recall. Events of the reference pass or of a
 //   session the ground truth does not know are unmatched false positives.
 // - monitored removals (when the map's instances as the later pass began are given:
 //   `changemon compare --monitored-out`, monitored_map.h): an observed removal is monitored
@@ -86,6 +89,9 @@ struct ChangeCounts {
   int returned_on_present = 0;       // RETURNED matched to an object that is there
   int returned_on_removed = 0;       // RETURNED matched to an object that is gone (wrong)
   int false_alarms_unobservable = 0;
+  // True events that report a change of an earlier pass (scoring_targets.h, lateTargets):
+  // counted as true for precision, not for the recall of this pass or of the one that missed it.
+  int removed_late = 0, added_late = 0;
   int unmatched_removed = 0, unmatched_added = 0, unmatched_returned = 0;
   // confusion[truth][predicted], truth as TruthClass, predicted 0 none, 1 removed, 2 added.
   std::array<std::array<int, 3>, 3> confusion{};

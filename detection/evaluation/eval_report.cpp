@@ -76,6 +76,8 @@ void writeScoreFields(JsonWriter& w, const ChangeCounts& c) {
   w.field("returned_on_present", c.returned_on_present);
   w.field("returned_on_removed", c.returned_on_removed);
   w.field("false_alarms_unobservable", c.false_alarms_unobservable);
+  w.field("removed_late", c.removed_late);
+  w.field("added_late", c.added_late);
   w.field("unmatched_events", c.unmatchedEvents());
   w.field("unmatched_removed", c.unmatched_removed);
   w.field("unmatched_added", c.unmatched_added);
@@ -259,6 +261,11 @@ std::string reportToTable(const EvaluationReport& report) {
   appendf(&out, "  %-34s %5d  (%d on present objects, %d on removed objects, %d unmatched)\n\n",
           "RETURNED events", c.returned_events, c.returned_on_present, c.returned_on_removed,
           c.unmatched_returned);
+  if (c.removed_late + c.added_late > 0)
+    appendf(&out,
+            "Late events (true; a change of an earlier pass that no event had reported)\n"
+            "  REMOVED %d, ADDED %d\n\n",
+            c.removed_late, c.added_late);
 
   appendf(&out, "Detection latency of true removals (%zu timed)\n", c.latency_us.size());
   appendf(&out, "  %-12s median %-10s p90 %s\n", "frames",

@@ -61,19 +61,34 @@ void checkTwoSessionChange(const GroundTruth& gt, const GroundTruthObject& o) {
                              o.change + "' disagrees with present_in");
 }
 
-}  // namespace
-
-std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
+void checkLater(const GroundTruth& gt, size_t later) {
   if (later == 0 || later >= gt.sessions.size())
     throw std::runtime_error("scoringTargets: session index out of range");
+}
+
+}  // namespace
+
+size_t referencePassOf(const GroundTruth& gt, const GroundTruthObject& o, size_t later) {
+  checkLater(gt, later);
+  if (o.change == "moved") return later - 1;
+  for (size_t j = later; j-- > 0;) {
+    const auto it = o.visible_fraction.find(gt.sessions[j].session_id);
+    if (it != o.visible_fraction.end() && it->second >= kPlaceSeenFraction) return j;
+  }
+  return later - 1;
+}
+
+std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
+  checkLater(gt, later);
   const std::string& session = gt.sessions[later].session_id;
-  const std::string& reference = gt.sessions[later - 1].session_id;
   std::vector<Target> targets;
   for (const GroundTruthObject& o : gt.objects) {
     if (!o.monitored) continue;
     if (gt.sessions.size() == 2) checkTwoSessionChange(gt, o);
+    const size_t ref = referencePassOf(gt, o, later);
+    const std::string& reference = gt.sessions[ref].session_id;
     bool ref_old = true, later_old = true;
-    std::optional<Box> before = placeIn(gt, o, later - 1, &ref_old);
+    std::optional<Box> before = placeIn(gt, o, ref, &ref_old);
     std::optional<Box> after = placeIn(gt, o, later, &later_old);
     if (!before && !after) continue;
 
@@ -88,6 +103,7 @@ std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
       t.moved = o.change == "moved";
       t.truth = truth;
       t.box = box;
+      t.reference_session = reference;
       const auto& vis = new_place ? o.moved_to_visible_fraction : o.visible_fraction;
       const auto& fu = new_place ? o.moved_to_first_observed_utime : o.first_observed_utime;
       const auto& ff = new_place ? o.moved_to_first_observed_frame : o.first_observed_frame;
@@ -109,11 +125,47 @@ std::vector<Target> scoringTargets(const GroundTruth& gt, size_t later) {
   return targets;
 }
 
+std::vector<Target> lateTargets(const GroundTruth& gt, size_t later,
+                                const std::set<int32_t>& reported_removed,
+                                const std::set<int32_t>& reported_added) {
+  checkLater(gt, later);
+  const std::string& session = gt.sessions[later].session_id;
+  std::vector<Target> targets;
+  for (const GroundTruthObject& o : gt.objects) {
+    if (!o.monitored || o.change == "moved") continue;
+    const size_t ref = referencePassOf(gt, o, later);
+    const bool in_ref = presentIn(o, gt.sessions[ref].session_id), in_later = presentIn(o, session);
+    if (in_ref != in_later) continue;  // a change of this pair: scoringTargets has it
+    bool before = false, absent_before = false;
+    for (size_t j = 0; j < ref; ++j) {
+      const bool in_j = presentIn(o, gt.sessions[j].session_id);
+      before = before || in_j;
+      absent_before = absent_before || !in_j;
+    }
+    const bool late_removal = !in_ref && before && !reported_removed.count(o.gt_id);
+    const bool late_addition = in_ref && absent_before && !reported_added.count(o.gt_id);
+    if (!late_removal && !late_addition) continue;
+    Target t;
+    t.gt_id = o.gt_id;
+    t.category = o.category;
+    t.truth = late_removal ? TruthClass::kRemoved : TruthClass::kAdded;
+    t.late = true;
+    t.box = toBox(o.bbox_min, o.bbox_max);
+    t.reference_session = gt.sessions[ref].session_id;
+    if (auto it = o.visible_fraction.find(session); it != o.visible_fraction.end())
+      t.visible_fraction = it->second;
+    if (auto it = o.visible_fraction.find(t.reference_session); it != o.visible_fraction.end())
+      t.reference_visible_fraction = it->second;
+    targets.push_back(t);
+  }
+  return targets;
+}
+
 int scoredObjectCount(const GroundTruth& gt, size_t later) {
   int n = 0;
   for (const GroundTruthObject& o : gt.objects) {
     if (!o.monitored) continue;
-    if (presentIn(o, gt.sessions[later - 1].session_id) ||
+    if (presentIn(o, gt.sessions[referencePassOf(gt, o, later)].session_id) ||
         presentIn(o, gt.sessions[later].session_id))
       ++n;
   }
