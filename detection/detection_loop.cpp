@@ -155,15 +155,19 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   // integrates them, and the k-NN baseline, the paper's method, still gathers their points).
   out.unsettled = !map_->aligner().settled(frame);
   if (out.unsettled) ++unsettled_frames_;
+  if (visibility_) {
+    // A new pass: what the one before left to its end is that pass's news, stamped with its
+    // last frame, also when this pass's first frames give no evidence.
+    out.visibility = visibility_->startPassOf(frame);
+    splitGoneParts(visibility_->goneParts(), visibility_->lastFrame(), &out);
+  }
   if (visibility_ && !out.unsettled) {
     const InstanceRegistry* registry = &map_->registry();
-    out.visibility = visibility_->processFrame(
-        frame, &map_->lastSegmentOwners(),
-        [registry](uint32_t a, uint32_t b) { return registry->cannotLink(a, b); });
+    for (ChangeEvent& e : visibility_->processFrame(
+             frame, &map_->lastSegmentOwners(),
+             [registry](uint32_t a, uint32_t b) { return registry->cannotLink(a, b); }))
+      out.visibility.push_back(std::move(e));
     splitGoneParts(visibility_->goneParts(), frame, &out);
-    last_frame_.utime = frame.utime;
-    last_frame_.rig_id = frame.rig_id;
-    last_frame_.session_id = frame.session_id;
   }
   if (knn_) {
     // P_t(i) is the instance as it stands when a session starts: refresh every sample first.
@@ -183,7 +187,7 @@ DetectionLoop::Events DetectionLoop::finish() {
   Events out;
   // The visits still going on end with the input: their parts are decided on what they saw,
   // stamped with the last frame.
-  if (visibility_) splitGoneParts(visibility_->finishParts(), last_frame_, &out);
+  if (visibility_) splitGoneParts(visibility_->finishParts(), visibility_->lastFrame(), &out);
   if (knn_) out.knn = knn_->endSession();
   applyStates(config_.detector == "knn" ? out.knn : out.visibility);
   return out;

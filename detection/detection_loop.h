@@ -95,7 +95,6 @@ class DetectionLoop {
   static constexpr uint64_t kNeverChecked = ~uint64_t{0};
   uint64_t records_erased_seen_ = kNeverChecked;
   std::string knn_session_;
-  DecodedFrame last_frame_;  // time, rig and session of the last frame (for finish())
   int64_t unsettled_frames_ = 0;
 };
 

@@ -33,8 +33,9 @@ constexpr double kAddedMinObservedShare = 0.25;
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
 // the count of positions (surface points or voxels) each footprint subsample was drawn from;
-// version 4 adds each instance's ray memory (RayChangeMemory).
-constexpr uint32_t kDetectorVersion = 4;
+// version 4 adds each instance's ray memory (RayChangeMemory); version 5 the last frame's utime
+// and rig (lastFrame()).
+constexpr uint32_t kDetectorVersion = 5;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
@@ -299,30 +300,54 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   events->push_back(ev);
 }
 
-std::vector<ChangeEvent> VisibilityDetector::processFrame(
-    const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
-    std::function<bool(uint32_t, uint32_t)> distinct) {
+void VisibilityDetector::setLastFrame(const DecodedFrame& frame) {
+  last_frame_.utime = frame.utime;
+  last_frame_.rig_id = frame.rig_id;
+  last_frame_.session_id = frame.session_id;
+}
+
+std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& frame) {
   std::vector<ChangeEvent> events;
   gone_parts_.clear();
-  if (frame.session_id != current_session_ || session_start_utime_ == 0) {
-    if (frame.session_id != current_session_) {
-      session_start_utime_ = frame.utime;
+  if (frame.session_id == current_session_ && session_start_utime_ != 0) return events;
+  if (frame.session_id != current_session_) {
+    session_start_utime_ = frame.utime;
+    if (!current_session_.empty()) {
+      // A state from before version 5 does not know the last frame: stamped with this one.
+      if (last_frame_.session_id.empty()) setLastFrame(frame);
+      // The last pass's parts are decided on all its evidence before its rays become the
+      // earlier passes' rays, and the instances confirmed as it ended get their ADDED check on
+      // the views that showed them; both are that pass's news.
+      decideParts(std::numeric_limits<int64_t>::max());
+      for (auto it = added_due_.begin(); it != added_due_.end();) {
+        auto found = tracked_.find(*it);
+        it = added_due_.erase(it);
+        if (found == tracked_.end()) continue;
+        Tracked& t = found->second;
+        if (t.added_pending && t.added_recheck && t.added_checks < kMaxAddedChecks) {
+          t.added_recheck = false;
+          checkAdded(t, last_frame_, &events);
+        }
+      }
       // A new pass: what the last one saw says the instance was there then, not that it is
       // still there an hour later (finding that out is this pass's job), so its evidence starts
       // from no less than the neutral prior instead of the lower clamp; within a pass the clamp
       // still keeps a moment's contradiction from removing what was just seen.
-      if (!current_session_.empty()) {
-        // The last pass's parts are decided on all its evidence before its rays become the
-        // earlier passes' rays.
-        decideParts(std::numeric_limits<int64_t>::max());
-        for (auto& [id, t] : tracked_) {
-          if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
-          t.rays.startPass();
-        }
+      for (auto& [id, t] : tracked_) {
+        if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
+        t.rays.startPass();
       }
     }
-    current_session_ = frame.session_id;
   }
+  current_session_ = frame.session_id;
+  return events;
+}
+
+std::vector<ChangeEvent> VisibilityDetector::processFrame(
+    const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
+    std::function<bool(uint32_t, uint32_t)> distinct) {
+  std::vector<ChangeEvent> events = startPassOf(frame);
+  setLastFrame(frame);
   stats_ = FrameStats{};
   stats_.tracked = static_cast<int32_t>(tracked_.size());
   EvidenceFrame ef(frame, evidence_params_, segment_instances, std::move(distinct));
@@ -623,6 +648,9 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
   binio::putHeader(os, kDetectorTag, kDetectorVersion);
   binio::putString(os, current_session_);
   binio::put(os, session_start_utime_);
+  binio::put(os, last_frame_.utime);
+  binio::putString(os, last_frame_.rig_id);
+  binio::putString(os, last_frame_.session_id);
   binio::put<uint64_t>(os, tracked_.size());
   for (const auto& [id, t] : tracked_) {
     writeMonitoredInstance(os, t.info);
@@ -648,6 +676,12 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
       binio::getHeader(is, kDetectorTag, kDetectorVersion, "visibility detector state");
   std::string session = binio::getString(is, "detector session", 4096);
   const int64_t session_start = binio::get<int64_t>(is, "detector session start");
+  DecodedFrame last;
+  if (version >= 5) {
+    last.utime = binio::get<int64_t>(is, "detector last frame utime");
+    last.rig_id = binio::getString(is, "detector last frame rig", 4096);
+    last.session_id = binio::getString(is, "detector last frame session", 4096);
+  }
   const uint64_t n = binio::get<uint64_t>(is, "tracked instance count");
   if (n > (1u << 24)) throw std::runtime_error("visibility detector: implausible instance count");
   std::map<int64_t, Tracked> tracked;
@@ -700,6 +734,7 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
   }
   current_session_ = std::move(session);
   session_start_utime_ = session_start;
+  last_frame_ = std::move(last);
 }
 
 }  // namespace changemon

@@ -131,6 +131,18 @@ class VisibilityDetector {
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
 
+  // `frame` starts a new pass when its session is not the last frame's. What waited for the end
+  // of the pass before is then decided on that pass's evidence and stamped with its last frame
+  // (lastFrame()): the parts of its visits (goneParts()) and the ADDED checks due (the instances
+  // the map confirmed as it ended). Then the new pass's evidence starts. Returns the ADDED
+  // events; nothing for a frame of the pass going on. processFrame calls it first, so a caller
+  // needs it only to hear of the pass end before a frame it does not process (DetectionLoop,
+  // for the frames of a pass whose registration still settles).
+  std::vector<ChangeEvent> startPassOf(const DecodedFrame& frame);
+  // Time, rig and session of the last frame processFrame checked (empty before the first):
+  // the stamp of what is decided after it (a pass end, the end of the input).
+  const DecodedFrame& lastFrame() const { return last_frame_; }
+
   // Checks every tracked instance in view of `frame` (and runs the ADDED checks that are due);
   // returns the events it decided.
   // `segment_instances`: per segment, the map instance it was associated with (see
@@ -254,7 +266,9 @@ class VisibilityDetector {
   std::vector<VoxelEvidence> per_voxel_;     // scratch
   std::vector<VoxelEvidence> state_voxels_;  // scratch: per_voxel_ for the instance's state
   RayChangeParams ray_params_;
-  std::vector<GonePart> gone_parts_;  // found by the last processFrame
+  std::vector<GonePart> gone_parts_;  // found by the last processFrame or startPassOf
+  DecodedFrame last_frame_;           // utime, rig_id and session_id only (lastFrame())
+  void setLastFrame(const DecodedFrame& frame);
   std::vector<int64_t> gone_visits_;  // instances decideParts found seen gone throughout a visit
   std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)
 };

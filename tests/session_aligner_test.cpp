@@ -470,7 +470,9 @@ TEST(SessionAligner, APassThatCannotBeSolvedSettlesAfterTheFirstFrames) {
 }
 
 // While a later pass is unsettled the visibility detector takes no evidence from its frames:
-// every instance's status stays as it was. Once settled, the cup gone since the first pass is
+// every instance's status stays as it was, but for the pass's first frame, which starts the new
+// pass: each instance's evidence goes back to no less than the neutral prior, and a present one
+// is "unverified" until this pass sees it. Once settled, the cup gone since the first pass is
 // reported removed, and the book and laptop stay.
 TEST(SessionAligner, TheDetectorTakesNoEvidenceFromAnUnsettledPass) {
   LabelledMap map(config());
@@ -490,13 +492,21 @@ TEST(SessionAligner, TheDetectorTakesNoEvidenceFromAnUnsettledPass) {
                                    [](const Box& b) { return b.category == "cup"; }),
                     without_cup.end());
   const auto same = [](const std::vector<InstanceDecisionStatus>& a,
-                       const std::vector<InstanceDecisionStatus>& b) {
+                       const std::vector<InstanceDecisionStatus>& b, bool pass_start) {
     if (a.size() != b.size()) return false;
-    for (size_t k = 0; k < a.size(); ++k)
-      if (a[k].id != b[k].id || a[k].state != b[k].state || a[k].confidence != b[k].confidence ||
-          a[k].coverage != b[k].coverage || a[k].evidence_frames != b[k].evidence_frames ||
-          a[k].supported_frames != b[k].supported_frames)
+    for (size_t k = 0; k < a.size(); ++k) {
+      if (a[k].id != b[k].id || a[k].supported_frames != b[k].supported_frames) return false;
+      if (pass_start) {
+        const bool unverified_now = a[k].state == MonitoredState::kPresent &&
+                                    b[k].state == MonitoredState::kUnverified;
+        if ((a[k].state != b[k].state && !unverified_now) ||
+            (a[k].state == MonitoredState::kPresent && b[k].confidence != 0.5f))
+          return false;
+      } else if (a[k].state != b[k].state || a[k].confidence != b[k].confidence ||
+                 a[k].coverage != b[k].coverage || a[k].evidence_frames != b[k].evidence_frames) {
         return false;
+      }
+    }
     return true;
   };
   int unsettled = 0;
@@ -513,7 +523,8 @@ TEST(SessionAligner, TheDetectorTakesNoEvidenceFromAnUnsettledPass) {
     if (!ev.unsettled) continue;
     ++unsettled;
     EXPECT_TRUE(ev.visibility.empty()) << "frame " << i;
-    EXPECT_TRUE(same(before, loop.visibility()->statuses())) << "evidence taken on frame " << i;
+    EXPECT_TRUE(same(before, loop.visibility()->statuses(), i == 0))
+        << "evidence taken on frame " << i;
   }
   EXPECT_GE(unsettled, 3);
   EXPECT_EQ(loop.unsettledFrames(), unsettled);

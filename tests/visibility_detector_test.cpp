@@ -703,6 +703,53 @@ TEST(VisibilityDetector, AddedIsCheckedOnTheNextFrameAlsoWhenItLooksElsewhere) {
   EXPECT_EQ(events[0].instance_id, kCup.id);
 }
 
+// The map confirms an instance when the pass that showed it ends, which it learns from the next
+// pass's first frame. The ADDED is the ending pass's news: decided before the new pass starts
+// and stamped with that pass's last frame, also after a restore.
+TEST(VisibilityDetector, AnInstanceConfirmedAsItsPassEndedIsThatPasssAddition) {
+  Session t0("t0", 1000000), t1("t1", 9000000), t2("t2", 20000000);
+  FramePriorViews saw_empty;
+  for (int i = 0; i < 5; ++i) saw_empty.frames.push_back(t0.frame({}));
+  VisibilityDetector d(DetectionConfig{}, &saw_empty);
+  EXPECT_TRUE(run(d, t1, 10, {kCup}).empty());  // the cup is not an instance yet
+  const int64_t t1_last = 9000000 + 9 * kFramePeriod;
+  EXPECT_EQ(d.lastFrame().utime, t1_last);
+  d.upsertInstance(instanceOf(kCup, 9000000));  // confirmed at t1's end
+  std::ostringstream saved;
+  d.writeStateTo(saved);
+
+  const DecodedFrame first_of_t2 = t2.frame({kCup});
+  const auto check = [&](VisibilityDetector& det) {
+    const auto events = det.startPassOf(first_of_t2);
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_EQ(events[0].kind, ChangeKind::kAdded);
+    EXPECT_EQ(events[0].instance_id, kCup.id);
+    EXPECT_EQ(events[0].session_id, "t1");
+    EXPECT_EQ(events[0].utime, t1_last);
+    // The check is done: the new pass's frame adds nothing, and a second call neither.
+    EXPECT_TRUE(det.startPassOf(first_of_t2).empty());
+    EXPECT_TRUE(det.processFrame(first_of_t2).empty());
+    EXPECT_EQ(det.lastFrame().session_id, "t2");
+  };
+  check(d);
+  VisibilityDetector restored(DetectionConfig{}, &saw_empty);
+  std::istringstream is(saved.str());
+  restored.readStateFrom(is);
+  EXPECT_EQ(restored.lastFrame().utime, t1_last);
+  check(restored);
+
+  // Confirmed during a pass, the ADDED comes with that pass's next frame, as before.
+  VisibilityDetector during(DetectionConfig{}, &saw_empty);
+  Session t1b("t1", 9000000);
+  run(during, t1b, 10, {kCup});
+  during.upsertInstance(instanceOf(kCup, 9000000));
+  const DecodedFrame next = t1b.frame({kCup});
+  EXPECT_TRUE(during.startPassOf(next).empty());
+  const auto events = during.processFrame(next);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].utime, next.utime);
+}
+
 TEST(VisibilityDetector, AddedWhenThePartEarlierViewsSawWasClearlyEmpty) {
   const auto added = [](double observed, double empty) {
     ScriptedPriorViews views(observed, empty);

@@ -182,6 +182,13 @@ PairScore scorePair(const GroundTruth& gt, size_t later, const std::vector<Chang
     if (removed_by[t] && tg.truth == TruthClass::kRemoved) reported_removed->insert(tg.gt_id);
     if (added_by[t] && tg.truth == TruthClass::kAdded) reported_added->insert(tg.gt_id);
     if (tg.late) {
+      const std::optional<size_t> by = removed_by[t] ? removed_by[t] : added_by[t];
+      if (by)
+        notes->late.push_back({scene, events[*by],
+                               std::string("late: its ") +
+                                   (removed_by[t] ? "removal" : "addition") +
+                                   " was there to see in pass " + tg.reference_session,
+                               tg.gt_id, tg.visible_fraction});
       if (removed_by[t]) {
         ++c.removed_late;
         ++c.removed_events_true;

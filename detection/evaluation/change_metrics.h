@@ -156,6 +156,7 @@ struct SceneScore {
   ChangeCounts counts;  // all pairs plus the events no pair scores
   std::vector<NotedEvent> unmatched;
   std::vector<NotedEvent> false_alarms;
+  std::vector<NotedEvent> late;  // true events reporting an earlier pass's change (lateTargets)
   std::vector<MissedChange> missed;
 };
 

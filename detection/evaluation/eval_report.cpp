@@ -117,10 +117,11 @@ void writeEvent(JsonWriter& w, const ChangeEvent& e) {
   w.endObject();
 }
 
-void writeNotes(JsonWriter& w, const char* key, const EvaluationReport& report, bool false_alarms) {
+void writeNotes(JsonWriter& w, const char* key, const EvaluationReport& report,
+                std::vector<NotedEvent> SceneScore::*notes) {
   w.key(key).beginArray();
   for (const SceneScore& s : report.scenes) {
-    for (const NotedEvent& n : false_alarms ? s.false_alarms : s.unmatched) {
+    for (const NotedEvent& n : s.*notes) {
       w.beginObject().field("scene", n.scene).field("reason", n.reason);
       if (n.gt_id) w.field("gt_id", *n.gt_id).field("visible_fraction", n.visible_fraction);
       w.key("event");
@@ -188,8 +189,9 @@ std::string reportToJson(const EvaluationReport& report) {
     w.endObject();
   }
   w.endArray();
-  writeNotes(w, "unmatched", report, /*false_alarms=*/false);
-  writeNotes(w, "false_alarms", report, /*false_alarms=*/true);
+  writeNotes(w, "unmatched", report, &SceneScore::unmatched);
+  writeNotes(w, "false_alarms", report, &SceneScore::false_alarms);
+  writeNotes(w, "late", report, &SceneScore::late);
   w.endObject();
   return w.str() + "\n";
 }
@@ -262,10 +264,8 @@ std::string reportToTable(const EvaluationReport& report) {
           "RETURNED events", c.returned_events, c.returned_on_present, c.returned_on_removed,
           c.unmatched_returned);
   if (c.removed_late + c.added_late > 0)
-    appendf(&out,
-            "Late events (true; a change of an earlier pass that no event had reported)\n"
-            "  REMOVED %d, ADDED %d\n\n",
-            c.removed_late, c.added_late);
+    appendf(&out, "Late events: REMOVED %d, ADDED %d (true, listed below)\n\n", c.removed_late,
+            c.added_late);
 
   appendf(&out, "Detection latency of true removals (%zu timed)\n", c.latency_us.size());
   appendf(&out, "  %-12s median %-10s p90 %s\n", "frames",
@@ -346,6 +346,16 @@ std::string reportToTable(const EvaluationReport& report) {
             "centre, why");
     for (const SceneScore& s : report.scenes)
       for (const NotedEvent& n : s.unmatched) appendEventRow(&out, n);
+  }
+  size_t n_late = 0;
+  for (const SceneScore& s : report.scenes) n_late += s.late.size();
+  if (n_late) {  // only with more than two passes
+    appendf(&out, "Late events (true; a change of an earlier pass that no event had reported): %zu\n",
+            n_late);
+    appendf(&out, event_header, "scene", "session", "seq", "utime", "kind", "category", "instance",
+            "centre, why");
+    for (const SceneScore& s : report.scenes)
+      for (const NotedEvent& n : s.late) appendEventRow(&out, n);
   }
   return out;
 }
