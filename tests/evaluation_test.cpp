@@ -434,6 +434,53 @@ TEST(ChangeMetricsTest, AChangeMadeWhileThePlaceWentUnseenIsScoredWhenAPassSeesI
   EXPECT_EQ(t1.removed_detected + t1.added_detected, 0);
 }
 
+TEST(ChangeMetricsTest, AChangeReportedAPassLateIsTrueButCountsForNoPasssRecall) {
+  // t1 sees the book gone and the cup new, and reports neither; t2 reports both. Beside the book
+  // stands another that stays, which the late REMOVED must not fall on.
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  GroundTruthObject taken = object(1, "book", 0, "removed");
+  taken.present_in = {"t0"};
+  taken.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
+  GroundTruthObject put = object(2, "cup", 1, "added");
+  put.present_in = {"t1", "t2"};
+  put.visible_fraction = {{"t0", 0.8}, {"t1", 0.9}, {"t2", 0.9}};
+  GroundTruthObject beside = object(3, "book", 0.19, "no_change");
+  beside.present_in = {"t0", "t1", "t2"};
+  beside.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
+  gt.objects = {taken, put, beside};
+  const int64_t t2_frame = 90000000 + 3 * kPeriod;
+  std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "book", 0, t2_frame, "t2"),
+                                     event(ChangeKind::kAdded, "cup", 1, t2_frame, "t2")};
+  SceneScore s = scoreScene(gt, events, "late");
+  ASSERT_EQ(s.pairs.size(), 2u);
+  const ChangeCounts& t1 = s.pairs[0].counts;
+  EXPECT_EQ(t1.removed, 1);
+  EXPECT_EQ(t1.removed_detected, 0);  // t1 is charged with the miss
+  EXPECT_EQ(t1.added_detected, 0);
+  const ChangeCounts& t2 = s.pairs[1].counts;
+  EXPECT_EQ(t2.removed, 0);  // not a change of the pair (t1, t2)
+  EXPECT_EQ(t2.added, 0);
+  EXPECT_EQ(t2.removed_late, 1);
+  EXPECT_EQ(t2.added_late, 1);
+  EXPECT_EQ(t2.removed_events_true, 1);
+  EXPECT_EQ(t2.added_events_true, 1);
+  EXPECT_EQ(t2.false_removed_on_present, 0);  // not passed on to the book beside it
+  EXPECT_EQ(t2.false_added_on_present, 0);
+  EXPECT_EQ(t2.unmatchedEvents(), 0);
+  ASSERT_EQ(s.late.size(), 2u);
+  EXPECT_EQ(s.late[0].gt_id, 1);
+  EXPECT_DOUBLE_EQ(*ratesOf(s.counts).precision_removed, 1.0);
+
+  // Reported in t1 already, a second report in t2 is no late news: a false positive.
+  events.insert(events.begin(), event(ChangeKind::kRemoved, "book", 0, 51000000, "t1"));
+  s = scoreScene(gt, events, "reported");
+  EXPECT_EQ(s.pairs[0].counts.removed_detected, 1);
+  EXPECT_EQ(s.pairs[1].counts.removed_late, 0);
+  EXPECT_EQ(s.pairs[1].counts.removed_events_true, 0);
+  EXPECT_EQ(s.pairs[1].counts.removed_events, 1);
+}
+
 TEST(ChangeMetricsTest, AMoveIsScoredInThePairOfItsMoveSession) {
   GroundTruth gt = twoSessions();
   gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
