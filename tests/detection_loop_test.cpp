@@ -130,6 +130,42 @@ TEST(DetectionLoop, ABookTakenFromARowItsInstanceAlsoCoveredIsSplitOffAndReporte
   }
 }
 
+// The same book taken away, with the visit still going on when the pass ends: the next pass's
+// first frame decides the part on t1's evidence, and the REMOVED is t1's, stamped with its last
+// frame, though that next frame is one the detector takes no evidence from (its pose unsettled
+// or not, the part is decided before it).
+TEST(DetectionLoop, APartLeftUndecidedAtAPassEndIsThatPasssRemoval) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box row{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  const Box stays{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  LabelledMap map(everyPixelConfig());
+  DetectionLoop loop(DetectionConfig{}, &map, {true, false});  // parts decided 1 s after a visit
+  int64_t t = 0;
+  std::vector<ChangeEvent> events;
+  std::vector<DetectionLoop::Split> splits;
+  const auto step = [&](const std::vector<Box>& boxes, const std::string& session) {
+    const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t)), t, t * 1000, session, 128,
+                                       96, 106.0);
+    ++t;
+    map.integrate(f);
+    DetectionLoop::Events ev = loop.afterIntegrate(f);
+    events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
+    splits.insert(splits.end(), ev.splits.begin(), ev.splits.end());
+  };
+  for (int i = 0; i < 8; ++i) step({tableBox(), wall, row}, "t0");
+  for (int i = 0; i < 10; ++i) step({tableBox(), wall, stays}, "t1");
+  EXPECT_TRUE(events.empty());
+  const int64_t t1_last = (t - 1) * 1000;
+  step({tableBox(), wall, stays}, "t2");
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+  EXPECT_EQ(events[0].session_id, "t1");
+  EXPECT_EQ(events[0].utime, t1_last);
+  ASSERT_EQ(splits.size(), 1u);
+  EXPECT_EQ(splits[0].utime, t1_last);
+  EXPECT_EQ(loop.visibility()->lastFrame().session_id, "t2");
+}
+
 // The same later pass seeing the whole row: no part is gone.
 TEST(DetectionLoop, ARowSeenWholeAgainIsNotSplit) {
   const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
