@@ -159,7 +159,7 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
     // A new pass: what the one before left to its end is that pass's news, stamped with its
     // last frame, also when this pass's first frames give no evidence.
     out.visibility = visibility_->startPassOf(frame);
-    splitGoneParts(visibility_->goneParts(), visibility_->lastFrame(), &out);
+    splitGoneParts(visibility_->goneParts(), visibility_->passEndFrame(), &out);
   }
   if (visibility_ && !out.unsettled) {
     const InstanceRegistry* registry = &map_->registry();

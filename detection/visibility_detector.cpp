@@ -33,8 +33,8 @@ constexpr double kAddedMinObservedShare = 0.25;
 constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
 // the count of positions (surface points or voxels) each footprint subsample was drawn from;
-// version 4 adds each instance's ray memory (RayChangeMemory); version 5 the last frame's utime
-// and rig (lastFrame()).
+// version 4 adds each instance's ray memory (RayChangeMemory); version 5 the last frame's utime,
+// rig and session (lastFrame()) and each rig's pass (session, start, last frame's utime).
 constexpr uint32_t kDetectorVersion = 5;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
@@ -300,21 +300,30 @@ void VisibilityDetector::checkAdded(Tracked& t, const DecodedFrame& frame,
   events->push_back(ev);
 }
 
-void VisibilityDetector::setLastFrame(const DecodedFrame& frame) {
-  last_frame_.utime = frame.utime;
-  last_frame_.rig_id = frame.rig_id;
-  last_frame_.session_id = frame.session_id;
+namespace {
+
+// A frame's stamp: what an event decided after it carries (makeEvent reads no more).
+DecodedFrame stampOf(const DecodedFrame& frame) {
+  DecodedFrame s;
+  s.utime = frame.utime;
+  s.rig_id = frame.rig_id;
+  s.session_id = frame.session_id;
+  return s;
 }
+
+}  // namespace
 
 std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& frame) {
   std::vector<ChangeEvent> events;
   gone_parts_.clear();
-  if (frame.session_id == current_session_ && session_start_utime_ != 0) return events;
-  if (frame.session_id != current_session_) {
-    session_start_utime_ = frame.utime;
-    if (!current_session_.empty()) {
-      // A state from before version 5 does not know the last frame: stamped with this one.
-      if (last_frame_.session_id.empty()) setLastFrame(frame);
+  // A state from before version 5 knows one pass, not whose: this frame's rig's.
+  if (rig_passes_.empty() && !current_session_.empty())
+    rig_passes_[frame.rig_id] = {current_session_, session_start_utime_, last_frame_};
+  RigPass& pass = rig_passes_[frame.rig_id];
+  if (pass.session != frame.session_id || pass.start_utime == 0) {
+    if (!pass.session.empty() && pass.session != frame.session_id) {
+      // That state did not know the last frame either: stamped with this one.
+      pass_end_frame_ = pass.last_frame.session_id.empty() ? stampOf(frame) : pass.last_frame;
       // The last pass's parts are decided on all its evidence before its rays become the
       // earlier passes' rays, and the instances confirmed as it ended get their ADDED check on
       // the views that showed them; both are that pass's news.
@@ -326,7 +335,7 @@ std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& fra
         Tracked& t = found->second;
         if (t.added_pending && t.added_recheck && t.added_checks < kMaxAddedChecks) {
           t.added_recheck = false;
-          checkAdded(t, last_frame_, &events);
+          checkAdded(t, pass_end_frame_, &events);
         }
       }
       // A new pass: what the last one saw says the instance was there then, not that it is
@@ -338,8 +347,14 @@ std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& fra
         t.rays.startPass();
       }
     }
+    if (pass.session != frame.session_id) {
+      pass.start_utime = frame.utime;
+      pass.last_frame = DecodedFrame{};
+    }
+    pass.session = frame.session_id;
   }
-  current_session_ = frame.session_id;
+  current_session_ = pass.session;
+  session_start_utime_ = pass.start_utime;
   return events;
 }
 
@@ -347,7 +362,8 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
     const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
     std::function<bool(uint32_t, uint32_t)> distinct) {
   std::vector<ChangeEvent> events = startPassOf(frame);
-  setLastFrame(frame);
+  last_frame_ = stampOf(frame);
+  rig_passes_[frame.rig_id].last_frame = last_frame_;
   stats_ = FrameStats{};
   stats_.tracked = static_cast<int32_t>(tracked_.size());
   EvidenceFrame ef(frame, evidence_params_, segment_instances, std::move(distinct));
@@ -651,6 +667,13 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
   binio::put(os, last_frame_.utime);
   binio::putString(os, last_frame_.rig_id);
   binio::putString(os, last_frame_.session_id);
+  binio::put<uint64_t>(os, rig_passes_.size());
+  for (const auto& [rig, pass] : rig_passes_) {
+    binio::putString(os, rig);
+    binio::putString(os, pass.session);
+    binio::put(os, pass.start_utime);
+    binio::put(os, pass.last_frame.utime);
+  }
   binio::put<uint64_t>(os, tracked_.size());
   for (const auto& [id, t] : tracked_) {
     writeMonitoredInstance(os, t.info);
@@ -677,10 +700,25 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
   std::string session = binio::getString(is, "detector session", 4096);
   const int64_t session_start = binio::get<int64_t>(is, "detector session start");
   DecodedFrame last;
+  std::map<std::string, RigPass> rig_passes;
   if (version >= 5) {
     last.utime = binio::get<int64_t>(is, "detector last frame utime");
     last.rig_id = binio::getString(is, "detector last frame rig", 4096);
     last.session_id = binio::getString(is, "detector last frame session", 4096);
+    const uint64_t rigs = binio::get<uint64_t>(is, "detector rig count");
+    if (rigs > 4096) throw std::runtime_error("visibility detector: implausible rig count");
+    for (uint64_t i = 0; i < rigs; ++i) {
+      std::string rig = binio::getString(is, "detector rig", 4096);
+      RigPass pass;
+      pass.session = binio::getString(is, "detector rig session", 4096);
+      pass.start_utime = binio::get<int64_t>(is, "detector rig session start");
+      pass.last_frame.utime = binio::get<int64_t>(is, "detector rig last frame utime");
+      pass.last_frame.rig_id = rig;
+      // A rig whose pass has had no frame checked yet (its registration still settles) has none.
+      if (pass.last_frame.utime != 0) pass.last_frame.session_id = pass.session;
+      if (!rig_passes.emplace(std::move(rig), std::move(pass)).second)
+        throw std::runtime_error("visibility detector: rig listed twice");
+    }
   }
   const uint64_t n = binio::get<uint64_t>(is, "tracked instance count");
   if (n > (1u << 24)) throw std::runtime_error("visibility detector: implausible instance count");
@@ -735,6 +773,7 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
   current_session_ = std::move(session);
   session_start_utime_ = session_start;
   last_frame_ = std::move(last);
+  rig_passes_ = std::move(rig_passes);
 }
 
 }  // namespace changemon

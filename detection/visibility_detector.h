@@ -131,16 +131,19 @@ class VisibilityDetector {
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
 
-  // `frame` starts a new pass when its session is not the last frame's. What waited for the end
+  // `frame` starts a new pass when its session is not the last one of its rig (passes are per
+  // rig, as the map's: a frame of another rig on the bus ends no pass). What waited for the end
   // of the pass before is then decided on that pass's evidence and stamped with its last frame
-  // (lastFrame()): the parts of its visits (goneParts()) and the ADDED checks due (the instances
-  // the map confirmed as it ended). Then the new pass's evidence starts. Returns the ADDED
-  // events; nothing for a frame of the pass going on. processFrame calls it first, so a caller
-  // needs it only to hear of the pass end before a frame it does not process (DetectionLoop,
-  // for the frames of a pass whose registration still settles).
+  // (passEndFrame()): the parts of its visits (goneParts()) and the ADDED checks due (the
+  // instances the map confirmed as it ended). Then the new pass's evidence starts. Returns the
+  // ADDED events; nothing for a frame of a pass going on. processFrame calls it first, so a
+  // caller needs it only to hear of the pass end before a frame it does not process
+  // (DetectionLoop, for the frames of a pass whose registration still settles).
   std::vector<ChangeEvent> startPassOf(const DecodedFrame& frame);
+  // The last frame checked of the pass the last startPassOf ended (utime, rig and session).
+  const DecodedFrame& passEndFrame() const { return pass_end_frame_; }
   // Time, rig and session of the last frame processFrame checked (empty before the first):
-  // the stamp of what is decided after it (a pass end, the end of the input).
+  // the stamp of what the end of the input decides.
   const DecodedFrame& lastFrame() const { return last_frame_; }
 
   // Checks every tracked instance in view of `frame` (and runs the ADDED checks that are due);
@@ -259,6 +262,14 @@ class VisibilityDetector {
   BoxGridIndex view_index_;
   std::set<int64_t> added_due_;
   std::vector<int64_t> in_view_;  // scratch
+  // Per rig, its pass: session, first frame's utime, last frame checked (utime, rig, session).
+  struct RigPass {
+    std::string session;
+    int64_t start_utime = 0;
+    DecodedFrame last_frame;
+  };
+  std::map<std::string, RigPass> rig_passes_;
+  // The pass of the rig of the frame in hand (the last one's between frames).
   std::string current_session_;
   int64_t session_start_utime_ = 0;
   FrameStats stats_;
@@ -268,7 +279,7 @@ class VisibilityDetector {
   RayChangeParams ray_params_;
   std::vector<GonePart> gone_parts_;  // found by the last processFrame or startPassOf
   DecodedFrame last_frame_;           // utime, rig_id and session_id only (lastFrame())
-  void setLastFrame(const DecodedFrame& frame);
+  DecodedFrame pass_end_frame_;       // passEndFrame()
   std::vector<int64_t> gone_visits_;  // instances decideParts found seen gone throughout a visit
   std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)
 };

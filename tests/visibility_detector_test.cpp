@@ -495,6 +495,56 @@ MonitoredInstance bookAWithAStripOfB() {
   return m;
 }
 
+// Passes are per rig: a second rig on the bus, in a pass of its own and looking elsewhere, ends
+// none of the first rig's passes. With its frames between the first rig's, the first rig's
+// removal of book A (a part of an instance over both books, and a book of its own) is decided
+// as without them, also by a detector restored in the middle.
+TEST(VisibilityDetector, AnotherRigsFramesBetweenARigsFramesEndNoneOfItsPasses) {
+  const auto run_rigs = [](bool other_rig, bool restore) {
+    DetectionConfig config;
+    auto d = std::make_unique<VisibilityDetector>(config);
+    d->upsertInstance(instanceOf(kBookA));
+    d->upsertInstance(instanceOf(kBookB));
+    MonitoredInstance row = bookAWithAStripOfB();
+    row.id = 7;
+    d->upsertInstance(row);
+    Session t0("t0", 1000000), t1("t1", 9000000), b("b5", 1000000 + kFramePeriod / 2);
+    std::vector<std::string> seen;  // "kind instance session frame-of-t1"
+    const auto step = [&](DecodedFrame f, int index) {
+      for (const ChangeEvent& e : d->processFrame(f))
+        seen.push_back(std::string(changeKindName(e.kind)) + " " + std::to_string(e.instance_id) +
+                       " " + e.session_id + " " + std::to_string(index));
+      if (!other_rig) return;
+      DecodedFrame away = b.frame({});
+      away.rig_id = "other";
+      away.world_T_camera.linear() =
+          Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      EXPECT_TRUE(d->processFrame(away).empty());
+    };
+    for (int i = 0; i < 10; ++i) step(t0.frame({kBookA, kBookB}), -1);
+    for (int i = 0; i < 20; ++i) {
+      if (restore && i == 2) {
+        std::ostringstream saved;
+        d->writeStateTo(saved);
+        d = std::make_unique<VisibilityDetector>(config);
+        std::istringstream is(saved.str());
+        d->readStateFrom(is);
+      }
+      step(t1.frame({kBookB}), i);
+    }
+    // The first rig's next pass ends t1: the row's part is decided on t1's evidence by then.
+    Session t2("t2", 20000000);
+    step(t2.frame({kBookB}), 20);
+    for (const GonePart& p : d->goneParts()) seen.push_back("part of " + std::to_string(p.instance_id));
+    return seen;
+  };
+  const std::vector<std::string> alone = run_rigs(false, false);
+  ASSERT_FALSE(alone.empty());
+  EXPECT_EQ(alone.front().rfind("removed 1 t1 ", 0), 0u) << alone.front();
+  EXPECT_EQ(run_rigs(true, false), alone);
+  EXPECT_EQ(run_rigs(true, true), alone);
+}
+
 TEST(VisibilityDetector, TheRemovedBoxIsThePartSeenGoneNotANeighboursStrip) {
   VisibilityDetector d{DetectionConfig{}};
   d.upsertInstance(bookAWithAStripOfB());
