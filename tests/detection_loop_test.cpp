@@ -144,8 +144,8 @@ TEST(DetectionLoop, APartLeftUndecidedAtAPassEndIsThatPasssRemoval) {
   std::vector<ChangeEvent> events;
   std::vector<DetectionLoop::Split> splits;
   const auto step = [&](const std::vector<Box>& boxes, const std::string& session) {
-    const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t)), t, t * 1000, session, 128,
-                                       96, 106.0);
+    const DecodedFrame f =
+        renderBoxes(boxes, test::frontView(int(t)), t, t * 1000, session, 128, 96, 106.0);
     ++t;
     map.integrate(f);
     DetectionLoop::Events ev = loop.afterIntegrate(f);

@@ -497,8 +497,8 @@ TEST(SessionAligner, TheDetectorTakesNoEvidenceFromAnUnsettledPass) {
     for (size_t k = 0; k < a.size(); ++k) {
       if (a[k].id != b[k].id || a[k].supported_frames != b[k].supported_frames) return false;
       if (pass_start) {
-        const bool unverified_now = a[k].state == MonitoredState::kPresent &&
-                                    b[k].state == MonitoredState::kUnverified;
+        const bool unverified_now =
+            a[k].state == MonitoredState::kPresent && b[k].state == MonitoredState::kUnverified;
         if ((a[k].state != b[k].state && !unverified_now) ||
             (a[k].state == MonitoredState::kPresent && b[k].confidence != 0.5f))
           return false;

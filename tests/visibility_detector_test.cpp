@@ -535,7 +535,8 @@ TEST(VisibilityDetector, AnotherRigsFramesBetweenARigsFramesEndNoneOfItsPasses) 
     // The first rig's next pass ends t1: the row's part is decided on t1's evidence by then.
     Session t2("t2", 20000000);
     step(t2.frame({kBookB}), 20);
-    for (const GonePart& p : d->goneParts()) seen.push_back("part of " + std::to_string(p.instance_id));
+    for (const GonePart& p : d->goneParts())
+      seen.push_back("part of " + std::to_string(p.instance_id));
     return seen;
   };
   const std::vector<std::string> alone = run_rigs(false, false);

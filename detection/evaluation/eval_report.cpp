@@ -350,7 +350,8 @@ std::string reportToTable(const EvaluationReport& report) {
   size_t n_late = 0;
   for (const SceneScore& s : report.scenes) n_late += s.late.size();
   if (n_late) {  // only with more than two passes
-    appendf(&out, "Late events (true; a change of an earlier pass that no event had reported): %zu\n",
+    appendf(&out,
+            "Late events (true; a change of an earlier pass that no event had reported): %zu\n",
             n_late);
     appendf(&out, event_header, "scene", "session", "seq", "utime", "kind", "category", "instance",
             "centre, why");

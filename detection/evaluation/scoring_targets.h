@@ -35,7 +35,7 @@ struct Target {
   // visible_fraction counts as 0 (no frame saw it).
   double visible_fraction = 0;
   double reference_visible_fraction = 0;  // the reference pass's of the same place (0: none)
-  std::string reference_session;           // the object's reference pass (referencePassOf)
+  std::string reference_session;          // the object's reference pass (referencePassOf)
   // A change of an earlier pass that no event has reported yet (lateTargets): an event that
   // reports it now is true, and late; its pass is not charged with missing it.
   bool late = false;
