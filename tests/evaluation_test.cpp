@@ -3,6 +3,7 @@
 // rule, moved objects, IoU versus centre matching, one event per object and kind, categories.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
 #include <string>
 #include <utility>
@@ -62,6 +63,24 @@ GroundTruth twoSessions() {
   gt.scene = "hand-made";
   gt.sessions = {{"t0", 1000000, kPeriod, 100}, {"t1", kT1Start, kPeriod, 100}};
   return gt;
+}
+
+// Three passes t0, t1, t2 (t2 starts at 90 s).
+GroundTruth threeSessions() {
+  GroundTruth gt = twoSessions();
+  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
+  return gt;
+}
+
+// An object of a three-pass scene: the passes it is in, and how much of its place t0, t1 and t2
+// saw.
+GroundTruthObject inPasses(int32_t id, const std::string& category, double x,
+                           const std::string& change, std::vector<std::string> present_in,
+                           std::array<double, 3> visible) {
+  GroundTruthObject o = object(id, category, x, change);
+  o.present_in = std::move(present_in);
+  o.visible_fraction = {{"t0", visible[0]}, {"t1", visible[1]}, {"t2", visible[2]}};
+  return o;
 }
 
 // The scene of the header comment's table: every rule once.
@@ -392,19 +411,11 @@ TEST(ChangeMetricsTest, LaterPassesAreScoredAgainstThePassBefore) {
 TEST(ChangeMetricsTest, AChangeMadeWhileThePlaceWentUnseenIsScoredWhenAPassSeesItAgain) {
   // Three passes; t1 does not look at the shelf. A book taken away after t0 and a cup put there
   // after t0 are news in t2, the first pass that sees their places again.
-  GroundTruth gt = twoSessions();
-  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
-  GroundTruthObject taken = object(1, "book", 0, "removed");
-  taken.present_in = {"t0"};
-  taken.visible_fraction = {{"t0", 0.9}, {"t1", 0.0}, {"t2", 0.9}};
-  GroundTruthObject put = object(2, "cup", 1, "added");
-  put.present_in = {"t1", "t2"};
-  put.visible_fraction = {{"t0", 0.8}, {"t1", 0.05}, {"t2", 0.9}};
-  // Seen in t1: judged against t1, as before.
-  GroundTruthObject stays = object(3, "laptop", 2, "no_change");
-  stays.present_in = {"t0", "t1", "t2"};
-  stays.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
-  gt.objects = {taken, put, stays};
+  GroundTruth gt = threeSessions();
+  gt.objects = {inPasses(1, "book", 0, "removed", {"t0"}, {0.9, 0.0, 0.9}),
+                inPasses(2, "cup", 1, "added", {"t1", "t2"}, {0.8, 0.05, 0.9}),
+                // Seen in t1: judged against t1, as before.
+                inPasses(3, "laptop", 2, "no_change", {"t0", "t1", "t2"}, {0.9, 0.9, 0.9})};
   EXPECT_EQ(referencePassOf(gt, gt.objects[0], 2), 0u);
   EXPECT_EQ(referencePassOf(gt, gt.objects[1], 2), 0u);
   EXPECT_EQ(referencePassOf(gt, gt.objects[2], 2), 1u);
@@ -437,18 +448,10 @@ TEST(ChangeMetricsTest, AChangeMadeWhileThePlaceWentUnseenIsScoredWhenAPassSeesI
 TEST(ChangeMetricsTest, AChangeReportedAPassLateIsTrueButCountsForNoPasssRecall) {
   // t1 sees the book gone and the cup new, and reports neither; t2 reports both. Beside the book
   // stands another that stays, which the late REMOVED must not fall on.
-  GroundTruth gt = twoSessions();
-  gt.sessions.push_back({"t2", 90000000, kPeriod, 100});
-  GroundTruthObject taken = object(1, "book", 0, "removed");
-  taken.present_in = {"t0"};
-  taken.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
-  GroundTruthObject put = object(2, "cup", 1, "added");
-  put.present_in = {"t1", "t2"};
-  put.visible_fraction = {{"t0", 0.8}, {"t1", 0.9}, {"t2", 0.9}};
-  GroundTruthObject beside = object(3, "book", 0.19, "no_change");
-  beside.present_in = {"t0", "t1", "t2"};
-  beside.visible_fraction = {{"t0", 0.9}, {"t1", 0.9}, {"t2", 0.9}};
-  gt.objects = {taken, put, beside};
+  GroundTruth gt = threeSessions();
+  gt.objects = {inPasses(1, "book", 0, "removed", {"t0"}, {0.9, 0.9, 0.9}),
+                inPasses(2, "cup", 1, "added", {"t1", "t2"}, {0.8, 0.9, 0.9}),
+                inPasses(3, "book", 0.19, "no_change", {"t0", "t1", "t2"}, {0.9, 0.9, 0.9})};
   const int64_t t2_frame = 90000000 + 3 * kPeriod;
   std::vector<ChangeEvent> events = {event(ChangeKind::kRemoved, "book", 0, t2_frame, "t2"),
                                      event(ChangeKind::kAdded, "cup", 1, t2_frame, "t2")};
