@@ -158,8 +158,9 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   if (visibility_) {
     // A new pass: what the one before left to its end is that pass's news, stamped with its
     // last frame, also when this pass's first frames give no evidence.
-    out.visibility = visibility_->startPassOf(frame);
+    out.visibility = visibility_->endPassOf(frame);
     splitGoneParts(visibility_->goneParts(), visibility_->passEndFrame(), &out);
+    visibility_->startPass();
   }
   if (visibility_ && !out.unsettled) {
     const InstanceRegistry* registry = &map_->registry();

@@ -313,7 +313,7 @@ DecodedFrame stampOf(const DecodedFrame& frame) {
 
 }  // namespace
 
-std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& frame) {
+std::vector<ChangeEvent> VisibilityDetector::endPassOf(const DecodedFrame& frame) {
   std::vector<ChangeEvent> events;
   gone_parts_.clear();
   // A state from before version 5 knows one pass, not whose: this frame's rig's.
@@ -324,9 +324,8 @@ std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& fra
     if (!pass.session.empty() && pass.session != frame.session_id) {
       // That state did not know the last frame either: stamped with this one.
       pass_end_frame_ = pass.last_frame.session_id.empty() ? stampOf(frame) : pass.last_frame;
-      // The last pass's parts are decided on all its evidence before its rays become the
-      // earlier passes' rays, and the instances confirmed as it ended get their ADDED check on
-      // the views that showed them; both are that pass's news.
+      // The last pass's parts are decided on all its evidence, and the instances confirmed as it
+      // ended get their ADDED check on the views that showed them; both are that pass's news.
       decideParts(std::numeric_limits<int64_t>::max());
       for (auto it = added_due_.begin(); it != added_due_.end();) {
         auto found = tracked_.find(*it);
@@ -338,14 +337,7 @@ std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& fra
           checkAdded(t, pass_end_frame_, &events);
         }
       }
-      // A new pass: what the last one saw says the instance was there then, not that it is
-      // still there an hour later (finding that out is this pass's job), so its evidence starts
-      // from no less than the neutral prior instead of the lower clamp; within a pass the clamp
-      // still keeps a moment's contradiction from removing what was just seen.
-      for (auto& [id, t] : tracked_) {
-        if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
-        t.rays.startPass();
-      }
+      pass_start_due_ = true;
     }
     if (pass.session != frame.session_id) {
       pass.start_utime = frame.utime;
@@ -358,10 +350,24 @@ std::vector<ChangeEvent> VisibilityDetector::startPassOf(const DecodedFrame& fra
   return events;
 }
 
+void VisibilityDetector::startPass() {
+  if (!pass_start_due_) return;
+  pass_start_due_ = false;
+  // A new pass: what the last one saw says the instance was there then, not that it is still
+  // there an hour later (finding that out is this pass's job), so its evidence starts from no
+  // less than the neutral prior instead of the lower clamp; within a pass the clamp still keeps
+  // a moment's contradiction from removing what was just seen.
+  for (auto& [id, t] : tracked_) {
+    if (t.decided == MonitoredState::kPresent) t.evidence.startPass();
+    t.rays.startPass();
+  }
+}
+
 std::vector<ChangeEvent> VisibilityDetector::processFrame(
     const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
     std::function<bool(uint32_t, uint32_t)> distinct) {
-  std::vector<ChangeEvent> events = startPassOf(frame);
+  std::vector<ChangeEvent> events = endPassOf(frame);
+  startPass();
   last_frame_ = stampOf(frame);
   rig_passes_[frame.rig_id].last_frame = last_frame_;
   stats_ = FrameStats{};

@@ -135,12 +135,17 @@ class VisibilityDetector {
   // rig, as the map's: a frame of another rig on the bus ends no pass). What waited for the end
   // of the pass before is then decided on that pass's evidence and stamped with its last frame
   // (passEndFrame()): the parts of its visits (goneParts()) and the ADDED checks due (the
-  // instances the map confirmed as it ended). Then the new pass's evidence starts. Returns the
-  // ADDED events; nothing for a frame of a pass going on. processFrame calls it first, so a
-  // caller needs it only to hear of the pass end before a frame it does not process
-  // (DetectionLoop, for the frames of a pass whose registration still settles).
-  std::vector<ChangeEvent> startPassOf(const DecodedFrame& frame);
-  // The last frame checked of the pass the last startPassOf ended (utime, rig and session).
+  // instances the map confirmed as it ended). Returns the ADDED events; nothing for a frame of
+  // a pass going on. The new pass's evidence starts with startPass(), once the caller has split
+  // the parts off (splitOff reads their evidence from the ended pass's rays). processFrame runs
+  // both first, so a caller needs them only to hear of a pass end before a frame it does not
+  // process (DetectionLoop, for the frames of a pass whose registration still settles).
+  std::vector<ChangeEvent> endPassOf(const DecodedFrame& frame);
+  // After endPassOf ended a pass: what that pass saw becomes the earlier passes' (each
+  // instance's evidence from no less than the neutral prior, its rays the earlier rays).
+  // Nothing otherwise.
+  void startPass();
+  // The last frame checked of the pass the last endPassOf ended (utime, rig and session).
   const DecodedFrame& passEndFrame() const { return pass_end_frame_; }
   // Time, rig and session of the last frame processFrame checked (empty before the first):
   // the stamp of what the end of the input decides.
@@ -277,9 +282,10 @@ class VisibilityDetector {
   std::vector<VoxelEvidence> per_voxel_;     // scratch
   std::vector<VoxelEvidence> state_voxels_;  // scratch: per_voxel_ for the instance's state
   RayChangeParams ray_params_;
-  std::vector<GonePart> gone_parts_;  // found by the last processFrame or startPassOf
+  std::vector<GonePart> gone_parts_;  // found by the last processFrame or endPassOf
   DecodedFrame last_frame_;           // utime, rig_id and session_id only (lastFrame())
   DecodedFrame pass_end_frame_;       // passEndFrame()
+  bool pass_start_due_ = false;       // endPassOf ended a pass that startPass has not started
   std::vector<int64_t> gone_visits_;  // instances decideParts found seen gone throughout a visit
   std::set<int64_t> part_due_;        // ids with Tracked::part_due (not saved: rebuilt)
 };

@@ -161,6 +161,10 @@ TEST(DetectionLoop, APartLeftUndecidedAtAPassEndIsThatPasssRemoval) {
   EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
   EXPECT_EQ(events[0].session_id, "t1");
   EXPECT_EQ(events[0].utime, t1_last);
+  // Its evidence is t1's, read before t1's rays became the earlier passes' rays.
+  EXPECT_GE(events[0].evidence_frames, 2);
+  EXPECT_GT(events[0].confidence, 0.85f);
+  EXPECT_GE(events[0].first_evidence_utime, 8000);  // t1's first frame
   ASSERT_EQ(splits.size(), 1u);
   EXPECT_EQ(splits[0].utime, t1_last);
   EXPECT_EQ(loop.visibility()->lastFrame().session_id, "t2");

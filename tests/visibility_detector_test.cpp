@@ -771,14 +771,14 @@ TEST(VisibilityDetector, AnInstanceConfirmedAsItsPassEndedIsThatPasssAddition) {
 
   const DecodedFrame first_of_t2 = t2.frame({kCup});
   const auto check = [&](VisibilityDetector& det) {
-    const auto events = det.startPassOf(first_of_t2);
+    const auto events = det.endPassOf(first_of_t2);
     ASSERT_EQ(events.size(), 1u);
     EXPECT_EQ(events[0].kind, ChangeKind::kAdded);
     EXPECT_EQ(events[0].instance_id, kCup.id);
     EXPECT_EQ(events[0].session_id, "t1");
     EXPECT_EQ(events[0].utime, t1_last);
     // The check is done: the new pass's frame adds nothing, and a second call neither.
-    EXPECT_TRUE(det.startPassOf(first_of_t2).empty());
+    EXPECT_TRUE(det.endPassOf(first_of_t2).empty());
     EXPECT_TRUE(det.processFrame(first_of_t2).empty());
     EXPECT_EQ(det.lastFrame().session_id, "t2");
   };
@@ -795,7 +795,7 @@ TEST(VisibilityDetector, AnInstanceConfirmedAsItsPassEndedIsThatPasssAddition) {
   run(during, t1b, 10, {kCup});
   during.upsertInstance(instanceOf(kCup, 9000000));
   const DecodedFrame next = t1b.frame({kCup});
-  EXPECT_TRUE(during.startPassOf(next).empty());
+  EXPECT_TRUE(during.endPassOf(next).empty());
   const auto events = during.processFrame(next);
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].utime, next.utime);
