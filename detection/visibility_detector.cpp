@@ -322,7 +322,8 @@ std::vector<ChangeEvent> VisibilityDetector::endPassOf(const DecodedFrame& frame
   RigPass& pass = rig_passes_[frame.rig_id];
   if (pass.session != frame.session_id || pass.start_utime == 0) {
     if (!pass.session.empty() && pass.session != frame.session_id) {
-      // That state did not know the last frame either: stamped with this one.
+      // No frame of that pass was checked (or the state is from before version 5): stamped
+      // with this one.
       pass_end_frame_ = pass.last_frame.session_id.empty() ? stampOf(frame) : pass.last_frame;
       // The last pass's parts are decided on all its evidence, and the instances confirmed as it
       // ended get their ADDED check on the views that showed them; both are that pass's news.
