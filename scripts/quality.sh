@@ -121,7 +121,10 @@ case "$cmd" in
         "\(.recall_removed_by_visibility.observed.objects) observed; both passes " +
         "\(.removed_observed_both_detected)/\(.removed_observed_both); monitored " +
         "\(.removed_observed_monitored_detected)/\(.removed_observed_monitored) " +
-        "\(.recall_removed_observed_monitored | r))"' "$work/$det.eval.json"
+        "\(.recall_removed_observed_monitored | r))" +
+        (if (.removed_late + .added_late) > 0
+         then "  late REMOVED \(.removed_late), ADDED \(.added_late)" else "" end)' \
+        "$work/$det.eval.json"
     done
     ;;
   total)
