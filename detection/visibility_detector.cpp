@@ -320,8 +320,8 @@ std::vector<ChangeEvent> VisibilityDetector::endPassOf(const DecodedFrame& frame
   if (rig_passes_.empty() && !current_session_.empty())
     rig_passes_[frame.rig_id] = {current_session_, session_start_utime_, last_frame_};
   RigPass& pass = rig_passes_[frame.rig_id];
-  if (pass.session != frame.session_id || pass.start_utime == 0) {
-    if (!pass.session.empty() && pass.session != frame.session_id) {
+  if (pass.session != frame.session_id) {
+    if (!pass.session.empty()) {
       // No frame of that pass was checked (or the state is from before version 5): stamped
       // with this one.
       pass_end_frame_ = pass.last_frame.session_id.empty() ? stampOf(frame) : pass.last_frame;
@@ -340,11 +340,9 @@ std::vector<ChangeEvent> VisibilityDetector::endPassOf(const DecodedFrame& frame
       }
       pass_start_due_ = true;
     }
-    if (pass.session != frame.session_id) {
-      pass.start_utime = frame.utime;
-      pass.last_frame = DecodedFrame{};
-    }
     pass.session = frame.session_id;
+    pass.start_utime = frame.utime;
+    pass.last_frame = DecodedFrame{};
   }
   current_session_ = pass.session;
   session_start_utime_ = pass.start_utime;

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "detection/core/view_history_prior_views.h"
+#include "mapping/io/binary_stream.h"
 #include "tests/support/synthetic_frame.h"
 
 namespace changemon {
@@ -544,6 +545,58 @@ TEST(VisibilityDetector, AnotherRigsFramesBetweenARigsFramesEndNoneOfItsPasses) 
   EXPECT_EQ(alone.front().rfind("removed 1 t1 ", 0), 0u) << alone.front();
   EXPECT_EQ(run_rigs(true, false), alone);
   EXPECT_EQ(run_rigs(true, true), alone);
+}
+
+// The rigs' passes in a saved state are checked as they are read: a rig count no bus has, or a
+// rig listed twice, is rejected naming it, and the detector keeps the state it had.
+TEST(VisibilityDetector, ASavedStateWithAnImplausibleOrRepeatedRigIsRejected) {
+  VisibilityDetector d{DetectionConfig{}};
+  d.upsertInstance(instanceOf(kBookA));
+  Session ra("t0", 1000000), rb("b0", 1000000 + kFramePeriod / 2);
+  for (int i = 0; i < 3; ++i) {
+    DecodedFrame a = ra.frame({kBookA}), b = rb.frame({kBookA});
+    a.rig_id = "ra";
+    b.rig_id = "rb";
+    d.processFrame(a);
+    d.processFrame(b);
+  }
+  std::ostringstream os;
+  d.writeStateTo(os);
+  const std::string saved = os.str();
+  // Where the rig table starts: the last frame's session ("b0"), then the count and rig "ra".
+  std::ostringstream table;
+  binio::putString(table, "b0");
+  binio::put<uint64_t>(table, 2);
+  binio::putString(table, "ra");
+  const size_t at = saved.find(table.str());
+  ASSERT_NE(at, std::string::npos);
+  const size_t count_at = at + 4 + 2;
+
+  VisibilityDetector restored{DetectionConfig{}};
+  const auto rejects = [&](std::string bytes, const std::string& what) {
+    std::istringstream is(bytes);
+    try {
+      restored.readStateFrom(is);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(restored.lastFrame().session_id.empty());  // unchanged
+  };
+  std::string many = saved;
+  std::ostringstream n;
+  binio::put<uint64_t>(n, 5000);
+  many.replace(count_at, 8, n.str());
+  rejects(many, "implausible rig count");
+  std::string twice = saved;
+  const size_t rb_at = twice.find("rb", count_at);
+  ASSERT_NE(rb_at, std::string::npos);
+  twice.replace(rb_at, 2, "ra");
+  rejects(twice, "rig listed twice");
+
+  std::istringstream good(saved);
+  restored.readStateFrom(good);
+  EXPECT_EQ(restored.lastFrame().rig_id, "rb");
 }
 
 TEST(VisibilityDetector, TheRemovedBoxIsThePartSeenGoneNotANeighboursStrip) {

@@ -342,11 +342,9 @@ SceneScore scoreScene(const GroundTruth& gt, const std::vector<ChangeEvent>& eve
   // (absent): their change is no longer late news.
   std::set<int32_t> reported_removed, reported_added;
   for (size_t i = 1; i < gt.sessions.size(); ++i) {
-    for (const GroundTruthObject& o : gt.objects) {
-      const bool present = std::find(o.present_in.begin(), o.present_in.end(),
-                                     gt.sessions[i - 1].session_id) != o.present_in.end();
-      (present ? reported_removed : reported_added).erase(o.gt_id);
-    }
+    for (const GroundTruthObject& o : gt.objects)
+      (presentIn(o, gt.sessions[i - 1].session_id) ? reported_removed : reported_added)
+          .erase(o.gt_id);
     std::map<int32_t, ObjectHolders> holders;
     const bool monitored_here = monitored && monitored->session == gt.sessions[i].session_id;
     if (monitored_here) holders = objectHolders(gt, gt.sessions[i - 1].session_id, *monitored);

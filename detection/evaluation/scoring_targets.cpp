@@ -23,10 +23,6 @@ Box toBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   return Box{{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}};
 }
 
-bool presentIn(const GroundTruthObject& o, const std::string& session) {
-  return std::find(o.present_in.begin(), o.present_in.end(), session) != o.present_in.end();
-}
-
 // Index of the first session in which a moved object is at moved_to: moved_in, or else the
 // second session of present_in (in session order); sessions.size() if there is none.
 size_t moveSession(const GroundTruth& gt, const GroundTruthObject& o) {
@@ -67,6 +63,10 @@ void checkLater(const GroundTruth& gt, size_t later) {
 }
 
 }  // namespace
+
+bool presentIn(const GroundTruthObject& o, const std::string& session) {
+  return std::find(o.present_in.begin(), o.present_in.end(), session) != o.present_in.end();
+}
 
 size_t referencePassOf(const GroundTruth& gt, const GroundTruthObject& o, size_t later) {
   checkLater(gt, later);

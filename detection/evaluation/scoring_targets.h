@@ -43,6 +43,9 @@ struct Target {
   std::optional<int32_t> first_observed_frame;
 };
 
+// Whether the object is in the scene in `session` (its present_in lists it).
+bool presentIn(const GroundTruthObject& o, const std::string& session);
+
 // Below this visible fraction a pass did not see a place: no evidence there could justify an
 // event (the "unobservable" bucket of change_metrics.h).
 constexpr double kPlaceSeenFraction = 0.1;
