@@ -171,9 +171,9 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
     splitGoneParts(visibility_->goneParts(), frame, &out);
   }
   if (knn_) {
-    // P_t(i) is the instance as it stands when a session starts: refresh every sample first.
-    if (frame.session_id != knn_session_) {
-      knn_session_ = frame.session_id;
+    // P_t(i) is the instance as it stands when its rig's pass starts: refresh every sample
+    // first.
+    if (knn_->startsPass(frame)) {
       for (const auto& [id, record] : reg.records())
         if (record.confirmed() && !record.footprint.empty())
           knn_->upsertInstance(monitoredInstanceOf(reg, id), record.sample.points());
@@ -224,8 +224,8 @@ void DetectionLoop::readStateFrom(std::istream& is) {
     std::istringstream vis(visibility);
     visibility_->readStateFrom(vis);
   }
-  // The k-NN classifier starts empty: knn_session_ stays unset so that the next frame
-  // refreshes its samples of every instance.
+  // The k-NN classifier starts empty: the next frame starts a pass and refreshes its samples of
+  // every instance.
   synced_voxels_ = std::move(synced);
   records_erased_seen_ = kNeverChecked;  // the next frame checks the restored ids
 }
@@ -237,9 +237,7 @@ void DetectionLoop::writeKnnStateTo(std::ostream& os) const {
 
 void DetectionLoop::readKnnStateFrom(std::istream& is) {
   if (!knn_) throw std::logic_error("DetectionLoop::readKnnStateFrom: the k-NN classifier is off");
-  knn_->readStateFrom(is);
-  // The session the classifier is in had its samples refreshed when it started.
-  knn_session_ = knn_->session();
+  knn_->readStateFrom(is);  // its passes had their samples refreshed when they started
 }
 
 }  // namespace changemon

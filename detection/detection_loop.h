@@ -94,7 +94,6 @@ class DetectionLoop {
   // InstanceRegistry::recordsErased() when dropMerged last looked for ids gone from the map.
   static constexpr uint64_t kNeverChecked = ~uint64_t{0};
   uint64_t records_erased_seen_ = kNeverChecked;
-  std::string knn_session_;
   int64_t unsettled_frames_ = 0;
 };
 

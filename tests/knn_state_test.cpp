@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <iostream>
+#include <memory>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -14,8 +17,10 @@
 #include "daemon/lcm/frame_message.h"
 #include "daemon/lcm/lcm_log.h"
 #include "detection/change_pipeline.h"
+#include "detection/core/monitored_instance_io.h"
 #include "detection/io/event_json.h"
 #include "detection/knn/knn_change_classifier.h"
+#include "mapping/io/binary_stream.h"
 #include "mapping/io/state_store.h"
 #include "tests/support/knn_scene.h"
 #include "tests/support/lab_scene_pipeline.h"
@@ -212,9 +217,10 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
   }
   EXPECT_TRUE(stateOf(target) == before) << "a failed read changed the classifier";
   // The messages name the field they stopped in (not one generic message for all).
-  EXPECT_TRUE(fields.count("truncated data reading knn session"));
-  EXPECT_TRUE(fields.count("truncated data reading knn instance 1 fresh points"));
-  EXPECT_TRUE(fields.count("truncated data reading knn session points cell"));
+  EXPECT_TRUE(fields.count("truncated data reading knn pass of rig 'rig' session"));
+  EXPECT_TRUE(
+      fields.count("truncated data reading knn instance 1 in the pass of rig 'rig' fresh points"));
+  EXPECT_TRUE(fields.count("truncated data reading knn pass of rig 'rig' points cell"));
   EXPECT_GT(fields.size(), 20u);
 
   std::string bad_magic = good;
@@ -226,12 +232,44 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
   } catch (const std::runtime_error& e) {
     EXPECT_STREQ(e.what(), "not a knn classifier state (bad magic)");
   }
-  // A huge instance count is refused before anything is allocated.
-  const size_t session_len = a.session().size();
-  // header 8 | session u32 + chars | start 8 | frames 8 | flag 1 | utime 8 | rig u32 + 3 |
-  // session u32 + chars | seq 8 | class count 8 | 2 class names (u32 + 3, u32 + 5)
-  const size_t count_at =
-      8 + 4 + session_len + 8 + 8 + 1 + 8 + 4 + 3 + 4 + session_len + 8 + 8 + (4 + 3) + (4 + 5);
+  // A huge pass or instance count is refused before anything is allocated.
+  // header 8 | class count 8 | 2 class names (u32 + 3, u32 + 5) | pass count 8 | rig u32 + 3 |
+  // session u32 + 2 | start 8 | frames 8 | flag 1 | last frame: utime 8, rig u32 + 3, session
+  // u32 + 2, seq 8 | cell count 8 | cells (3 floats + class) | instance count
+  const size_t passes_at = 8 + 8 + (4 + 3) + (4 + 5);
+  const size_t cells_at = passes_at + 8 + (4 + 3) + (4 + 2) + 8 + 8 + 1 + 8 + (4 + 3) + (4 + 2) + 8;
+  uint64_t cells = 0;
+  good.copy(reinterpret_cast<char*>(&cells), 8, cells_at);
+  ASSERT_GT(cells, 0u);
+  ASSERT_LT(cells, 100000u);
+  const size_t count_at = cells_at + 8 + cells * 16;
+  {
+    std::string many = good;
+    const uint64_t rigs = 5000;
+    many.replace(passes_at, 8, reinterpret_cast<const char*>(&rigs), 8);
+    std::istringstream p(many);
+    try {
+      target.readStateFrom(p);
+      ADD_FAILURE() << "huge pass count accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "knn pass count: implausible 5000");
+    }
+  }
+  {
+    // Instance 1's pass rig (after its origin rig) renamed: a view of a pass that is not there.
+    const std::string rig("\x03\0\0\0rig", 7);
+    size_t at = good.find(rig, good.find(rig, count_at) + 1);
+    ASSERT_NE(at, std::string::npos);
+    std::string orphan = good;
+    orphan[at + 6] = 'x';
+    std::istringstream o(orphan);
+    try {
+      target.readStateFrom(o);
+      ADD_FAILURE() << "a view of a missing pass accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "knn instance 1 in the pass of rig 'rix': no such pass");
+    }
+  }
   std::string huge = good;
   const uint64_t n = 1ull << 40;
   huge.replace(count_at, 8, reinterpret_cast<const char*>(&n), 8);
@@ -243,6 +281,183 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
     EXPECT_NE(std::string(e.what()).find("knn instance count: implausible"), std::string::npos)
         << e.what();
   }
+}
+
+// --- two rigs on one bus ---
+
+// Rig "rig-b" before each of t1's frames, session b1 for two of them and b2 after: it sees cups
+// 1-3 standing (rig sees cups 1 and 2 gone and never looks at cup 3), and in b2 cup 5 too.
+DecodedFrame otherRigFrame(const std::string& session, int64_t utime) {
+  DecodedFrame f = frameOf(session, utime);
+  f.rig_id = "rig-b";
+  return f;
+}
+
+// t1's steps, each after a frame of rig-b; then the end. Cup 5, first seen in t1 and confirmed
+// between rig-b's frame and rig's second one, appeared in rig's pass, as did cup 4, confirmed
+// after t1's last frame. Events as JSON lines (each rig's
+// own), with a save and restore of the state after `restore_after` steps (none: -1).
+std::vector<std::string> feedInterleaved(const DetectionConfig& config, int restore_after) {
+  auto knn = std::make_unique<KnnChangeClassifier>(config);
+  feedT0(*knn);
+  std::vector<std::string> out;
+  const std::vector<Step> steps = t1Steps();
+  for (size_t i = 0; i < steps.size(); ++i) {
+    if (static_cast<int>(i) == restore_after) {
+      const std::string saved = stateOf(*knn);
+      knn = std::make_unique<KnnChangeClassifier>(config);
+      std::istringstream is(saved);
+      knn->readStateFrom(is);
+    }
+    std::vector<FramePoint> cups;
+    for (float x : {0.0f, 1.0f, 2.0f, 4.0f})
+      if (x < 4 || i >= 2)
+        for (const FramePoint& p : labelled(gridIn(x, 5), 0)) cups.push_back(p);
+    for (const ChangeEvent& e :
+         knn->processFrame(otherRigFrame(i < 2 ? "b1" : "b2", steps[i].frame.utime - 500), cups))
+      out.push_back(eventToJsonLine(e));
+    if (i == 1) {
+      MonitoredInstance cup5 = cupAt(5, 4.0f);
+      cup5.first_session = "t1";
+      knn->upsertInstance(cup5, gridIn(4, 5));
+    }
+    for (const ChangeEvent& e : knn->processFrame(steps[i].frame, steps[i].points))
+      out.push_back(eventToJsonLine(e));
+  }
+  knn->upsertInstance(cupAt(4, 3.0f), gridIn(3, 5));
+  for (const ChangeEvent& e : knn->endSession()) out.push_back(eventToJsonLine(e));
+  return out;
+}
+
+std::vector<std::string> ofRig(const std::vector<std::string>& lines, const std::string& rig) {
+  std::vector<std::string> out;
+  for (const std::string& l : lines)
+    if (l.find("\"rig_id\":\"" + rig + "\"") != std::string::npos) out.push_back(l);
+  return out;
+}
+
+TEST(KnnClassifierState, AnotherRigsFramesBetweenARigsFramesEndNoneOfItsPasses) {
+  const DetectionConfig config = smallReservoir();
+  KnnChangeClassifier alone(config);
+  feedT0(alone);
+  std::vector<std::string> reference = feedT1(alone, 0, 4, true);
+  reference.erase(std::remove_if(reference.begin(), reference.end(),
+                                 [](const std::string& l) { return l.rfind("decision", 0) == 0; }),
+                  reference.end());
+  ASSERT_GE(reference.size(), 3u);
+
+  const std::vector<std::string> both = feedInterleaved(config, -1);
+  // Rig "rig"'s t1 decides as it did alone: rig-b's frames, and the end of rig-b's pass b1,
+  // neither ended its pass nor added to its fresh points. Cup 5 is its addition too, decided at
+  // its end: no earlier pass saw its place.
+  std::vector<std::string> rig = ofRig(both, "rig");
+  auto cup5 = std::find_if(rig.begin(), rig.end(), [](const std::string& l) {
+    return l.find("\"instance_id\":5,") != std::string::npos;
+  });
+  ASSERT_NE(cup5, rig.end());
+  EXPECT_NE(cup5->find("\"kind\":\"added\""), std::string::npos) << *cup5;
+  rig.erase(cup5);
+  EXPECT_EQ(rig, reference);
+  // Rig-b's pass b2 ends with the input, after rig's, which called cups 1-3 removed: b2 saw them
+  // in each of its two frames, so they are back (RETURNED, from b2; b1 decided nothing).
+  const std::vector<std::string> b = ofRig(both, "rig-b");
+  EXPECT_EQ(ofRig(both, "rig").size() + b.size(), both.size());
+  ASSERT_EQ(b.size(), 3u);
+  for (size_t i = 0; i < b.size(); ++i) {
+    EXPECT_NE(b[i].find("\"instance_id\":" + std::to_string(i + 1) + ","), std::string::npos)
+        << b[i];
+    EXPECT_NE(b[i].find("\"kind\":\"returned\""), std::string::npos) << b[i];
+    EXPECT_NE(b[i].find("\"session_id\":\"b2\""), std::string::npos) << b[i];
+    EXPECT_NE(b[i].find("\"evidence_frames\":2"), std::string::npos) << b[i];
+  }
+  // And a save and restore between the rigs' frames changes none of it.
+  for (int cut : {1, 2, 3}) EXPECT_EQ(feedInterleaved(config, cut), both) << "restored at " << cut;
+}
+
+// A version 1 state (one pass for the bus, as written before passes were per rig): session t1
+// of rig "rig" after one frame that saw nothing, cups 1-3 with their t0 samples as reference.
+std::string version1State(const std::string& session, bool with_reference) {
+  std::ostringstream os;
+  const char tag[4] = {'C', 'M', 'K', 'N'};
+  binio::putHeader(os, tag, 1);
+  binio::putString(os, session);
+  binio::put<int64_t>(os, 5000);  // session start
+  binio::put<int64_t>(os, 1);     // frames in it
+  binio::put<uint8_t>(os, 0);     // evaluated since the frame
+  binio::put<int64_t>(os, 5000);  // last frame: utime, rig, session, seq
+  binio::putString(os, "rig");
+  binio::putString(os, session);
+  binio::put<int64_t>(os, 5);
+  binio::put<uint64_t>(os, 2);
+  binio::putString(os, "cup");
+  binio::putString(os, "table");
+  binio::put<uint64_t>(os, 3);
+  auto points = [&](const std::vector<Eigen::Vector3f>& pts) {
+    std::vector<float> flat;
+    for (const auto& p : pts) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+    binio::putVector(os, flat);
+  };
+  for (int64_t id = 1; id <= 3; ++id) {
+    const MonitoredInstance cup = cupAt(id, id - 1.0f);
+    writeMonitoredInstance(os, cup);
+    points(gridIn(id - 1, 6));                                                    // sample
+    points(with_reference ? gridIn(id - 1, 6) : std::vector<Eigen::Vector3f>());  // reference
+    for (int a = 0; a < 3; ++a) binio::put(os, with_reference ? cup.bbox.min()[a] : 0.0);
+    for (int a = 0; a < 3; ++a) binio::put(os, with_reference ? cup.bbox.max()[a] : 0.0);
+    binio::put<uint8_t>(os, with_reference);
+    points({});                                    // fresh points
+    binio::putVector(os, std::vector<int32_t>());  // their classes
+    binio::put<int64_t>(os, 0);                    // fresh seen
+    std::ostringstream rng;
+    rng << std::mt19937_64(0x6b6e6e00ull + static_cast<uint64_t>(id));
+    binio::putString(os, rng.str());
+    for (int flag = 0; flag < 4; ++flag) binio::put<uint8_t>(os, 0);  // removed .. evaluated
+    binio::put<int64_t>(os, 0);                                       // last fresh utime
+    binio::put<uint8_t>(os, 0);                                       // last classification
+    binio::put<int64_t>(os, 0);
+    binio::put<uint8_t>(os, 0);
+    binio::put<int64_t>(os, 0);
+    binio::put<double>(os, 0);
+  }
+  binio::put<uint64_t>(os, 0);  // earlier sessions' cells
+  binio::put<uint64_t>(os, 0);  // the session's cells
+  return os.str();
+}
+
+TEST(KnnClassifierState, AVersion1StateLoadsAsThePassOfItsLastFramesRig) {
+  const DetectionConfig config = smallReservoir();
+  // The same state as this version keeps it: the cups, then t1's first frame, seeing nothing.
+  KnnChangeClassifier now(config);
+  upsertCups(now);
+  ASSERT_TRUE(now.processFrame(frameOf("t1", 5000), {}).empty());
+
+  KnnChangeClassifier old(config);
+  std::istringstream is(version1State("t1", true));
+  old.readStateFrom(is);
+  EXPECT_TRUE(stateOf(old) == stateOf(now));  // byte for byte: nothing lost or added
+  const std::vector<Step> steps = t1Steps();
+  std::vector<std::string> a, b;
+  for (size_t i = 1; i < steps.size(); ++i) {
+    for (const ChangeEvent& e : now.processFrame(steps[i].frame, steps[i].points))
+      a.push_back(eventToJsonLine(e));
+    for (const ChangeEvent& e : old.processFrame(steps[i].frame, steps[i].points))
+      b.push_back(eventToJsonLine(e));
+  }
+  for (const ChangeEvent& e : now.endSession()) a.push_back(eventToJsonLine(e));
+  for (const ChangeEvent& e : old.endSession()) b.push_back(eventToJsonLine(e));
+  EXPECT_EQ(b, a);
+  EXPECT_EQ(a.size(), 2u);  // cups 2 and 3 removed
+
+  // A reference with no session is a broken state; the classifier keeps the one it had.
+  const std::string before = stateOf(old);
+  std::istringstream broken(version1State("", true));
+  try {
+    old.readStateFrom(broken);
+    ADD_FAILURE() << "a reference before any session was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_STREQ(e.what(), "knn instance 1 reference flag: set before any session");
+  }
+  EXPECT_TRUE(stateOf(old) == before);
 }
 
 // --- through ChangePipeline snapshots, on the simulated lab scene ---

@@ -79,21 +79,26 @@ void KnnChangeClassifier::upsertInstance(const MonitoredInstance& instance,
 
 void KnnChangeClassifier::eraseInstance(int64_t id) { instances_.erase(id); }
 
-void KnnChangeClassifier::startSession(const DecodedFrame& frame) {
-  for (auto& [key, value] : session_points_) earlier_points_[key] = value;
-  session_points_.clear();
-  session_ = frame.session_id;
-  session_start_utime_ = frame.utime;
-  frames_in_session_ = 0;
+bool KnnChangeClassifier::startsPass(const DecodedFrame& frame) const {
+  auto it = passes_.find(frame.rig_id);
+  return it == passes_.end() || it->second.session != frame.session_id;
+}
+
+void KnnChangeClassifier::startPass(const DecodedFrame& frame) {
+  Pass& pass = passes_[frame.rig_id];
+  for (auto& [key, value] : pass.points) earlier_points_[key] = value;
+  pass = Pass();
+  pass.session = frame.session_id;
+  pass.start_utime = frame.utime;
   for (auto& [id, inst] : instances_) {
     // P_t(i): the instance as the earlier sessions left it. An instance is only compared
     // against sessions after the one it was first seen in.
-    inst.has_reference = !inst.sample.empty() && inst.info.first_session != session_;
-    inst.reference = inst.has_reference ? inst.sample : std::vector<Eigen::Vector3f>();
-    inst.reference_box = boxOf(inst.info);
-    inst.fresh.clear();
-    inst.fresh_class.clear();
-    inst.fresh_seen = 0;
+    inst.views.erase(frame.rig_id);
+    if (!inst.sample.empty() && inst.info.first_session != pass.session) {
+      PassView& view = inst.views[frame.rig_id];
+      view.reference = inst.sample;
+      view.reference_box = boxOf(inst.info);
+    }
     inst.evaluated = false;
   }
 }
@@ -101,16 +106,21 @@ void KnnChangeClassifier::startSession(const DecodedFrame& frame) {
 std::vector<ChangeEvent> KnnChangeClassifier::processFrame(const DecodedFrame& frame,
                                                            const std::vector<FramePoint>& points) {
   std::vector<ChangeEvent> events;
-  if (frame.session_id != session_ || frames_in_session_ == 0) {
-    if (frames_in_session_ > 0 && !evaluated_since_frame_) events = evaluate(true);
-    if (frame.session_id != session_ || session_.empty()) startSession(frame);
+  for (auto& [id, inst] : instances_)
+    if (inst.origin_rig.empty()) inst.origin_rig = frame.rig_id;
+  if (startsPass(frame)) {
+    auto it = passes_.find(frame.rig_id);
+    if (it != passes_.end() && it->second.frames > 0 && !it->second.evaluated_since_frame)
+      events = evaluate(frame.rig_id, true);
+    startPass(frame);
   }
-  ++frames_in_session_;
-  evaluated_since_frame_ = false;
-  last_frame_.utime = frame.utime;
-  last_frame_.rig_id = frame.rig_id;
-  last_frame_.session_id = frame.session_id;
-  last_frame_.seq = frame.seq;
+  Pass& pass = passes_.at(frame.rig_id);
+  ++pass.frames;
+  pass.evaluated_since_frame = false;
+  pass.last_frame.utime = frame.utime;
+  pass.last_frame.rig_id = frame.rig_id;
+  pass.last_frame.session_id = frame.session_id;
+  pass.last_frame.seq = frame.seq;
 
   std::vector<int32_t> segment_class(frame.segments.size());
   for (size_t s = 0; s < frame.segments.size(); ++s)
@@ -119,46 +129,62 @@ std::vector<ChangeEvent> KnnChangeClassifier::processFrame(const DecodedFrame& f
     return seg >= 0 && static_cast<size_t>(seg) < segment_class.size() ? segment_class[seg] : -1;
   };
   for (const FramePoint& p : points)
-    session_points_[cellKey(p.position)] = {p.position, classOf(p.segment)};
+    pass.points[cellKey(p.position)] = {p.position, classOf(p.segment)};
 
   const size_t cap = static_cast<size_t>(std::max(1, config_.knn_max_fresh_points));
   for (auto& [id, inst] : instances_) {
-    if (!inst.has_reference) continue;
+    auto view_it = inst.views.find(frame.rig_id);
+    if (view_it == inst.views.end()) continue;
+    PassView& view = view_it->second;
     for (const FramePoint& p : points) {
-      if (!inside(inst.reference_box, p.position)) continue;
+      if (!inside(view.reference_box, p.position)) continue;
       inst.last_fresh_utime = frame.utime;
-      ++inst.fresh_seen;
-      if (inst.fresh.size() < cap) {
-        inst.fresh.push_back(p.position);
-        inst.fresh_class.push_back(classOf(p.segment));
+      ++view.fresh_seen;
+      if (view.fresh.size() < cap) {
+        view.fresh.push_back(p.position);
+        view.fresh_class.push_back(classOf(p.segment));
       } else {
-        std::uniform_int_distribution<int64_t> pick(0, inst.fresh_seen - 1);
+        std::uniform_int_distribution<int64_t> pick(0, view.fresh_seen - 1);
         int64_t j = pick(inst.rng);
         if (j < static_cast<int64_t>(cap)) {
-          inst.fresh[j] = p.position;
-          inst.fresh_class[j] = classOf(p.segment);
+          view.fresh[j] = p.position;
+          view.fresh_class[j] = classOf(p.segment);
         }
       }
     }
   }
-  if (config_.knn_every_frames > 0 && frames_in_session_ % config_.knn_every_frames == 0) {
-    auto more = evaluate(false);
+  if (config_.knn_every_frames > 0 && pass.frames % config_.knn_every_frames == 0) {
+    auto more = evaluate(frame.rig_id, false);
     events.insert(events.end(), more.begin(), more.end());
   }
   return events;
 }
 
 std::vector<ChangeEvent> KnnChangeClassifier::endSession() {
-  if (frames_in_session_ == 0 || evaluated_since_frame_) return {};
-  return evaluate(true);
+  std::vector<ChangeEvent> events;
+  // Instances upserted since the last frame appeared in the pass of the latest frame's rig.
+  auto latest = passes_.end();
+  for (auto it = passes_.begin(); it != passes_.end(); ++it)
+    if (latest == passes_.end() || it->second.last_frame.utime > latest->second.last_frame.utime)
+      latest = it;
+  if (latest != passes_.end())
+    for (auto& [id, inst] : instances_)
+      if (inst.origin_rig.empty()) inst.origin_rig = latest->first;
+  for (const auto& [rig, pass] : passes_) {
+    if (pass.frames == 0 || pass.evaluated_since_frame) continue;
+    auto more = evaluate(rig, true);
+    events.insert(events.end(), more.begin(), more.end());
+  }
+  return events;
 }
 
 ChangeEvent KnnChangeClassifier::makeEvent(const Instance& inst, ChangeKind kind,
-                                           const KnnClassification& c) const {
+                                           const KnnClassification& c, const Pass& pass,
+                                           size_t reference_size) const {
   ChangeEvent ev;
-  ev.utime = last_frame_.utime;
-  ev.rig_id = last_frame_.rig_id;
-  ev.session_id = last_frame_.session_id;
+  ev.utime = pass.last_frame.utime;
+  ev.rig_id = pass.last_frame.rig_id;
+  ev.session_id = pass.last_frame.session_id;
   ev.instance_id = inst.info.id;
   ev.category = inst.info.category;
   ev.kind = kind;
@@ -167,42 +193,45 @@ ChangeEvent KnnChangeClassifier::makeEvent(const Instance& inst, ChangeKind kind
   ev.confidence = static_cast<float>(
       c.too_few_points ? 1.0 : (c.removed ? 1.0 - c.ratio / config_.r_change : c.ratio));
   ev.observed_fraction = static_cast<float>(std::min<double>(
-      1.0, static_cast<double>(c.fresh_points) / std::max<size_t>(1, inst.reference.size())));
+      1.0, static_cast<double>(c.fresh_points) / std::max<size_t>(1, reference_size)));
   ev.contradicted_fraction = static_cast<float>(c.too_few_points ? 1.0 : 1.0 - c.ratio);
-  ev.evidence_frames = static_cast<int32_t>(frames_in_session_);
+  ev.evidence_frames = static_cast<int32_t>(pass.frames);
   ev.voxel_count = static_cast<int32_t>(inst.info.voxels.size());
   for (int a = 0; a < 3; ++a) {
     ev.bbox_min[a] = inst.info.bbox.min()[a];
     ev.bbox_max[a] = inst.info.bbox.max()[a];
   }
   ev.last_seen_utime = inst.info.last_seen_utime;
-  ev.first_evidence_utime = session_start_utime_;
+  ev.first_evidence_utime = pass.start_utime;
   return ev;
 }
 
-std::vector<ChangeEvent> KnnChangeClassifier::evaluate(bool session_end) {
-  // Only the session-end evaluation counts: an every-N one on the last frame decides no ADDED.
-  if (session_end) evaluated_since_frame_ = true;
+std::vector<ChangeEvent> KnnChangeClassifier::evaluate(const std::string& rig, bool pass_end) {
+  Pass& pass = passes_.at(rig);
+  // Only the pass-end evaluation counts: an every-N one on the last frame decides no ADDED.
+  if (pass_end) pass.evaluated_since_frame = true;
   std::vector<ChangeEvent> events;
   for (auto& [id, inst] : instances_) {
     const int32_t own = classId(inst.info.category);
-    if (inst.has_reference) {
+    auto view_it = inst.views.find(rig);
+    if (view_it != inst.views.end()) {
+      const PassView& view = view_it->second;
       KnnClassification c = classifyKnnChange(
-          inst.reference, std::vector<int32_t>(inst.reference.size(), own), inst.fresh,
-          inst.fresh_class, config_.n_change, config_.k_change, config_.r_change);
+          view.reference, std::vector<int32_t>(view.reference.size(), own), view.fresh,
+          view.fresh_class, config_.n_change, config_.k_change, config_.r_change);
       inst.last = c;
       inst.evaluated = true;
       if (c.removed && !inst.removed) {
         inst.removed = true;
-        events.push_back(makeEvent(inst, ChangeKind::kRemoved, c));
+        events.push_back(makeEvent(inst, ChangeKind::kRemoved, c, pass, view.reference.size()));
       } else if (!c.removed && inst.removed) {
         inst.removed = false;
-        events.push_back(makeEvent(inst, ChangeKind::kReturned, c));
+        events.push_back(makeEvent(inst, ChangeKind::kReturned, c, pass, view.reference.size()));
       }
-    } else if (session_end && !inst.added_decided && !inst.sample.empty() &&
+    } else if (pass_end && inst.origin_rig == rig && !inst.added_decided && !inst.sample.empty() &&
                !earlier_points_.empty()) {
-      // Swapped roles: P_1 = the new instance's sample, P_2 = earlier sessions' points in its
-      // box. Only once, at the end of the session it appeared in.
+      // Swapped roles: P_1 = the new instance's sample, P_2 = earlier passes' points in its
+      // box. Only once, at the end of the pass it appeared in.
       std::vector<Eigen::Vector3f> earlier;
       std::vector<int32_t> earlier_class;
       for (const auto& [key, value] : earlier_points_)
@@ -218,18 +247,18 @@ std::vector<ChangeEvent> KnnChangeClassifier::evaluate(bool session_end) {
       inst.evaluated = true;
       if (c.removed) {
         inst.added = true;
-        ChangeEvent ev = makeEvent(inst, ChangeKind::kAdded, c);
+        ChangeEvent ev = makeEvent(inst, ChangeKind::kAdded, c, pass, 0);
         ev.observed_fraction = static_cast<float>(std::min<double>(
             1.0, static_cast<double>(c.fresh_points) / std::max<size_t>(1, inst.sample.size())));
         events.push_back(ev);
       }
     }
   }
-  // Instances that appeared in this session get their reference at the next session start;
-  // ADDED is only decided once per instance, so later sessions leave them alone.
-  if (session_end)
+  // Instances that appeared in this pass get their reference at its rig's next pass start;
+  // ADDED is only decided once per instance, so later passes leave them alone.
+  if (pass_end)
     for (auto& [id, inst] : instances_)
-      if (!inst.has_reference) inst.added_decided = true;
+      if (inst.origin_rig == rig && !inst.views.count(rig)) inst.added_decided = true;
   return events;
 }
 
