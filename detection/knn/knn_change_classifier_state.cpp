@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <sstream>
 #include <stdexcept>
+#include <string>
+#include <unordered_map>
 
 #include "detection/core/monitored_instance_io.h"
 #include "detection/knn/knn_change_classifier.h"
@@ -127,6 +129,24 @@ std::vector<int32_t> getClasses(std::istream& is, const std::string& what, size_
   return c;
 }
 
+// A count checked against a bound, so a corrupt one is an error and not an allocation.
+uint64_t getCount(std::istream& is, const char* what, uint64_t max) {
+  const auto n = binio::get<uint64_t>(is, what);
+  if (n > max) throw std::runtime_error(std::string(what) + ": implausible " + std::to_string(n));
+  return n;
+}
+
+// The class names, ids 0..n-1 in order; returns n.
+uint64_t getClassTable(std::istream& is, std::unordered_map<std::string, int32_t>* ids) {
+  const uint64_t classes = getCount(is, "knn class count", kMaxClasses);
+  for (uint64_t i = 0; i < classes; ++i) {
+    std::string name = binio::getString(is, "knn class name", 4096);
+    if (name.empty() || !ids->emplace(name, static_cast<int32_t>(i)).second)
+      throw std::runtime_error("knn class name: empty or listed twice ('" + name + "')");
+  }
+  return classes;
+}
+
 int64_t getSeen(std::istream& is, const std::string& what, size_t kept) {
   const auto seen = binio::get<int64_t>(is, what.c_str());
   if (seen < static_cast<int64_t>(kept))
@@ -220,18 +240,9 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
     *this = std::move(r);
     return;
   }
-  const uint64_t classes = binio::get<uint64_t>(is, "knn class count");
-  if (classes > kMaxClasses)
-    throw std::runtime_error("knn class count: implausible " + std::to_string(classes));
-  for (uint64_t i = 0; i < classes; ++i) {
-    std::string name = binio::getString(is, "knn class name", 4096);
-    if (name.empty() || !r.class_ids_.emplace(name, static_cast<int32_t>(i)).second)
-      throw std::runtime_error("knn class name: empty or listed twice ('" + name + "')");
-  }
+  const uint64_t classes = getClassTable(is, &r.class_ids_);
 
-  const uint64_t rigs = binio::get<uint64_t>(is, "knn pass count");
-  if (rigs > kMaxRigs)
-    throw std::runtime_error("knn pass count: implausible " + std::to_string(rigs));
+  const uint64_t rigs = getCount(is, "knn pass count", kMaxRigs);
   for (uint64_t i = 0; i < rigs; ++i) {
     std::string rig = binio::getString(is, "knn pass rig", 4096);
     const std::string what = "knn pass of rig '" + rig + "'";
@@ -247,9 +258,7 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
       throw std::runtime_error(what + ": listed twice");
   }
 
-  const uint64_t n = binio::get<uint64_t>(is, "knn instance count");
-  if (n > kMaxInstances)
-    throw std::runtime_error("knn instance count: implausible " + std::to_string(n));
+  const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
     Instance inst;
     inst.info = readMonitoredInstance(is, "knn instance");
@@ -294,18 +303,9 @@ void KnnChangeClassifier::readVersion1(std::istream& is) {
   pass.last_frame = getFrameHeader(is, "knn last frame");
   const std::string rig = pass.last_frame.rig_id;
 
-  const uint64_t classes = binio::get<uint64_t>(is, "knn class count");
-  if (classes > kMaxClasses)
-    throw std::runtime_error("knn class count: implausible " + std::to_string(classes));
-  for (uint64_t i = 0; i < classes; ++i) {
-    std::string name = binio::getString(is, "knn class name", 4096);
-    if (name.empty() || !class_ids_.emplace(name, static_cast<int32_t>(i)).second)
-      throw std::runtime_error("knn class name: empty or listed twice ('" + name + "')");
-  }
+  const uint64_t classes = getClassTable(is, &class_ids_);
 
-  const uint64_t n = binio::get<uint64_t>(is, "knn instance count");
-  if (n > kMaxInstances)
-    throw std::runtime_error("knn instance count: implausible " + std::to_string(n));
+  const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
     Instance inst;
     inst.info = readMonitoredInstance(is, "knn instance");
