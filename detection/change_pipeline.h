@@ -59,7 +59,7 @@ class ChangePipeline {
                  const StateSnapshot& saved);
 
   FrameOutcome process(const RawFrame& raw);
-  // End of input: detectors that decide per session (knn) decide the last one.
+  // End of input: detectors that decide per pass (knn) decide each rig's last one.
   std::vector<ChangeEvent> finish();
 
   // The state to persist; `meta` supplies the caller's fields (last_event_seq ...), the

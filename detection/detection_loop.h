@@ -51,7 +51,7 @@ class DetectionLoop {
   };
   // Call right after map->integrate(frame) for the same frame.
   Events afterIntegrate(const DecodedFrame& frame);
-  // End of input: the k-NN classifier decides the session it was in.
+  // End of input: the k-NN classifier decides each rig's pass it was in.
   Events finish();
 
   const VisibilityDetector* visibility() const { return visibility_.get(); }
@@ -67,8 +67,8 @@ class DetectionLoop {
   // readStateFrom throws std::runtime_error naming what is wrong.
   void writeStateTo(std::ostream& os) const;
   void readStateFrom(std::istream& is);
-  // The k-NN classifier's per-session state (KnnChangeClassifier::writeStateTo); only when the
-  // loop runs it. After readKnnStateFrom the loop continues the restored session instead of
+  // The k-NN classifier's per-pass state (KnnChangeClassifier::writeStateTo); only when the
+  // loop runs it. After readKnnStateFrom the loop continues the restored passes instead of
   // refreshing every instance's sample at the next frame.
   void writeKnnStateTo(std::ostream& os) const;
   void readKnnStateFrom(std::istream& is);
