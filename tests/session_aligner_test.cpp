@@ -96,24 +96,38 @@ void rejects(const std::string& broken, const std::string& why) {
   }
 }
 
-// A section as an older version wrote it: without each session's solved flag and unsettled
-// frame count (version 5), under `version`.
-std::string asVersion(const std::string& v5, uint32_t version) {
-  std::string out = v5.substr(0, 8);
+// A section as an older version wrote it, from one of this version with one session being
+// aligned: without each session's solved flag and unsettled frame count (version 5), and with
+// the session being aligned as the only one, without a count or its rig (version 6), under
+// `version`.
+std::string asVersion(const std::string& v6, uint32_t version) {
+  std::string out = v6.substr(0, 8);
   std::memcpy(&out[0], &version, sizeof version);
   uint32_t count = 0;
-  std::memcpy(&count, &v5[4], sizeof count);
+  std::memcpy(&count, &v6[4], sizeof count);
   size_t at = 8;
   for (uint32_t i = 0; i < count; ++i) {
     uint32_t key_len = 0;
-    std::memcpy(&key_len, &v5[at], sizeof key_len);
+    std::memcpy(&key_len, &v6[at], sizeof key_len);
     const size_t head = 4 + key_len + 8 + 1;  // key, frames, converged
-    out += v5.substr(at, head);
-    at += head + 1 + 8;  // solved, unsettled until: dropped
-    out += v5.substr(at, 12 * sizeof(double));
+    out += v6.substr(at, head);
+    at += head;
+    if (version >= 5) out += v6.substr(at, 1 + 8);  // solved, unsettled until: dropped before 5
+    at += 1 + 8;
+    out += v6.substr(at, 12 * sizeof(double));
     at += 12 * sizeof(double);
   }
-  return out + v5.substr(at);
+  uint32_t aligning = 0;
+  std::memcpy(&aligning, &v6[at], sizeof aligning);
+  EXPECT_EQ(aligning, 1u) << "asVersion takes one session being aligned";
+  at += 4;
+  uint32_t key_len = 0, rig_len = 0;
+  std::memcpy(&key_len, &v6[at], sizeof key_len);
+  out += v6.substr(at, 4 + key_len);  // its key
+  at += 4 + key_len;
+  std::memcpy(&rig_len, &v6[at], sizeof rig_len);
+  at += 4 + rig_len;  // its rig: dropped
+  return out + v6.substr(at);
 }
 
 TEST(SessionAligner, CorrectsALaterPassToTheMap) {
@@ -372,9 +386,10 @@ TEST(SessionAligner, TheSessionsPointsStayBoundedAndARestartContinuesExactly) {
   const size_t cap = SessionAlignerParams().max_session_points;
   // About 1300 points a frame over 60 frames: thinned three times, to between half and all of
   // the cap.
-  EXPECT_LE(state.session_points.size(), cap);
-  EXPECT_GT(state.session_points.size(), cap / 2);
-  EXPECT_GE(state.session_stride, 4);
+  ASSERT_EQ(state.aligning.size(), 1u);
+  EXPECT_LE(state.aligning[0].session_points.size(), cap);
+  EXPECT_GT(state.aligning[0].session_points.size(), cap / 2);
+  EXPECT_GE(state.aligning[0].session_stride, 4);
 }
 
 // In a pass of hours the kept points stay bounded and the thinning stride stops growing once a
@@ -393,10 +408,11 @@ TEST(SessionAligner, AVeryLongPassKeepsAReadableBoundedState) {
   aligner.writeTo(os);
   std::istringstream is(os.str(), std::ios::binary);
   const SessionAligner::State state = SessionAligner::readState(is);
-  EXPECT_LE(state.session_points.size(), 200u);
-  EXPECT_GT(state.session_points.size(), 50u);
-  EXPECT_GE(state.session_stride, params.max_points);
-  EXPECT_LT(state.session_stride, 2 * params.max_points);
+  ASSERT_EQ(state.aligning.size(), 1u);
+  EXPECT_LE(state.aligning[0].session_points.size(), 200u);
+  EXPECT_GT(state.aligning[0].session_points.size(), 50u);
+  EXPECT_GE(state.aligning[0].session_stride, params.max_points);
+  EXPECT_LT(state.aligning[0].session_stride, 2 * params.max_points);
   const Eigen::Isometry3d left = aligner.correction("rig", "t1") * passError();
   // Still correcting at the end (1.6 cm uncorrected; 200 points fit it more coarsely than 8000).
   EXPECT_LT(left.translation().norm(), 0.01);
@@ -409,7 +425,7 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   map.aligner().writeTo(os);
   const std::string bytes = os.str();
   std::istringstream whole(bytes, std::ios::binary);
-  const size_t kept = SessionAligner::readState(whole).session_points.size();
+  const size_t kept = SessionAligner::readState(whole).aligning.at(0).session_points.size();
   ASSERT_GT(kept, 0u);
   // The tail: stride (u32), count (u32), then the points (3 doubles and a u32 match each).
   const size_t point_size = 3 * sizeof(double) + 4;
@@ -439,13 +455,16 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   const std::string v3 = asVersion(bytes.substr(0, stride_at), 3);
   std::istringstream old(v3, std::ios::binary);
   const SessionAligner::State state = SessionAligner::readState(old);
-  EXPECT_TRUE(state.session_points.empty());
+  ASSERT_EQ(state.aligning.size(), 1u);
+  EXPECT_TRUE(state.aligning[0].session_points.empty());
   EXPECT_EQ(state.sessions.at("rig/t1").frames, 10);
-  EXPECT_FALSE(state.reference_points.empty());
-  std::string v6 = bytes;
-  const uint32_t six = 6;
-  std::memcpy(&v6[0], &six, sizeof six);
-  rejects(v6, "alignment version 6 is not 3 to 5");
+  EXPECT_FALSE(state.aligning[0].reference_points.empty());
+  EXPECT_EQ(state.aligning[0].key, "rig/t1");
+  EXPECT_EQ(state.aligning[0].rig, "");  // not known before version 6
+  std::string v7 = bytes;
+  const uint32_t seven = 7;
+  std::memcpy(&v7[0], &seven, sizeof seven);
+  rejects(v7, "alignment version 7 is not 3 to 6");
 }
 
 // A later pass the aligner cannot solve (too few depth points for a solve) stays where the rig
@@ -565,6 +584,113 @@ TEST(SessionAligner, AFirstPassRestoredMidWayIsNotAlignedToItself) {
   whole.registry().writeTo(x);
   restored->registry().writeTo(y);
   EXPECT_EQ(x.str(), y.str()) << "the restored map's instances differ from the uninterrupted one";
+}
+
+// Two rigs re-scanning at once, their frames interleaved on the bus: each rig's pass is aligned
+// as it would be alone (its own reference and points), and is settled on its own.
+Eigen::Isometry3d otherRigError() {
+  Eigen::Isometry3d e = Eigen::Isometry3d::Identity();
+  e.linear() = Eigen::AngleAxisd(-0.4 * M_PI / 180, Eigen::Vector3d(0.2, 0.6, 1).normalized())
+                   .toRotationMatrix();
+  e.translation() = Eigen::Vector3d(-0.010, 0.011, -0.005);
+  return e;
+}
+
+struct RigRun {
+  std::vector<Eigen::Isometry3d> poses;  // each frame's corrected pose
+  std::vector<bool> settled;
+};
+
+// Rig "rig" (t1, passError) for 25 frames; with `other`, each of its frames after one of rig-b
+// (b1, otherRigError); with `restore_at`, the map saved and restored before that frame.
+std::pair<RigRun, RigRun> runRigs(bool other, int restore_at = -1) {
+  auto map = std::make_unique<LabelledMap>(config());
+  mapFirstPass(map.get());
+  RigRun a, b;
+  for (int i = 0; i < 25; ++i) {
+    if (i == restore_at) map = restoreLabelledMap(config(), labelledMapSnapshot(*map, StateMeta{}));
+    DecodedFrame fa = frameOf(i + 3, "t1", passError());
+    map->alignToMap(&fa);
+    a.poses.push_back(fa.world_T_camera);
+    a.settled.push_back(map->aligner().settled(fa));
+    map->integrate(fa);
+    if (!other) continue;
+    DecodedFrame fb = frameOf(i + 7, "b1", otherRigError());
+    fb.rig_id = "rig-b";
+    map->alignToMap(&fb);
+    b.poses.push_back(fb.world_T_camera);
+    b.settled.push_back(map->aligner().settled(fb));
+    map->integrate(fb);
+  }
+  return {a, b};
+}
+
+TEST(SessionAligner, TwoRigsInterleavedAreEachAlignedAsAlone) {
+  const RigRun alone = runRigs(false).first;
+  const auto [a, b] = runRigs(true);
+  // Rig "rig": the same corrections and settling, frame by frame, as without rig-b.
+  ASSERT_EQ(a.poses.size(), alone.poses.size());
+  for (size_t i = 0; i < a.poses.size(); ++i) {
+    EXPECT_TRUE(a.poses[i].isApprox(alone.poses[i], 1e-12)) << "frame " << i;
+    EXPECT_EQ(a.settled[i], alone.settled[i]) << "frame " << i;
+  }
+  EXPECT_FALSE(a.settled.front());  // its first frames are unsettled, also between rig-b's
+  EXPECT_TRUE(a.settled.back());
+  // Rig-b's pass is corrected to the map too, and its first frames are unsettled as well.
+  const Eigen::Isometry3d truth = renderBoxes(room(), view(24 + 7), 0, 0).world_T_camera;
+  const Eigen::Isometry3d residual = b.poses.back() * truth.inverse();
+  EXPECT_GT(otherRigError().translation().norm(), 0.015);
+  EXPECT_LT(residual.translation().norm(), 0.005);
+  EXPECT_LT(rotationDeg(residual), 0.15);
+  EXPECT_FALSE(b.settled.front());
+  EXPECT_TRUE(b.settled.back());
+  // Their section holds both sessions being aligned; two of one rig, or implausibly many, are
+  // refused by name.
+  {
+    auto map = std::make_unique<LabelledMap>(config());
+    mapFirstPass(map.get());
+    for (const char* rig : {"rig", "rig-b"}) {
+      DecodedFrame f = frameOf(3, std::string(rig) == "rig" ? "t1" : "b1", passError());
+      f.rig_id = rig;
+      map->alignToMap(&f);
+      map->integrate(f);
+    }
+    std::ostringstream os(std::ios::binary);
+    map->aligner().writeTo(os);
+    const std::string bytes = os.str();
+    std::istringstream is(bytes, std::ios::binary);
+    const SessionAligner::State state = SessionAligner::readState(is);
+    ASSERT_EQ(state.aligning.size(), 2u);
+    EXPECT_EQ(state.aligning[0].rig, "rig-b");
+    EXPECT_EQ(state.aligning[1].rig, "rig");
+    // After the sessions table (3 sessions: key, frames, flags, unsettled, pose): the count.
+    size_t at = 8;
+    for (int i = 0; i < 3; ++i) {
+      uint32_t len = 0;
+      std::memcpy(&len, &bytes[at], sizeof len);
+      at += 4 + len + 8 + 1 + 1 + 8 + 12 * sizeof(double);
+    }
+    std::string many = bytes;
+    const uint32_t lots = 5000;
+    std::memcpy(&many[at], &lots, sizeof lots);
+    rejects(many, "alignment of 5000 sessions at once is too many");
+    const std::string rig_field("\x03\0\0\0rig", 7);
+    const size_t second = bytes.find(rig_field, at);
+    ASSERT_NE(second, std::string::npos);
+    std::string same_rig = bytes;
+    same_rig.replace(second, rig_field.size(), std::string("\x05\0\0\0rig-b", 9));
+    rejects(same_rig, "alignment of 'rig/t1' listed with 'rig-b/b1': one session per rig");
+  }
+  // A save and restore while both are being aligned changes nothing.
+  for (int cut : {5, 15}) {
+    const auto [ra, rb] = runRigs(true, cut);
+    for (size_t i = 0; i < a.poses.size(); ++i) {
+      EXPECT_TRUE(ra.poses[i].isApprox(a.poses[i], 1e-12)) << "cut " << cut << " frame " << i;
+      EXPECT_TRUE(rb.poses[i].isApprox(b.poses[i], 1e-12)) << "cut " << cut << " frame " << i;
+      EXPECT_EQ(ra.settled[i], a.settled[i]) << "cut " << cut << " frame " << i;
+      EXPECT_EQ(rb.settled[i], b.settled[i]) << "cut " << cut << " frame " << i;
+    }
+  }
 }
 
 TEST(SessionAligner, ABrokenProgressSectionIsRejectedByName) {

@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 
 #include "mapping/core/frame_decoder.h"
@@ -89,11 +90,12 @@ Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
   return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
 }
 
-constexpr uint32_t kStateVersion = 5;           // 5: whether each session has settled
+constexpr uint32_t kStateVersion = 6;           // 6: several sessions aligned at once
 constexpr uint32_t kOldestReadableVersion = 3;  // before the session's points were kept
 constexpr uint32_t kMaxReferencePoints = 10000000;
 constexpr uint32_t kMaxSessionPoints = 10000000;
 constexpr uint32_t kMaxSessionStride = 1u << 20;
+constexpr uint32_t kMaxAligning = 4096;  // sessions aligned at once: one per rig
 
 void SessionAligner::writeTo(std::ostream& os) const {
   binio::put<uint32_t>(os, kStateVersion);
@@ -107,27 +109,34 @@ void SessionAligner::writeTo(std::ostream& os) const {
     for (int r = 0; r < 3; ++r)
       for (int k = 0; k < 4; ++k) binio::put<double>(os, c.pose.matrix()(r, k));
   }
-  // The reference only while its session still aligns: afterwards it is never used again. The
-  // key also without points: the first pass had nothing to align to, and a restart must not
-  // build a reference from the map it has since made itself.
-  auto it = sessions_.find(current_);
-  const bool aligning = it != sessions_.end() && !it->second.converged;
-  const uint32_t points = aligning && reference_ ? uint32_t(reference_->points.size()) : 0u;
-  binio::putString(os, aligning ? current_ : std::string());
-  binio::put<uint32_t>(os, points);
-  if (points > 0)
-    for (const Eigen::Vector3f& p : reference_->points)
-      for (int k = 0; k < 3; ++k) binio::put<float>(os, p[k]);
-  // Version 4: the session's points, exactly (doubles), with their matches, so the next solve is
-  // the same.
-  const uint32_t kept = aligning && reference_ ? uint32_t(session_points_.size()) : 0u;
-  binio::put<uint32_t>(os, uint32_t(session_stride_));
-  binio::put<uint32_t>(os, kept);
-  if (kept > 0)
-    for (const SessionPoint& p : session_points_) {
-      for (int k = 0; k < 3; ++k) binio::put<double>(os, p.position[k]);
-      binio::put<uint32_t>(os, p.match);
-    }
+  // The sessions still aligning, with their references: afterwards a reference is never used
+  // again. A session's key also without points: the first pass had nothing to align to, and a
+  // restart must not build a reference from the map it has since made itself. Version 4: the
+  // session's points, exactly (doubles), with their matches, so the next solve is the same.
+  std::vector<const std::pair<const std::string, Context>*> aligning;
+  for (const auto& entry : aligning_) {
+    auto it = sessions_.find(entry.first);
+    if (it != sessions_.end() && !it->second.converged) aligning.push_back(&entry);
+  }
+  binio::put<uint32_t>(os, uint32_t(aligning.size()));
+  for (const auto* entry : aligning) {
+    const Context& ctx = entry->second;
+    binio::putString(os, entry->first);
+    binio::putString(os, ctx.rig);
+    const uint32_t points = ctx.reference ? uint32_t(ctx.reference->points.size()) : 0u;
+    binio::put<uint32_t>(os, points);
+    if (points > 0)
+      for (const Eigen::Vector3f& p : ctx.reference->points)
+        for (int k = 0; k < 3; ++k) binio::put<float>(os, p[k]);
+    const uint32_t kept = ctx.reference ? uint32_t(ctx.points.size()) : 0u;
+    binio::put<uint32_t>(os, uint32_t(ctx.stride));
+    binio::put<uint32_t>(os, kept);
+    if (kept > 0)
+      for (const SessionPoint& p : ctx.points) {
+        for (int k = 0; k < 3; ++k) binio::put<double>(os, p.position[k]);
+        binio::put<uint32_t>(os, p.match);
+      }
+  }
 }
 
 SessionAligner::State SessionAligner::readState(std::istream& is) {
@@ -163,69 +172,93 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
       throw std::runtime_error("alignment of '" + key + "' is not a rigid transform");
     state.sessions[key] = {c, frames, converged, solved, unsettled_until};
   }
-  state.reference_key = binio::getString(is, "alignment reference key", 4096);
-  const uint32_t points = binio::get<uint32_t>(is, "alignment reference size");
-  if (points > kMaxReferencePoints)
-    throw std::runtime_error("alignment reference of " + std::to_string(points) +
-                             " points is too large");
-  if (!state.reference_key.empty() && state.sessions.count(state.reference_key) == 0)
-    throw std::runtime_error("alignment reference belongs to unknown session '" +
-                             state.reference_key + "'");
-  state.reference_points.resize(points);
-  for (Eigen::Vector3f& p : state.reference_points)
-    for (int k = 0; k < 3; ++k) {
-      p[k] = binio::get<float>(is, "alignment reference point");
-      if (!std::isfinite(p[k])) throw std::runtime_error("alignment reference point not finite");
+  // Before version 6 one session at most, without a count.
+  const uint32_t count = version >= 6 ? binio::get<uint32_t>(is, "alignment aligning count") : 1;
+  if (count > kMaxAligning)
+    throw std::runtime_error("alignment of " + std::to_string(count) +
+                             " sessions at once is too many");
+  for (uint32_t a = 0; a < count; ++a) {
+    SessionAligner::Aligning al;
+    al.key = binio::getString(is, "alignment reference key", 4096);
+    if (version >= 6) al.rig = binio::getString(is, "alignment reference rig", 4096);
+    const uint32_t points = binio::get<uint32_t>(is, "alignment reference size");
+    if (points > kMaxReferencePoints)
+      throw std::runtime_error("alignment reference of " + std::to_string(points) +
+                               " points is too large");
+    if (al.key.empty() && version >= 6)
+      throw std::runtime_error("alignment reference without a session key");
+    if (!al.key.empty() && state.sessions.count(al.key) == 0)
+      throw std::runtime_error("alignment reference belongs to unknown session '" + al.key + "'");
+    for (const SessionAligner::Aligning& other : state.aligning)
+      if (other.key == al.key || (!al.rig.empty() && other.rig == al.rig))
+        throw std::runtime_error("alignment of '" + al.key + "' listed with '" + other.key +
+                                 "': one session per rig");
+    al.reference_points.resize(points);
+    for (Eigen::Vector3f& p : al.reference_points)
+      for (int k = 0; k < 3; ++k) {
+        p[k] = binio::get<float>(is, "alignment reference point");
+        if (!std::isfinite(p[k])) throw std::runtime_error("alignment reference point not finite");
+      }
+    if (version >= 4) {  // a version-3 restart solves over the frames it sees from now
+      const uint32_t stride = binio::get<uint32_t>(is, "alignment session stride");
+      if (stride < 1 || stride > kMaxSessionStride)
+        throw std::runtime_error("alignment session stride " + std::to_string(stride) +
+                                 " is not 1 to " + std::to_string(kMaxSessionStride));
+      al.session_stride = int(stride);
+      const uint32_t kept = binio::get<uint32_t>(is, "alignment session size");
+      if (kept > kMaxSessionPoints)
+        throw std::runtime_error("alignment session of " + std::to_string(kept) +
+                                 " points is too large");
+      if (kept > 0 && al.reference_points.empty())
+        throw std::runtime_error("alignment session points without a reference");
+      al.session_points.resize(kept);
+      for (SessionPoint& p : al.session_points) {
+        for (int k = 0; k < 3; ++k) {
+          p.position[k] = binio::get<double>(is, "alignment session point");
+          if (!std::isfinite(p.position[k]))
+            throw std::runtime_error("alignment session point not finite");
+        }
+        p.match = binio::get<uint32_t>(is, "alignment session match");
+        if (p.match != SessionPoint::kNoMatch && p.match >= al.reference_points.size())
+          throw std::runtime_error(
+              "alignment session match " + std::to_string(p.match) + " is not one of the " +
+              std::to_string(al.reference_points.size()) + " reference points");
+      }
     }
-  if (version < 4) return state;  // a version-3 restart solves over the frames it sees from now
-  const uint32_t stride = binio::get<uint32_t>(is, "alignment session stride");
-  if (stride < 1 || stride > kMaxSessionStride)
-    throw std::runtime_error("alignment session stride " + std::to_string(stride) +
-                             " is not 1 to " + std::to_string(kMaxSessionStride));
-  state.session_stride = int(stride);
-  const uint32_t kept = binio::get<uint32_t>(is, "alignment session size");
-  if (kept > kMaxSessionPoints)
-    throw std::runtime_error("alignment session of " + std::to_string(kept) +
-                             " points is too large");
-  if (kept > 0 && state.reference_points.empty())
-    throw std::runtime_error("alignment session points without a reference");
-  state.session_points.resize(kept);
-  for (SessionPoint& p : state.session_points) {
-    for (int k = 0; k < 3; ++k) {
-      p.position[k] = binio::get<double>(is, "alignment session point");
-      if (!std::isfinite(p.position[k]))
-        throw std::runtime_error("alignment session point not finite");
-    }
-    p.match = binio::get<uint32_t>(is, "alignment session match");
-    if (p.match != SessionPoint::kNoMatch && p.match >= state.reference_points.size())
-      throw std::runtime_error("alignment session match " + std::to_string(p.match) +
-                               " is not one of the " +
-                               std::to_string(state.reference_points.size()) + " reference points");
+    if (!al.key.empty()) state.aligning.push_back(std::move(al));
   }
   return state;
 }
 
 void SessionAligner::restore(State state) {
   sessions_ = std::move(state.sessions);
-  current_.clear();
-  reference_.reset();
-  current_ = std::move(state.reference_key);
-  if (!state.reference_points.empty()) setReference(std::move(state.reference_points));
-  session_points_ = std::move(state.session_points);
-  session_stride_ = state.session_stride;
+  aligning_.clear();
+  for (Aligning& al : state.aligning) {
+    Context& ctx = aligning_[al.key];
+    ctx.rig = std::move(al.rig);
+    if (!al.reference_points.empty()) ctx.reference = makeReference(std::move(al.reference_points));
+    ctx.points = std::move(al.session_points);
+    ctx.stride = al.session_stride;
+  }
 }
 
-void SessionAligner::setReference(std::vector<Eigen::Vector3f> points) {
-  reference_ = std::make_unique<Reference>();
-  reference_->points = std::move(points);
-  reference_->build();
+std::unique_ptr<SessionAligner::Reference> SessionAligner::makeReference(
+    std::vector<Eigen::Vector3f> points) {
+  auto reference = std::make_unique<Reference>();
+  reference->points = std::move(points);
+  reference->build();
+  return reference;
 }
 
-void SessionAligner::startSession(const std::string& key, const LabelledOcTree& tree) {
-  current_ = key;
-  reference_.reset();
-  session_points_.clear();
-  session_stride_ = 1;
+SessionAligner::Context& SessionAligner::startSession(const std::string& key,
+                                                      const std::string& rig,
+                                                      const LabelledOcTree& tree) {
+  // The rig's earlier session is over; a section from before version 6 (no rig) had one
+  // session at a time, which this one ends too.
+  for (auto it = aligning_.begin(); it != aligning_.end();)
+    it = it->second.rig == rig || it->second.rig.empty() ? aligning_.erase(it) : std::next(it);
+  Context& ctx = aligning_[key];
+  ctx.rig = rig;
   const double res = tree.getResolution();
   std::vector<Eigen::Vector3f> centres;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -245,24 +278,25 @@ void SessionAligner::startSession(const std::string& key, const LabelledOcTree& 
                                float(it.getZ() + lo + k * res));
   }
   // The first pass has nothing to align to: it is the reference of the others.
-  if (centres.size() < size_t(std::max(1, params_.min_pairs)) * 4) return;
+  if (centres.size() < size_t(std::max(1, params_.min_pairs)) * 4) return ctx;
   const size_t stride = std::max<size_t>(1, (centres.size() + params_.max_reference_points - 1) /
                                                 std::max<size_t>(1, params_.max_reference_points));
   std::vector<Eigen::Vector3f> points;
   points.reserve(centres.size() / stride + 1);
   for (size_t i = 0; i < centres.size(); i += stride) points.push_back(centres[i]);
-  setReference(std::move(points));
+  ctx.reference = makeReference(std::move(points));
+  return ctx;
 }
 
-void SessionAligner::remember(const DecodedFrame& frame, size_t offset) {
-  // A regular pixel grid of about max_points valid depths, of which every session_stride_-th is
+void SessionAligner::remember(const DecodedFrame& frame, size_t offset, Context* ctx) const {
+  // A regular pixel grid of about max_points valid depths, of which every stride-th is
   // kept, in the world frame of the rig's own (uncorrected) pose: the correction is what the
   // solves estimate.
   const int w = frame.width(), h = frame.height();
   const double cells = double(w) * double(h) / double(std::max(1, params_.max_points));
   const int grid = std::max(1, int(std::floor(std::sqrt(cells))));
   const bool has_conf = frame.confidence.size() == frame.depth_m.size();
-  const size_t stride = size_t(session_stride_), first = offset % stride;
+  const size_t stride = size_t(ctx->stride), first = offset % stride;
   size_t valid = 0;
   for (int v = grid / 2; v < h; v += grid)
     for (int u = grid / 2; u < w; u += grid) {
@@ -271,23 +305,25 @@ void SessionAligner::remember(const DecodedFrame& frame, size_t offset) {
       if (!(d >= params_.min_range && d <= params_.max_range)) continue;
       if (has_conf && frame.confidence[i] < params_.min_confidence) continue;
       if (valid++ % stride == first)
-        session_points_.push_back(
+        ctx->points.push_back(
             {frame.world_T_camera * pixelToCamera(frame.camera, u, v, d), SessionPoint::kNoMatch});
     }
-  if (session_points_.size() <= params_.max_session_points) return;
+  if (ctx->points.size() <= params_.max_session_points) return;
   // Full: keep every other point, and from now on take half as many of each frame, so every
   // frame seen so far keeps about the same weight. Once a frame gives a single point the stride
   // stops growing: in a pass of hours the older frames then fade, half at each thinning.
   size_t kept = 0;
-  for (size_t i = 0; i < session_points_.size(); i += 2)
-    session_points_[kept++] = session_points_[i];
-  session_points_.resize(kept);
-  if (session_stride_ < std::max(1, params_.max_points)) session_stride_ *= 2;
+  for (size_t i = 0; i < ctx->points.size(); i += 2) ctx->points[kept++] = ctx->points[i];
+  ctx->points.resize(kept);
+  if (ctx->stride < std::max(1, params_.max_points)) ctx->stride *= 2;
 }
 
-AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction) {
+AlignmentStep SessionAligner::solve(size_t offset, Context* ctx,
+                                    Eigen::Isometry3d* correction) const {
   AlignmentStep step;
-  if (int(session_points_.size()) < params_.min_pairs) return step;
+  std::vector<SessionPoint>& points = ctx->points;
+  Reference& reference = *ctx->reference;
+  if (int(points.size()) < params_.min_pairs) return step;
   // Looking a point up in the reference is what costs, so each solve looks up at most
   // solve_points of them, evenly over the pass and a different share each time (offset); the
   // others keep the reference point they were last matched to (a plane through it: a match a
@@ -295,7 +331,7 @@ AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction
   // every solve fits all the pass's points at the cost of aligning one frame, and none stalls
   // the frame it runs on.
   const size_t budget = std::max<size_t>(1, size_t(params_.solve_points));
-  const size_t stride = (session_points_.size() + budget - 1) / budget;
+  const size_t stride = (points.size() + budget - 1) / budget;
   const size_t first = offset % stride;
   const Eigen::Isometry3d before = *correction;
   Eigen::Isometry3d c = *correction;
@@ -305,23 +341,23 @@ AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction
     Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
     int pairs = 0;
     double sum_r2 = 0;
-    for (size_t k = 0; k < session_points_.size(); ++k) {
-      SessionPoint& sp = session_points_[k];
+    for (size_t k = 0; k < points.size(); ++k) {
+      SessionPoint& sp = points[k];
       const Eigen::Vector3d p = c * sp.position;
       if (k % stride == first) {
         const Eigen::Vector3f pf = p.cast<float>();
         uint32_t idx;
         float dist2;
-        sp.match = reference_->index->knnSearch(pf.data(), 1, &idx, &dist2) == 1
+        sp.match = reference.index->knnSearch(pf.data(), 1, &idx, &dist2) == 1
                        ? idx
                        : SessionPoint::kNoMatch;
       }
       if (sp.match == SessionPoint::kNoMatch) continue;
-      if ((p - reference_->points[sp.match].cast<double>()).squaredNorm() > max_d * max_d) continue;
-      const Eigen::Vector3f* nf = reference_->normal(sp.match);
+      if ((p - reference.points[sp.match].cast<double>()).squaredNorm() > max_d * max_d) continue;
+      const Eigen::Vector3f* nf = reference.normal(sp.match);
       if (!nf) continue;
       const Eigen::Vector3d n = nf->cast<double>();
-      const double r = n.dot(p - reference_->centroids[sp.match].cast<double>());
+      const double r = n.dot(p - reference.centroids[sp.match].cast<double>());
       const double weight = std::abs(r) <= kHuberDelta ? 1.0 : kHuberDelta / std::abs(r);
       Eigen::Matrix<double, 6, 1> j;
       j << p.cross(n), n;
@@ -360,8 +396,9 @@ AlignmentStep SessionAligner::solve(size_t offset, Eigen::Isometry3d* correction
 bool SessionAligner::settled(const DecodedFrame& frame) const {
   const std::string key = keyOf(frame);
   const auto it = sessions_.find(key);
-  if (!params_.enabled || params_.settle_step <= 0 || it == sessions_.end() || key != current_ ||
-      !reference_)
+  const auto ctx = aligning_.find(key);
+  if (!params_.enabled || params_.settle_step <= 0 || it == sessions_.end() ||
+      ctx == aligning_.end() || !ctx->second.reference)
     return true;
   const SessionCorrection& s = it->second;
   // A pass the aligner could not solve in its first frames keeps the rig's pose: no better one
@@ -376,19 +413,23 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   const std::string key = keyOf(*frame);
   SessionCorrection& session = sessions_[key];
   const int64_t seen = ++session.frames;
-  // A new session builds its reference from the map as it is now. While rigs interleave, only
-  // a session still converging takes the (costly) rebuild; the others keep their correction.
-  if (key != current_ && seen <= params_.full_frames) startSession(key, tree);
+  // A new session builds its reference from the map as it is now (within its first frames: a
+  // session met later, whose alignment a restart from before version 6 dropped, keeps its
+  // correction).
+  auto found = aligning_.find(key);
+  Context* ctx = found != aligning_.end()      ? &found->second
+                 : seen <= params_.full_frames ? &startSession(key, frame->rig_id, tree)
+                                               : nullptr;
   Eigen::Isometry3d c = session.pose;
-  if (reference_ && key == current_ && !session.converged) {
+  if (ctx && ctx->reference && !session.converged) {
     // Every frame adds its points, so the periodic solves see all of the room seen so far.
-    remember(*frame, size_t(seen));
+    remember(*frame, size_t(seen), ctx);
     const bool due = seen <= params_.full_frames ||
                      (params_.every_frames > 0 && seen % params_.every_frames == 0);
     // Before its first solve a pass is where the rig's tracking put it.
     bool moved = !session.solved;
     if (due) {
-      step = solve(size_t(seen), &c);
+      step = solve(size_t(seen), ctx, &c);
       if (step.aligned) {
         // How far this solve moved what the camera sees, 2 m in front of it (raw pose here).
         const Eigen::Vector3d ahead = frame->world_T_camera * Eigen::Vector3d(0, 0, 2.0);

@@ -29,6 +29,11 @@
 // takes no evidence from an unsettled frame: on the heavy-noise scenes the first solves of a pass
 // leave it 4-6 cm off for a few frames, and a present object seen through there reads as gone.
 //
+// Sessions of several rigs can be aligned at once (rigs interleaving on one bus): each keeps its
+// own reference and points, so one rig's frames neither rebuild another's reference nor thin its
+// points, and each is settled on its own. A rig's new session ends the alignment of its earlier
+// one.
+//
 // A correction that is implausibly large (beyond max_translation / max_rotation_deg in total) or
 // badly constrained (too few pairs) is not applied. Deterministic: a fixed pixel stride, no
 // randomness; a snapshot holds the session's points with the reference, so a restart continues
@@ -112,12 +117,16 @@ class SessionAligner {
   // while a session is still being aligned, the reference it aligns to (the map as it was when
   // the session started; the restored map already holds some of the session's own frames) and
   // the session's points the solves fit.
+  struct Aligning {   // a session being aligned
+    std::string key;  // "rig/session"
+    std::string rig;  // empty in a section from before version 6 (one session at a time)
+    std::vector<Eigen::Vector3f> reference_points;  // empty: nothing to align to (a first pass)
+    std::vector<SessionPoint> session_points;       // version 4; a version-3 section has none
+    int session_stride = 1;
+  };
   struct State {
     std::map<std::string, SessionCorrection> sessions;
-    std::string reference_key;  // empty: no session being aligned
-    std::vector<Eigen::Vector3f> reference_points;
-    std::vector<SessionPoint> session_points;  // version 4; a version-3 section has none
-    int session_stride = 1;
+    std::vector<Aligning> aligning;  // by key; version 6 (before: at most one)
   };
   // As a snapshot section (versioned); readState throws std::runtime_error naming what is
   // broken.
@@ -127,26 +136,30 @@ class SessionAligner {
 
  private:
   struct Reference;  // kd-tree over the reference voxel centres, normals computed on demand
+  // A session being aligned: the map as it was when the session started, and its points so far
+  // (rig world frame), thinned to max_session_points: each frame adds every stride-th of its
+  // samples, and when full every other point goes and the stride doubles, so early and late
+  // frames keep equal weight.
+  struct Context {
+    std::string rig;
+    std::unique_ptr<Reference> reference;  // null: nothing to align to (a first pass)
+    std::vector<SessionPoint> points;
+    int stride = 1;
+  };
   static std::string keyOf(const DecodedFrame& frame);
-  void startSession(const std::string& key, const LabelledOcTree& tree);
-  void setReference(std::vector<Eigen::Vector3f> points);
-  // Adds the frame's depth points to session_points_: every session_stride_-th of a pixel grid,
-  // from `offset` modulo the stride.
-  void remember(const DecodedFrame& frame, size_t offset);
-  // Point-to-plane ICP of session_points_ against the reference, from *correction; at most
+  Context& startSession(const std::string& key, const std::string& rig, const LabelledOcTree& tree);
+  static std::unique_ptr<Reference> makeReference(std::vector<Eigen::Vector3f> points);
+  // Adds the frame's depth points to the context's: every stride-th of a pixel grid, from
+  // `offset` modulo the stride.
+  void remember(const DecodedFrame& frame, size_t offset, Context* ctx) const;
+  // Point-to-plane ICP of the context's points against its reference, from *correction; at most
   // solve_points of them (every k-th, from `offset` modulo k) are matched again, the others keep
   // their last match.
-  AlignmentStep solve(size_t offset, Eigen::Isometry3d* correction);
+  AlignmentStep solve(size_t offset, Context* ctx, Eigen::Isometry3d* correction) const;
 
   SessionAlignerParams params_;
   std::map<std::string, SessionCorrection> sessions_;  // by "rig/session"
-  std::string current_;                                // key the reference belongs to
-  std::unique_ptr<Reference> reference_;
-  // The current session's points so far (rig world frame), thinned to max_session_points: each
-  // frame adds every session_stride_-th of its samples, and when full every other point goes
-  // and the stride doubles, so early and late frames keep equal weight.
-  std::vector<SessionPoint> session_points_;
-  int session_stride_ = 1;
+  std::map<std::string, Context> aligning_;            // by "rig/session": at most one per rig
 };
 
 }  // namespace changemon
