@@ -119,6 +119,24 @@ std::string stateOf(const KnnChangeClassifier& knn) {
   return os.str();
 }
 
+// What `target` says refusing `bytes` as its state ("accepted" when it does not refuse them).
+std::string rejectionOf(KnnChangeClassifier& target, const std::string& bytes) {
+  std::istringstream is(bytes);
+  try {
+    target.readStateFrom(is);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+// A frame of rig "rig-b", a second rig on the bus.
+DecodedFrame otherRigFrame(const std::string& session, int64_t utime) {
+  DecodedFrame f = frameOf(session, utime);
+  f.rig_id = "rig-b";
+  return f;
+}
+
 TEST(KnnClassifierState, RestoredMidSessionDecidesLikeTheUninterruptedRun) {
   const DetectionConfig config = smallReservoir();
   KnnChangeClassifier whole(config);
@@ -225,13 +243,7 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
 
   std::string bad_magic = good;
   bad_magic[0] = 'X';
-  std::istringstream m(bad_magic);
-  try {
-    target.readStateFrom(m);
-    ADD_FAILURE() << "bad magic accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "not a knn classifier state (bad magic)");
-  }
+  EXPECT_EQ(rejectionOf(target, bad_magic), "not a knn classifier state (bad magic)");
   // A huge pass or instance count is refused before anything is allocated.
   // header 8 | class count 8 | 2 class names (u32 + 3, u32 + 5) | pass count 8 | rig u32 + 3 |
   // session u32 + 2 | start 8 | frames 8 | flag 1 | last frame: utime 8, rig u32 + 3, session
@@ -247,13 +259,7 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
     std::string many = good;
     const uint64_t rigs = 5000;
     many.replace(passes_at, 8, reinterpret_cast<const char*>(&rigs), 8);
-    std::istringstream p(many);
-    try {
-      target.readStateFrom(p);
-      ADD_FAILURE() << "huge pass count accepted";
-    } catch (const std::runtime_error& e) {
-      EXPECT_STREQ(e.what(), "knn pass count: implausible 5000");
-    }
+    EXPECT_EQ(rejectionOf(target, many), "knn pass count: implausible 5000");
   }
   {
     // Instance 1's pass rig (after its origin rig) renamed: a view of a pass that is not there.
@@ -262,41 +268,39 @@ TEST(KnnClassifierState, TruncatedOrCorruptStateIsRejectedNamingTheField) {
     ASSERT_NE(at, std::string::npos);
     std::string orphan = good;
     orphan[at + 6] = 'x';
-    std::istringstream o(orphan);
-    try {
-      target.readStateFrom(o);
-      ADD_FAILURE() << "a view of a missing pass accepted";
-    } catch (const std::runtime_error& e) {
-      EXPECT_STREQ(e.what(), "knn instance 1 in the pass of rig 'rix': no such pass");
-    }
+    EXPECT_EQ(rejectionOf(target, orphan), "knn instance 1 in the pass of rig 'rix': no such pass");
+    // Its count of passes (the u64 before that rig) larger than the passes there are.
+    std::string more = good;
+    const uint64_t two = 2;
+    more.replace(at - 8, 8, reinterpret_cast<const char*>(&two), 8);
+    EXPECT_EQ(rejectionOf(target, more), "knn instance 1 pass count: 2 for 1 passes");
+  }
+  {
+    // Two passes of one rig: rig-b's pass renamed to the first rig's.
+    KnnChangeClassifier two_rigs(config);
+    feedT0(two_rigs);
+    ASSERT_TRUE(two_rigs.processFrame(otherRigFrame("b1", 2000), {}).empty());
+    std::string twice = stateOf(two_rigs);
+    const size_t b = twice.find(std::string("\x05\0\0\0rig-b", 9));
+    ASSERT_NE(b, std::string::npos);
+    twice.replace(b, 9, std::string("\x03\0\0\0rig", 7));
+    EXPECT_EQ(rejectionOf(target, twice), "knn pass of rig 'rig': listed twice");
   }
   std::string huge = good;
   const uint64_t n = 1ull << 40;
   huge.replace(count_at, 8, reinterpret_cast<const char*>(&n), 8);
-  std::istringstream h(huge);
-  try {
-    target.readStateFrom(h);
-    ADD_FAILURE() << "huge instance count accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("knn instance count: implausible"), std::string::npos)
-        << e.what();
-  }
+  const std::string refused = rejectionOf(target, huge);
+  EXPECT_NE(refused.find("knn instance count: implausible"), std::string::npos) << refused;
 }
 
 // --- two rigs on one bus ---
 
-// Rig "rig-b" before each of t1's frames, session b1 for two of them and b2 after: it sees cups
-// 1-3 standing (rig sees cups 1 and 2 gone and never looks at cup 3), and in b2 cup 5 too.
-DecodedFrame otherRigFrame(const std::string& session, int64_t utime) {
-  DecodedFrame f = frameOf(session, utime);
-  f.rig_id = "rig-b";
-  return f;
-}
-
-// t1's steps, each after a frame of rig-b; then the end. Cup 5, first seen in t1 and confirmed
-// between rig-b's frame and rig's second one, appeared in rig's pass, as did cup 4, confirmed
-// after t1's last frame. Events as JSON lines (each rig's
-// own), with a save and restore of the state after `restore_after` steps (none: -1).
+// t1's steps, each after a frame of rig-b (session b1 for two of them and b2 after: it sees cups
+// 1-3 standing, while rig sees cups 1 and 2 gone and never looks at cup 3, and in b2 cup 5
+// too); then the end. Cup 5, first seen in t1 and confirmed between rig-b's frame and rig's
+// second one, appeared in rig's pass, as did cup 4, confirmed after t1's last frame. Events as
+// JSON lines (each rig's own), with a save and restore of the state after `restore_after` steps
+// (none: -1).
 std::vector<std::string> feedInterleaved(const DetectionConfig& config, int restore_after) {
   auto knn = std::make_unique<KnnChangeClassifier>(config);
   feedT0(*knn);
@@ -450,13 +454,8 @@ TEST(KnnClassifierState, AVersion1StateLoadsAsThePassOfItsLastFramesRig) {
 
   // A reference with no session is a broken state; the classifier keeps the one it had.
   const std::string before = stateOf(old);
-  std::istringstream broken(version1State("", true));
-  try {
-    old.readStateFrom(broken);
-    ADD_FAILURE() << "a reference before any session was accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "knn instance 1 reference flag: set before any session");
-  }
+  EXPECT_EQ(rejectionOf(old, version1State("", true)),
+            "knn instance 1 reference flag: set before any session");
   EXPECT_TRUE(stateOf(old) == before);
 }
 

@@ -674,12 +674,18 @@ TEST(SessionAligner, TwoRigsInterleavedAreEachAlignedAsAlone) {
     const uint32_t lots = 5000;
     std::memcpy(&many[at], &lots, sizeof lots);
     rejects(many, "alignment of 5000 sessions at once is too many");
-    const std::string rig_field("\x03\0\0\0rig", 7);
-    const size_t second = bytes.find(rig_field, at);
-    ASSERT_NE(second, std::string::npos);
-    std::string same_rig = bytes;
-    same_rig.replace(second, rig_field.size(), std::string("\x05\0\0\0rig-b", 9));
-    rejects(same_rig, "alignment of 'rig/t1' listed with 'rig-b/b1': one session per rig");
+    // The first string field `field` (length-prefixed) after the count, replaced by `by`.
+    const auto replaced = [&](const std::string& field, const std::string& by) {
+      const size_t found = bytes.find(field, at);
+      EXPECT_NE(found, std::string::npos) << "no field " << field.substr(4);
+      std::string out = bytes;
+      if (found != std::string::npos) out.replace(found, field.size(), by);
+      return out;
+    };
+    rejects(replaced(std::string("\x03\0\0\0rig", 7), std::string("\x05\0\0\0rig-b", 9)),
+            "alignment of 'rig/t1' listed with 'rig-b/b1': one session per rig");
+    rejects(replaced(std::string("\x08\0\0\0rig-b/b1", 12), std::string("\0\0\0\0", 4)),
+            "alignment reference without a session key");
   }
   // A save and restore while both are being aligned changes nothing.
   for (int cut : {5, 15}) {

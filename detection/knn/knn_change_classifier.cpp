@@ -79,6 +79,11 @@ void KnnChangeClassifier::upsertInstance(const MonitoredInstance& instance,
 
 void KnnChangeClassifier::eraseInstance(int64_t id) { instances_.erase(id); }
 
+void KnnChangeClassifier::claimNewInstances(const std::string& rig) {
+  for (auto& [id, inst] : instances_)
+    if (inst.origin_rig.empty()) inst.origin_rig = rig;
+}
+
 bool KnnChangeClassifier::startsPass(const DecodedFrame& frame) const {
   auto it = passes_.find(frame.rig_id);
   return it == passes_.end() || it->second.session != frame.session_id;
@@ -106,8 +111,7 @@ void KnnChangeClassifier::startPass(const DecodedFrame& frame) {
 std::vector<ChangeEvent> KnnChangeClassifier::processFrame(const DecodedFrame& frame,
                                                            const std::vector<FramePoint>& points) {
   std::vector<ChangeEvent> events;
-  for (auto& [id, inst] : instances_)
-    if (inst.origin_rig.empty()) inst.origin_rig = frame.rig_id;
+  claimNewInstances(frame.rig_id);
   if (startsPass(frame)) {
     auto it = passes_.find(frame.rig_id);
     if (it != passes_.end() && it->second.frames > 0 && !it->second.evaluated_since_frame)
@@ -167,9 +171,7 @@ std::vector<ChangeEvent> KnnChangeClassifier::endSession() {
   for (auto it = passes_.begin(); it != passes_.end(); ++it)
     if (latest == passes_.end() || it->second.last_frame.utime > latest->second.last_frame.utime)
       latest = it;
-  if (latest != passes_.end())
-    for (auto& [id, inst] : instances_)
-      if (inst.origin_rig.empty()) inst.origin_rig = latest->first;
+  if (latest != passes_.end()) claimNewInstances(latest->first);
   for (const auto& [rig, pass] : passes_) {
     if (pass.frames == 0 || pass.evaluated_since_frame) continue;
     auto more = evaluate(rig, true);
@@ -247,10 +249,8 @@ std::vector<ChangeEvent> KnnChangeClassifier::evaluate(const std::string& rig, b
       inst.evaluated = true;
       if (c.removed) {
         inst.added = true;
-        ChangeEvent ev = makeEvent(inst, ChangeKind::kAdded, c, pass, 0);
-        ev.observed_fraction = static_cast<float>(std::min<double>(
-            1.0, static_cast<double>(c.fresh_points) / std::max<size_t>(1, inst.sample.size())));
-        events.push_back(ev);
+        // Its observed fraction is over its own sample, P_1 in this direction.
+        events.push_back(makeEvent(inst, ChangeKind::kAdded, c, pass, inst.sample.size()));
       }
     }
   }

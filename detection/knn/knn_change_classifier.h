@@ -135,11 +135,17 @@ class KnnChangeClassifier {
   // their keys).
   static uint64_t cellKey(const Eigen::Vector3f& p);
   int32_t classId(const std::string& category);
+  // Instances upserted since the last frame appeared in `rig`'s pass (their origin).
+  void claimNewInstances(const std::string& rig);
   void startPass(const DecodedFrame& frame);
   std::vector<ChangeEvent> evaluate(const std::string& rig, bool pass_end);
   ChangeEvent makeEvent(const Instance& inst, ChangeKind kind, const KnnClassification& c,
                         const Pass& pass, size_t reference_size) const;
   void readVersion1(std::istream& is);
+  // An instance's first fields, the same in both versions (`what` names it in errors), and its
+  // entry once read.
+  static Instance readInstanceHead(std::istream& is, std::string* what);
+  void addInstance(Instance inst, const std::string& what);
 
   DetectionConfig config_;
   std::map<int64_t, Instance> instances_;

@@ -232,6 +232,21 @@ void getDecision(std::istream& is, const std::string& what, Instance* inst) {
 
 }  // namespace
 
+KnnChangeClassifier::Instance KnnChangeClassifier::readInstanceHead(std::istream& is,
+                                                                    std::string* what) {
+  Instance inst;
+  inst.info = readMonitoredInstance(is, "knn instance");
+  *what = "knn instance " + std::to_string(inst.info.id);
+  inst.sample = getPoints(is, *what + " sample");
+  return inst;
+}
+
+void KnnChangeClassifier::addInstance(Instance inst, const std::string& what) {
+  const int64_t id = inst.info.id;
+  if (!instances_.emplace(id, std::move(inst)).second)
+    throw std::runtime_error(what + ": listed twice");
+}
+
 void KnnChangeClassifier::readStateFrom(std::istream& is) {
   KnnChangeClassifier r(config_);
   const uint32_t version = binio::getHeader(is, kKnnTag, kKnnVersion, "knn classifier state");
@@ -260,10 +275,8 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
 
   const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
-    Instance inst;
-    inst.info = readMonitoredInstance(is, "knn instance");
-    const std::string what = "knn instance " + std::to_string(inst.info.id);
-    inst.sample = getPoints(is, what + " sample");
+    std::string what;
+    Instance inst = readInstanceHead(is, &what);
     inst.origin_rig = binio::getString(is, (what + " origin rig").c_str(), 4096);
     const uint64_t views = binio::get<uint64_t>(is, (what + " pass count").c_str());
     if (views > rigs)
@@ -283,9 +296,7 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
         throw std::runtime_error(in + ": listed twice");
     }
     getDecision(is, what, &inst);
-    const int64_t id = inst.info.id;
-    if (!r.instances_.emplace(id, std::move(inst)).second)
-      throw std::runtime_error(what + ": listed twice");
+    r.addInstance(std::move(inst), what);
   }
   r.earlier_points_ = getCells(is, "knn earlier session points", classes);
   *this = std::move(r);
@@ -307,10 +318,8 @@ void KnnChangeClassifier::readVersion1(std::istream& is) {
 
   const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
-    Instance inst;
-    inst.info = readMonitoredInstance(is, "knn instance");
-    const std::string what = "knn instance " + std::to_string(inst.info.id);
-    inst.sample = getPoints(is, what + " sample");
+    std::string what;
+    Instance inst = readInstanceHead(is, &what);
     PassView view;
     view.reference = getPoints(is, what + " reference");
     view.reference_box = getBox(is, (what + " reference box").c_str());
@@ -323,9 +332,7 @@ void KnnChangeClassifier::readVersion1(std::istream& is) {
     if (has_reference) inst.views.emplace(rig, std::move(view));
     if (!pass.session.empty()) inst.origin_rig = rig;
     getDecision(is, what, &inst);
-    const int64_t id = inst.info.id;
-    if (!instances_.emplace(id, std::move(inst)).second)
-      throw std::runtime_error(what + ": listed twice");
+    addInstance(std::move(inst), what);
   }
   earlier_points_ = getCells(is, "knn earlier session points", classes);
   pass.points = getCells(is, "knn session points", classes);
