@@ -101,6 +101,118 @@ TEST(ViewHistory, KeyframesWhenMovedTurnedOrAfterInterval) {
   EXPECT_EQ(h.size(), 4u);
 }
 
+// A rig's frame walking along +y, 2 cm a frame: alone, it makes a keyframe every 8 frames.
+DecodedFrame rigFrame(const std::string& rig, const std::string& session, int step, double y0) {
+  DecodedFrame f = wallFrame(step, 1000 * step, session, Eigen::Vector3d(0, y0 + 0.02 * step, 1));
+  f.rig_id = rig;
+  return f;
+}
+
+// Which of the frames `h` took as keyframes, one character a frame.
+std::string keyframesTaken(ViewHistory& h, const std::vector<DecodedFrame>& frames) {
+  std::string taken;
+  for (const auto& f : frames) taken += h.observe(f) ? 'K' : '.';
+  return taken;
+}
+
+TEST(ViewHistory, EachRigIsComparedWithItsOwnLastKeyframe) {
+  // Rig a walks 40 frames in one session; rig b walks 40 at another place and starts a new
+  // session at its 25th frame. On one bus, b's frames lie between a's.
+  std::vector<DecodedFrame> a, b, both;
+  for (int i = 1; i <= 40; ++i) {
+    a.push_back(rigFrame("a", "a1", i, 0.0));
+    b.push_back(rigFrame("b", i < 25 ? "b1" : "b2", i, 3.0));
+  }
+  ViewHistory alone_a, alone_b;
+  const std::string taken_a = keyframesTaken(alone_a, a), taken_b = keyframesTaken(alone_b, b);
+  ASSERT_EQ(taken_a, "K.......K.......K.......K.......K.......");
+  ASSERT_EQ(taken_b.substr(24, 1), "K");  // its new session
+  std::string expected;
+  for (size_t i = 0; i < a.size(); ++i) {
+    both.push_back(b[i]);
+    both.push_back(a[i]);
+    expected += std::string(1, taken_b[i]) + taken_a[i];
+  }
+  // The same keyframes as each rig alone: one rig's frame is no "session change" or "move" of
+  // the other's.
+  ViewHistory h;
+  const std::string taken = keyframesTaken(h, both);
+  EXPECT_EQ(taken, expected);
+  EXPECT_EQ(h.size(), alone_a.size() + alone_b.size());
+  // A save and restore between any two frames changes no decision.
+  for (size_t cut : {size_t(1), size_t(25), size_t(50)}) {
+    ViewHistory first;
+    const std::vector<DecodedFrame> head(both.begin(), both.begin() + long(cut)),
+        tail(both.begin() + long(cut), both.end());
+    const std::string before = keyframesTaken(first, head);
+    std::stringstream ss;
+    first.writeTo(ss);
+    ViewHistory back = ViewHistory::readFrom(ss);
+    EXPECT_EQ(before + keyframesTaken(back, tail), expected) << "restored after " << cut;
+  }
+}
+
+// The bytes of `h`, which one rig `rig` fed and no version 3 history was loaded into, as
+// version 3 wrote them: one last keyframe for the bus, before the evictions.
+std::string asVersion3(const ViewHistory& h, const std::string& rig, const std::string& session) {
+  std::stringstream ss;
+  h.writeTo(ss);
+  std::string bytes = ss.str();
+  bytes[4] = 3;
+  const size_t last_size = 128 + (4 + session.size()) + 4;  // pose, session, frames since
+  const size_t tail_size = 8 + 4 + (4 + rig.size()) + last_size + 1;
+  const std::string tail = bytes.substr(bytes.size() - tail_size);
+  const std::string evictions = tail.substr(0, 8);
+  const std::string last = tail.substr(8 + 4 + 4 + rig.size(), last_size);
+  return bytes.substr(0, bytes.size() - tail_size) + std::string(1, '\1') + last + evictions;
+}
+
+TEST(ViewHistory, AVersion3HistorysLastKeyframeGoesToTheFirstRigAndBadRigsAreNamed) {
+  std::vector<DecodedFrame> frames;
+  for (int i = 1; i <= 30; ++i) frames.push_back(rigFrame("a", "a1", i, 0.0));
+  ViewHistory whole;
+  const std::string expected = keyframesTaken(whole, frames);
+  ViewHistory first;
+  const std::string before =
+      keyframesTaken(first, std::vector<DecodedFrame>(frames.begin(), frames.begin() + 12));
+  const std::vector<DecodedFrame> rest(frames.begin() + 12, frames.end());
+  // Loaded from version 3, and also saved again (version 4) before any frame came.
+  std::stringstream v3(asVersion3(first, "a", "a1"));
+  ViewHistory old = ViewHistory::readFrom(v3);
+  std::stringstream again;
+  old.writeTo(again);
+  ViewHistory resaved = ViewHistory::readFrom(again);
+  EXPECT_EQ(before + keyframesTaken(old, rest), expected);
+  EXPECT_EQ(before + keyframesTaken(resaved, rest), expected);
+  EXPECT_EQ(old.size(), whole.size());
+
+  // Bad rig tables are named: an implausible count, a rig listed twice.
+  ViewHistory two;
+  two.observe(rigFrame("a", "a1", 1, 0.0));
+  std::stringstream ss;
+  two.writeTo(ss);
+  const std::string bytes = ss.str();
+  const size_t entry = (4 + 1) + 128 + (4 + 2) + 4;  // rig "a", pose, session "a1", frames
+  const size_t count_at = bytes.size() - 1 - entry - 4;
+  auto rejection = [](const std::string& b) {
+    std::stringstream in(b);
+    try {
+      ViewHistory::readFrom(in);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  std::string many = bytes;
+  many[count_at + 1] = 0x20;  // 8193 rigs
+  EXPECT_NE(rejection(many).find("rig count: implausible 8193"), std::string::npos)
+      << rejection(many);
+  std::string twice = bytes.substr(0, count_at) + std::string("\2\0\0\0", 4) +
+                      bytes.substr(count_at + 4, entry) + bytes.substr(count_at + 4);
+  EXPECT_NE(rejection(twice).find("rig 'a': listed twice"), std::string::npos)
+      << rejection(twice);
+}
+
 TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {
   ViewHistoryParams params;
   params.capacity = 10;
@@ -167,12 +279,9 @@ TEST(ViewHistory, CellsKeepTheClassTheirPixelsAgreeOnThingsApartFromStuff) {
   EXPECT_EQ(back.query(on_cup, as_table).other_thing, 1);
 }
 
-// The bytes of `h` as version 2 wrote them: no kind byte after each class name.
-std::string asVersion2(const ViewHistory& h, const std::vector<std::string>& sessions,
+// Version 3 bytes (asVersion3) as version 2 wrote them: no kind byte after each class name.
+std::string asVersion2(std::string bytes, const std::vector<std::string>& sessions,
                        const std::vector<std::string>& classes) {
-  std::stringstream ss;
-  h.writeTo(ss);
-  std::string bytes = ss.str();
   bytes[4] = 2;  // the version, little-endian after the 4-byte tag
   size_t at = 8 + 4;
   for (const auto& s : sessions) at += 4 + s.size();
@@ -191,7 +300,7 @@ TEST(ViewHistory, AVersion2HistoryLoadsWithItsClassesAsStuffAndABadKindIsNamed) 
   ViewHistory h;
   h.addKeyframe(renderBoxes(boxes, lookAt(eye, eye + Eigen::Vector3d(1, 0, 0)), 1, 1000, "t0"));
   ASSERT_EQ(h.className(1), "table");
-  std::stringstream v2(asVersion2(h, {"t0"}, {"table"}));
+  std::stringstream v2(asVersion2(asVersion3(h, "rig", "t0"), {"t0"}, {"table"}));
   ViewHistory back = ViewHistory::readFrom(v2);
   ViewQuery as_cup;
   as_cup.category = "cup";

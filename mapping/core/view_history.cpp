@@ -49,14 +49,22 @@ const std::string& ViewHistory::className(uint8_t code) const {
 }
 
 bool ViewHistory::observe(const DecodedFrame& frame) {
-  ++frames_since_last_;
-  bool take = !have_last_ || frame.session_id != last_session_ ||
-              frames_since_last_ >= params_.max_interval_frames;
+  auto it = rigs_.find(frame.rig_id);
+  if (it == rigs_.end() && unnamed_last_) {
+    it = rigs_.emplace(frame.rig_id, *unnamed_last_).first;
+    unnamed_last_.reset();
+  }
+  bool take = it == rigs_.end();
   if (!take) {
-    const Eigen::Isometry3d delta = last_pose_.inverse() * frame.world_T_camera;
-    const double angle = Eigen::AngleAxisd(delta.rotation()).angle() * 180.0 / M_PI;
-    take =
-        delta.translation().norm() >= params_.min_translation || angle >= params_.min_rotation_deg;
+    RigLast& last = it->second;
+    ++last.frames_since;
+    take = frame.session_id != last.session || last.frames_since >= params_.max_interval_frames;
+    if (!take) {
+      const Eigen::Isometry3d delta = last.pose.inverse() * frame.world_T_camera;
+      const double angle = Eigen::AngleAxisd(delta.rotation()).angle() * 180.0 / M_PI;
+      take = delta.translation().norm() >= params_.min_translation ||
+             angle >= params_.min_rotation_deg;
+    }
   }
   if (take) addKeyframe(frame);
   return take;
@@ -130,10 +138,7 @@ void ViewHistory::addKeyframe(const DecodedFrame& frame) {
   }
   if (keyframes_.size() >= params_.capacity) evictOne();
   keyframes_.push_back(std::move(kf));
-  have_last_ = true;
-  last_pose_ = frame.world_T_camera;
-  last_session_ = frame.session_id;
-  frames_since_last_ = 0;
+  rigs_[frame.rig_id] = RigLast{frame.world_T_camera, frame.session_id, 0};
 }
 
 void ViewHistory::evictOne() {
@@ -246,12 +251,33 @@ size_t ViewHistory::bytes() const {
 
 namespace {
 constexpr char kTag[4] = {'C', 'M', 'V', 'H'};
+constexpr uint32_t kMaxRigs = 4096;
+
+}  // namespace
+
+// Pose, session and frames since, as every version wrote them.
+void ViewHistory::putRigLast(std::ostream& os, const RigLast& last) {
+  const Eigen::Matrix4d m = last.pose.matrix();
+  for (int i = 0; i < 16; ++i) binio::put(os, m(i / 4, i % 4));
+  binio::putString(os, last.session);
+  binio::put<int32_t>(os, last.frames_since);
+}
+
+ViewHistory::RigLast ViewHistory::getRigLast(std::istream& is) {
+  RigLast last;
+  Eigen::Matrix4d m;
+  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = binio::get<double>(is, "last keyframe pose");
+  last.pose.matrix() = m;
+  last.session = binio::getString(is, "last keyframe session", 4096);
+  last.frames_since = binio::get<int32_t>(is, "frames since keyframe");
+  return last;
 }
 
 void ViewHistory::writeTo(std::ostream& os) const {
   // Version 2 adds the class table and each keyframe's class codes, version 3 a thing flag per
-  // class (cells of version 2 name stuff classes only).
-  binio::putHeader(os, kTag, 3);
+  // class (cells of version 2 name stuff classes only), version 4 the last keyframe per rig
+  // (version 3 kept one for the bus).
+  binio::putHeader(os, kTag, 4);
   binio::put<uint32_t>(os, static_cast<uint32_t>(sessions_.size()));
   for (const auto& s : sessions_) binio::putString(os, s);
   binio::put<uint32_t>(os, static_cast<uint32_t>(classes_.size()));
@@ -279,16 +305,19 @@ void ViewHistory::writeTo(std::ostream& os) const {
     binio::putVector(os, k.max_mm);
     binio::putVector(os, k.class_code);
   }
-  binio::put<uint8_t>(os, have_last_ ? 1 : 0);
-  const Eigen::Matrix4d m = last_pose_.matrix();
-  for (int i = 0; i < 16; ++i) binio::put(os, m(i / 4, i % 4));
-  binio::putString(os, last_session_);
-  binio::put<int32_t>(os, frames_since_last_);
   binio::put(os, evictions_);
+  binio::put<uint32_t>(os, static_cast<uint32_t>(rigs_.size()));
+  for (const auto& [rig, last] : rigs_) {
+    binio::putString(os, rig);
+    putRigLast(os, last);
+  }
+  // A version 3 history's last keyframe that no rig has taken yet.
+  binio::put<uint8_t>(os, unnamed_last_ ? 1 : 0);
+  if (unnamed_last_) putRigLast(os, *unnamed_last_);
 }
 
 ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
-  const uint32_t version = binio::getHeader(is, kTag, 3, "view history");
+  const uint32_t version = binio::getHeader(is, kTag, 4, "view history");
   ViewHistory h(params);
   const uint32_t n_sessions = binio::get<uint32_t>(is, "view history session count");
   if (n_sessions > 0xFFFF) throw std::runtime_error("view history: bad session count");
@@ -343,13 +372,25 @@ ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
       k.class_code.assign(cells, 0);  // version 1 kept depth only
     }
   }
-  h.have_last_ = binio::get<uint8_t>(is, "view history state") != 0;
-  Eigen::Matrix4d m;
-  for (int i = 0; i < 16; ++i) m(i / 4, i % 4) = binio::get<double>(is, "last keyframe pose");
-  h.last_pose_.matrix() = m;
-  h.last_session_ = binio::getString(is, "last keyframe session", 4096);
-  h.frames_since_last_ = binio::get<int32_t>(is, "frames since keyframe");
-  h.evictions_ = binio::get<int64_t>(is, "evictions");
+  if (version >= 4) {
+    h.evictions_ = binio::get<int64_t>(is, "evictions");
+    const uint32_t n_rigs = binio::get<uint32_t>(is, "view history rig count");
+    if (n_rigs > kMaxRigs)
+      throw std::runtime_error("view history rig count: implausible " + std::to_string(n_rigs));
+    for (uint32_t i = 0; i < n_rigs; ++i) {
+      std::string rig = binio::getString(is, "view history rig", 4096);
+      if (!h.rigs_.emplace(rig, getRigLast(is)).second)
+        throw std::runtime_error("view history rig '" + rig + "': listed twice");
+    }
+    const uint8_t unnamed = binio::get<uint8_t>(is, "view history unnamed rig");
+    if (unnamed > 1) throw std::runtime_error("view history unnamed rig: bad flag");
+    if (unnamed) h.unnamed_last_ = getRigLast(is);
+  } else {
+    const bool have_last = binio::get<uint8_t>(is, "view history state") != 0;
+    RigLast last = getRigLast(is);
+    h.evictions_ = binio::get<int64_t>(is, "evictions");
+    if (have_last) h.unnamed_last_ = std::move(last);
+  }
   while (h.keyframes_.size() > h.params_.capacity) h.evictOne();
   return h;
 }

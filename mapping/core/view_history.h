@@ -20,8 +20,10 @@
 // (detection/core/prior_views.h).
 // A small object the segmenter missed leaves unlabelled pixels, so its cell has no class.
 //
-// Keyframes are taken when the camera moved or turned enough since the last one, or every N
-// frames, or when the session changes. When full, a keyframe is evicted from the most crowded
+// Keyframes are taken when the camera moved or turned enough since the rig's last one, or every
+// N of the rig's frames, or when the rig's session changes: each rig on the bus is compared with
+// its own last keyframe (two rigs interleaved would otherwise differ in session and pose at
+// every frame, and every frame would be a keyframe, crowding out the older sessions' views). When full, a keyframe is evicted from the most crowded
 // place-and-direction bucket, from the session with most keyframes there, where it leaves the
 // smallest gap in time, so the history keeps its spatial spread and older sessions (what ADDED
 // needs: "earlier observations saw this space empty").
@@ -30,6 +32,8 @@
 #include <cstdint>
 #include <istream>
 #include <limits>
+#include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -92,8 +96,8 @@ class ViewHistory {
  public:
   explicit ViewHistory(ViewHistoryParams params = {});
 
-  // Adds the frame as a keyframe if it moved/turned enough or enough frames passed; returns
-  // true if it did.
+  // Adds the frame as a keyframe if its rig moved/turned enough, changed session, or enough of
+  // its frames passed since that rig's last keyframe; returns true if it did.
   bool observe(const DecodedFrame& frame);
   // Always adds the frame (tests, or a forced keyframe at the end of a session).
   void addKeyframe(const DecodedFrame& frame);
@@ -117,17 +121,25 @@ class ViewHistory {
   uint8_t classCode(const std::string& category, bool is_thing);  // 0 once the table is full
   int findClassCode(const std::string& category) const;           // -1 if never seen
   void evictOne();
+  // Per rig, its last keyframe's pose and session and its frames since: the keyframe decision.
+  struct RigLast {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    std::string session;
+    int frames_since = 0;
+  };
+  static void putRigLast(std::ostream& os, const RigLast& last);
+  static RigLast getRigLast(std::istream& is);
 
   ViewHistoryParams params_;
   std::vector<Keyframe> keyframes_;
   std::vector<std::string> sessions_;
   std::vector<std::string> classes_;     // class code k > 0 is classes_[k - 1]; at most 254
   std::vector<uint8_t> class_is_thing_;  // per classes_ entry: 1 for a thing class
-  // Last keyframe's pose and the frames since, for the keyframe decision.
-  bool have_last_ = false;
-  Eigen::Isometry3d last_pose_ = Eigen::Isometry3d::Identity();
-  std::string last_session_;
-  int frames_since_last_ = 0;
+  std::map<std::string, RigLast> rigs_;
+  // A version 3 history kept one last keyframe for the bus, of a rig it did not name: the first
+  // rig without a last keyframe of its own takes it, so a restart across the upgrade keeps a
+  // one-rig history's keyframes where they were.
+  std::optional<RigLast> unnamed_last_;
   int64_t evictions_ = 0;
 };
 
