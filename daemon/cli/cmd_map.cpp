@@ -341,6 +341,12 @@ int runMap(int argc, char** argv) {
           percentile(reg_us, 0.5) / 1e3, percentile(views_us, 0.5) / 1e3,
           double(map->tree().memoryUsage()) / 1e6, map->viewHistory().size(),
           double(map->viewHistory().bytes()) / 1e6);
+      // Each later pass's correction (a first pass has none): what the aligner moved it by.
+      for (const auto& [key, c] : map->aligner().corrections())
+        std::printf("registration %s: %.1f mm, %.2f deg over %lld frames%s\n", key.c_str(),
+                    c.pose.translation().norm() * 1e3,
+                    Eigen::AngleAxisd(c.pose.rotation()).angle() * 180.0 / M_PI,
+                    static_cast<long long>(c.frames), c.converged ? ", fixed" : "");
     }
 
     if (!gt_path.empty()) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <set>
 #include <stdexcept>
 
 #include "mapping/core/frame_decoder.h"
@@ -90,7 +91,7 @@ Eigen::Isometry3d SessionAligner::correction(const std::string& rig_id,
   return it == sessions_.end() ? Eigen::Isometry3d::Identity() : it->second.pose;
 }
 
-constexpr uint32_t kStateVersion = 6;           // 6: several sessions aligned at once
+constexpr uint32_t kStateVersion = 7;           // 7: each rig's session now
 constexpr uint32_t kOldestReadableVersion = 3;  // before the session's points were kept
 constexpr uint32_t kMaxReferencePoints = 10000000;
 constexpr uint32_t kMaxSessionPoints = 10000000;
@@ -136,6 +137,11 @@ void SessionAligner::writeTo(std::ostream& os) const {
         for (int k = 0; k < 3; ++k) binio::put<double>(os, p.position[k]);
         binio::put<uint32_t>(os, p.match);
       }
+  }
+  binio::put<uint32_t>(os, uint32_t(rig_sessions_.size()));
+  for (const auto& [rig, key] : rig_sessions_) {
+    binio::putString(os, rig);
+    binio::putString(os, key);
   }
 }
 
@@ -227,11 +233,25 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
     }
     if (!al.key.empty()) state.aligning.push_back(std::move(al));
   }
+  if (version >= 7) {
+    const uint32_t rigs = binio::get<uint32_t>(is, "alignment rig count");
+    if (rigs > kMaxAligning)
+      throw std::runtime_error("alignment rig count: implausible " + std::to_string(rigs));
+    for (uint32_t r = 0; r < rigs; ++r) {
+      std::string rig = binio::getString(is, "alignment rig", 4096);
+      std::string key = binio::getString(is, "alignment rig session", 4096);
+      if (state.sessions.count(key) == 0)
+        throw std::runtime_error("alignment rig '" + rig + "': unknown session '" + key + "'");
+      if (!state.rig_sessions.emplace(rig, std::move(key)).second)
+        throw std::runtime_error("alignment rig '" + rig + "': listed twice");
+    }
+  }
   return state;
 }
 
 void SessionAligner::restore(State state) {
   sessions_ = std::move(state.sessions);
+  rig_sessions_ = std::move(state.rig_sessions);
   aligning_.clear();
   for (Aligning& al : state.aligning) {
     Context& ctx = aligning_[al.key];
@@ -259,6 +279,9 @@ SessionAligner::Context& SessionAligner::startSession(const std::string& key,
     it = it->second.rig == rig || it->second.rig.empty() ? aligning_.erase(it) : std::next(it);
   Context& ctx = aligning_[key];
   ctx.rig = rig;
+  // Nor has a session that started before any pass ended: the map holds only passes still
+  // under way (another rig's first pass).
+  if (!passEnded()) return ctx;
   const double res = tree.getResolution();
   std::vector<Eigen::Vector3f> centres;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -393,6 +416,14 @@ AlignmentStep SessionAligner::solve(size_t offset, Context* ctx,
   return step;
 }
 
+bool SessionAligner::passEnded() const {
+  std::set<std::string> now;
+  for (const auto& [rig, key] : rig_sessions_) now.insert(key);
+  for (const auto& [key, c] : sessions_)
+    if (now.count(key) == 0) return true;
+  return false;
+}
+
 bool SessionAligner::settled(const DecodedFrame& frame) const {
   const std::string key = keyOf(frame);
   const auto it = sessions_.find(key);
@@ -413,6 +444,7 @@ AlignmentStep SessionAligner::align(DecodedFrame* frame, const LabelledOcTree& t
   const std::string key = keyOf(*frame);
   SessionCorrection& session = sessions_[key];
   const int64_t seen = ++session.frames;
+  rig_sessions_[frame->rig_id] = key;
   // A new session builds its reference from the map as it is now (within its first frames: a
   // session met later, whose alignment a restart from before version 6 dropped, keeps its
   // correction).

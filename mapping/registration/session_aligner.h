@@ -32,7 +32,10 @@
 // Sessions of several rigs can be aligned at once (rigs interleaving on one bus): each keeps its
 // own reference and points, so one rig's frames neither rebuild another's reference nor thin its
 // points, and each is settled on its own. A rig's new session ends the alignment of its earlier
-// one.
+// one. A session is a later pass only once some pass has ended (a rig's session changed) before
+// it started: a second rig starting while the first pass is still under way has no earlier
+// passes to align to, only the first frames of a concurrent one (aligned to one frame of the
+// room's other end, a pass walked the other way was moved 4 cm).
 //
 // A correction that is implausibly large (beyond max_translation / max_rotation_deg in total) or
 // badly constrained (too few pairs) is not applied. Deterministic: a fixed pixel stride, no
@@ -127,6 +130,8 @@ class SessionAligner {
   struct State {
     std::map<std::string, SessionCorrection> sessions;
     std::vector<Aligning> aligning;  // by key; version 6 (before: at most one)
+    // Per rig, the key of its session now (version 7; before, each rig's next frame sets it).
+    std::map<std::string, std::string> rig_sessions;
   };
   // As a snapshot section (versioned); readState throws std::runtime_error naming what is
   // broken.
@@ -160,6 +165,9 @@ class SessionAligner {
   SessionAlignerParams params_;
   std::map<std::string, SessionCorrection> sessions_;  // by "rig/session"
   std::map<std::string, Context> aligning_;            // by "rig/session": at most one per rig
+  std::map<std::string, std::string> rig_sessions_;    // per rig, the key of its latest frame
+  // Whether some pass has ended: a session in sessions_ that is no rig's session now.
+  bool passEnded() const;
 };
 
 }  // namespace changemon
