@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <map>
 #include <random>
@@ -96,11 +97,21 @@ void rejects(const std::string& broken, const std::string& why) {
   }
 }
 
+// The size of a section's last part, each rig's session (version 7).
+size_t rigSessionsSize(const std::string& section) {
+  std::istringstream is(section, std::ios::binary);
+  size_t size = 4;
+  for (const auto& [rig, key] : SessionAligner::readState(is).rig_sessions)
+    size += 4 + rig.size() + 4 + key.size();
+  return size;
+}
+
 // A section as an older version wrote it, from one of this version with one session being
-// aligned: without each session's solved flag and unsettled frame count (version 5), and with
-// the session being aligned as the only one, without a count or its rig (version 6), under
-// `version`.
-std::string asVersion(const std::string& v6, uint32_t version) {
+// aligned: without each session's solved flag and unsettled frame count (version 5), with the
+// session being aligned as the only one, without a count or its rig (version 6), and without
+// each rig's session (version 7), under `version`.
+// `rigs_size` is the size of its rig sessions part (rigSessionsSize; 0: cut off already).
+std::string asVersion(const std::string& v6, uint32_t version, size_t rigs_size = SIZE_MAX) {
   std::string out = v6.substr(0, 8);
   std::memcpy(&out[0], &version, sizeof version);
   uint32_t count = 0;
@@ -127,7 +138,9 @@ std::string asVersion(const std::string& v6, uint32_t version) {
   at += 4 + key_len;
   std::memcpy(&rig_len, &v6[at], sizeof rig_len);
   at += 4 + rig_len;  // its rig: dropped
-  return out + v6.substr(at);
+  // Each rig's session (version 7), at the end: dropped.
+  if (rigs_size == SIZE_MAX) rigs_size = rigSessionsSize(v6);
+  return out + v6.substr(at, v6.size() - at - rigs_size);
 }
 
 TEST(SessionAligner, CorrectsALaterPassToTheMap) {
@@ -400,6 +413,9 @@ TEST(SessionAligner, AVeryLongPassKeepsAReadableBoundedState) {
   SessionAlignerParams params = LabelledMap::alignerParams(config());
   params.max_session_points = 200;  // a long pass in a few hundred frames
   SessionAligner aligner(params);
+  // It saw the first pass start (over an empty map), so the second is a later pass.
+  DecodedFrame first = frameOf(0, "t0", Eigen::Isometry3d::Identity());
+  aligner.align(&first, LabelledMap(config()).tree());
   for (int i = 0; i < 300; ++i) {
     DecodedFrame f = frameOf(i % 30, "t1", passError());
     aligner.align(&f, map.tree());
@@ -427,19 +443,21 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   std::istringstream whole(bytes, std::ios::binary);
   const size_t kept = SessionAligner::readState(whole).aligning.at(0).session_points.size();
   ASSERT_GT(kept, 0u);
-  // The tail: stride (u32), count (u32), then the points (3 doubles and a u32 match each).
+  // The session being aligned ends with stride (u32), count (u32), then the points (3 doubles
+  // and a u32 match each); each rig's session follows.
   const size_t point_size = 3 * sizeof(double) + 4;
-  const size_t stride_at = bytes.size() - kept * point_size - 8;
+  const size_t end = bytes.size() - rigSessionsSize(bytes);
+  const size_t stride_at = end - kept * point_size - 8;
   std::string zero_stride = bytes;
   std::memset(&zero_stride[stride_at], 0, 4);
   rejects(zero_stride, "session stride 0");
   std::string not_finite = bytes;
   const double nan = std::nan("");
-  std::memcpy(&not_finite[bytes.size() - 4 - sizeof nan], &nan, sizeof nan);
+  std::memcpy(&not_finite[end - 4 - sizeof nan], &nan, sizeof nan);
   rejects(not_finite, "session point not finite");
   std::string bad_match = bytes;
   const uint32_t beyond = 20000000;  // more than any reference holds
-  std::memcpy(&bad_match[bytes.size() - 4], &beyond, sizeof beyond);
+  std::memcpy(&bad_match[end - 4], &beyond, sizeof beyond);
   rejects(bad_match, "session match 20000000 is not one of the");
   rejects(bytes.substr(0, stride_at + 4), "alignment session size");
   std::string too_many = bytes;
@@ -452,7 +470,7 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   std::memcpy(&orphan[0], header, sizeof header);
   rejects(orphan, "alignment session points without a reference");
   // Version 3 (before the session's points were kept): the same bytes without the tail.
-  const std::string v3 = asVersion(bytes.substr(0, stride_at), 3);
+  const std::string v3 = asVersion(bytes.substr(0, stride_at), 3, 0);
   std::istringstream old(v3, std::ios::binary);
   const SessionAligner::State state = SessionAligner::readState(old);
   ASSERT_EQ(state.aligning.size(), 1u);
@@ -461,10 +479,10 @@ TEST(SessionAligner, ABrokenSessionPointsPartIsNamedAndAVersion3SectionStillLoad
   EXPECT_FALSE(state.aligning[0].reference_points.empty());
   EXPECT_EQ(state.aligning[0].key, "rig/t1");
   EXPECT_EQ(state.aligning[0].rig, "");  // not known before version 6
-  std::string v7 = bytes;
-  const uint32_t seven = 7;
-  std::memcpy(&v7[0], &seven, sizeof seven);
-  rejects(v7, "alignment version 7 is not 3 to 6");
+  std::string v8 = bytes;
+  const uint32_t eight = 8;
+  std::memcpy(&v8[0], &eight, sizeof eight);
+  rejects(v8, "alignment version 8 is not 3 to 7");
 }
 
 // A later pass the aligner cannot solve (too few depth points for a solve) stays where the rig
@@ -697,6 +715,67 @@ TEST(SessionAligner, TwoRigsInterleavedAreEachAlignedAsAlone) {
       EXPECT_EQ(rb.settled[i], b.settled[i]) << "cut " << cut << " frame " << i;
     }
   }
+}
+
+// A second rig that starts while the first pass is still under way: the map holds that pass's
+// first frames only, and nothing has ended that it could be a later pass of.
+TEST(SessionAligner, ASessionStartedBeforeAnyPassEndedIsNotAligned) {
+  const auto rigFrame = [](const char* rig, int i, const char* session) {
+    DecodedFrame f = frameOf(
+        i, session, std::string(rig) == "rig" ? Eigen::Isometry3d::Identity() : otherRigError());
+    f.rig_id = rig;
+    return f;
+  };
+  // Rig "rig" maps its first pass; rig-b joins at its 4th frame, rig-c at its 11th, first after
+  // a restart. Their poses are left as their rigs gave them, and count as settled.
+  auto map = std::make_unique<LabelledMap>(config());
+  for (int i = 0; i < 30; ++i) {
+    if (i == 10) map = restoreLabelledMap(config(), labelledMapSnapshot(*map, StateMeta{}));
+    std::vector<DecodedFrame> frames;
+    if (i >= 10) frames.push_back(rigFrame("rig-c", i + 11, "c0"));
+    frames.push_back(rigFrame("rig", i, "t0"));
+    if (i >= 3) frames.push_back(rigFrame("rig-b", i + 7, "b0"));
+    for (DecodedFrame& f : frames) {
+      const Eigen::Isometry3d given = f.world_T_camera;
+      EXPECT_FALSE(map->alignToMap(&f).aligned) << f.rig_id << " frame " << i;
+      EXPECT_TRUE(f.world_T_camera.isApprox(given, 1e-15)) << f.rig_id << " frame " << i;
+      EXPECT_TRUE(map->aligner().settled(f)) << f.rig_id << " frame " << i;
+      map->integrate(f);
+    }
+  }
+  // Once "rig" has ended its pass, rig-b's next session is a later pass: corrected to the map.
+  for (int i = 0; i < 2; ++i) {
+    DecodedFrame f = rigFrame("rig", i, "t1");
+    map->alignToMap(&f);
+    map->integrate(f);
+  }
+  bool aligned = false;
+  for (int i = 0; i < 20; ++i) {
+    DecodedFrame f = rigFrame("rig-b", i + 7, "b1");
+    aligned = map->alignToMap(&f).aligned || aligned;
+    map->integrate(f);
+  }
+  EXPECT_TRUE(aligned);
+  const Eigen::Isometry3d residual =
+      map->aligner().correction("rig-b", "b1") * otherRigError();  // its error, corrected
+  EXPECT_LT(residual.translation().norm(), 0.005);
+  // Each rig's session is in the section; one naming an unknown session, or a rig listed twice,
+  // is refused by name.
+  std::ostringstream os(std::ios::binary);
+  map->aligner().writeTo(os);
+  const std::string bytes = os.str();
+  std::istringstream is(bytes, std::ios::binary);
+  const auto rigs = SessionAligner::readState(is).rig_sessions;
+  EXPECT_EQ(rigs, (std::map<std::string, std::string>{
+                      {"rig", "rig/t1"}, {"rig-b", "rig-b/b1"}, {"rig-c", "rig-c/c0"}}));
+  const size_t tail = bytes.rfind(std::string("\x05\0\0\0rig-c", 9));
+  ASSERT_NE(tail, std::string::npos);
+  std::string unknown = bytes;
+  unknown.replace(tail + 9 + 4, 8, "rig-c/c9");
+  rejects(unknown, "alignment rig 'rig-c': unknown session 'rig-c/c9'");
+  std::string twice = bytes;
+  twice.replace(tail, 9, std::string("\x05\0\0\0rig-b", 9));
+  rejects(twice, "alignment rig 'rig-b': listed twice");
 }
 
 TEST(SessionAligner, ABrokenProgressSectionIsRejectedByName) {

@@ -209,8 +209,7 @@ TEST(ViewHistory, AVersion3HistorysLastKeyframeGoesToTheFirstRigAndBadRigsAreNam
       << rejection(many);
   std::string twice = bytes.substr(0, count_at) + std::string("\2\0\0\0", 4) +
                       bytes.substr(count_at + 4, entry) + bytes.substr(count_at + 4);
-  EXPECT_NE(rejection(twice).find("rig 'a': listed twice"), std::string::npos)
-      << rejection(twice);
+  EXPECT_NE(rejection(twice).find("rig 'a': listed twice"), std::string::npos) << rejection(twice);
 }
 
 TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {

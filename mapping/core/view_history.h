@@ -23,10 +23,11 @@
 // Keyframes are taken when the camera moved or turned enough since the rig's last one, or every
 // N of the rig's frames, or when the rig's session changes: each rig on the bus is compared with
 // its own last keyframe (two rigs interleaved would otherwise differ in session and pose at
-// every frame, and every frame would be a keyframe, crowding out the older sessions' views). When full, a keyframe is evicted from the most crowded
-// place-and-direction bucket, from the session with most keyframes there, where it leaves the
-// smallest gap in time, so the history keeps its spatial spread and older sessions (what ADDED
-// needs: "earlier observations saw this space empty").
+// every frame, and every frame would be a keyframe, crowding out the older sessions' views). When
+// full, a keyframe is evicted from the most crowded place-and-direction bucket, from the session
+// with most keyframes there, where it leaves the smallest gap in time, so the history keeps its
+// spatial spread and older sessions (what ADDED needs: "earlier observations saw this space
+// empty").
 
 #include <Eigen/Geometry>
 #include <cstdint>
