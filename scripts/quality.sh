@@ -10,6 +10,9 @@
 #                                               default scenes: same rooms and changes) and
 #                                               OUT/multi (6 passes of each preset, seed 901:
 #                                               a room re-scanned, each pass its own changes)
+#                                               and OUT/two (the default scenes with a second
+#                                               rig at once, walking each pass backwards:
+#                                               scripts/two_rigs.py)
 #   scripts/quality.sh map SET [--set K=V ...]  `changemon map --ground-truth --json` per scene,
 #                                               pooled over objects and instances
 #   scripts/quality.sh detect SET [--set K=V ...]
@@ -30,7 +33,7 @@ cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
 if [ "$cmd" = map ] || [ "$cmd" = detect ] || [ "$cmd" = total ]; then
@@ -72,8 +75,15 @@ case "$cmd" in
       "$cm" sim --preset "$preset" --seed 901 --sessions 6 --frames-per-session 150 \
         --out "$target/multi/$preset-6pass901" >/dev/null
     done
-    echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2, $target/clean" \
-      "and $target/multi"
+    # Two rigs at once: each default scene with a second rig walking its passes backwards.
+    for s in "$target"/bench/*-default; do
+      mkdir -p "$target/two/$(basename "$s")"
+      ln -sfn "../../bench/$(basename "$s")/ground_truth.json" "$target/two/$(basename "$s")/"
+      python3 "$here/scripts/two_rigs.py" "$s/scan.lcmlog" \
+        "$target/two/$(basename "$s")/scan.lcmlog" >/dev/null
+    done
+    echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2, $target/clean," \
+      "$target/multi and $target/two"
     ;;
   map)
     rm -f "$work"/*.map.json  # a reused WORK must not pool another set's scenes
