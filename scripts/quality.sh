@@ -7,11 +7,13 @@
 #                                               scenes), OUT/val and OUT/val2 (10 validation scenes
 #                                               each: other seeds, 2 per preset, 150 frames per
 #                                               pass), OUT/clean (noise-free twins of the 5
-#                                               default scenes: same rooms and changes) and
+#                                               default scenes: same rooms and changes),
 #                                               OUT/multi (6 passes of each preset, seed 901:
-#                                               a room re-scanned, each pass its own changes)
-#                                               and OUT/two (the default scenes with a second
-#                                               rig at once, walking each pass backwards:
+#                                               a room re-scanned, each pass its own changes),
+#                                               OUT/dense (the default scenes' seeds, 300 frames
+#                                               a pass: the same routes sampled twice as
+#                                               densely) and OUT/two (the default scenes with a
+#                                               second rig at once, walking each pass backwards:
 #                                               scripts/two_rigs.py)
 #   scripts/quality.sh map SET [--set K=V ...]  `changemon map --ground-truth --json` per scene,
 #                                               pooled over objects and instances
@@ -33,7 +35,7 @@ cm="${CHANGEMON:-$here/build/daemon/changemon}"
 [ -x "$cm" ] || { echo "quality: no binary at $cm (build first, or set CHANGEMON)" >&2; exit 1; }
 command -v jq >/dev/null || { echo "quality: needs jq (apt-get install -y jq)" >&2; exit 1; }
 cmd="${1:-}"
-[ $# -ge 2 ] || { sed -n '2,29p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+[ $# -ge 2 ] || { sed -n '2,31p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 target="$2"
 shift 2
 if [ "$cmd" = map ] || [ "$cmd" = detect ] || [ "$cmd" = total ]; then
@@ -75,6 +77,13 @@ case "$cmd" in
       "$cm" sim --preset "$preset" --seed 901 --sessions 6 --frames-per-session 150 \
         --out "$target/multi/$preset-6pass901" >/dev/null
     done
+    # The default scenes' seeds with each pass's route sampled twice as densely (300 frames).
+    for s in "$target"/bench/*-default; do
+      preset="$(jq -r .preset "$s/ground_truth.json")"
+      seed="$(jq -r .seed "$s/ground_truth.json")"
+      "$cm" sim --preset "$preset" --seed "$seed" --frames-per-session 300 \
+        --out "$target/dense/$preset-dense$seed" >/dev/null
+    done
     # Two rigs at once: each default scene with a second rig walking its passes backwards.
     for s in "$target"/bench/*-default; do
       mkdir -p "$target/two/$(basename "$s")"
@@ -83,7 +92,7 @@ case "$cmd" in
         "$target/two/$(basename "$s")/scan.lcmlog" >/dev/null
     done
     echo "quality: wrote $target/bench, $target/default, $target/val, $target/val2, $target/clean," \
-      "$target/multi and $target/two"
+      "$target/multi, $target/dense and $target/two"
     ;;
   map)
     rm -f "$work"/*.map.json  # a reused WORK must not pool another set's scenes
