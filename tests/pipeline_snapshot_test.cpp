@@ -2,7 +2,8 @@
 // snapshot taken mid-scan (through the StateStore file encoding) decides the rest of the scan
 // exactly as the uninterrupted one; a snapshot without the "detection" section (written before
 // it existed) still loads; a broken section is rejected by name, and so is a visibility-detector
-// state with a negative RETURNED count, and the k-NN detector decides alike after a restore.
+// state with a negative RETURNED count, and the k-NN detector decides alike after a restore, as
+// do both detectors with two rigs on the bus.
 
 #include <gtest/gtest.h>
 
@@ -30,19 +31,33 @@ class PipelineSnapshotTest : public test::LabScenePipelineTest {
   }
 
   void expectRestoredDecidesAlike(const std::vector<size_t>& cuts);
+  void expectRestoredDecidesAlike(const std::vector<RawFrame>& frames,
+                                  const std::vector<size_t>& cuts);
 
   MappingConfig mapping_;
   DetectionConfig detection_;
 };
 
-// Restores from a snapshot taken after frame `cut` and checks that the rest of the scan is decided
-// as in the uninterrupted run.
+// Events of frames [begin, end) of `frames`.
+void runFrames(ChangePipeline& p, const std::vector<RawFrame>& frames, size_t begin, size_t end,
+               std::vector<std::string>* out) {
+  for (size_t i = begin; i < end; ++i)
+    for (const ChangeEvent& e : p.process(frames[i]).events) out->push_back(eventToJsonLine(e));
+}
+
 void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<size_t>& cuts) {
   ASSERT_EQ(frames_->size(), 180u);
+  expectRestoredDecidesAlike(*frames_, cuts);
+}
+
+// Restores from a snapshot taken after frame `cut` and checks that the rest of the scan is decided
+// as in the uninterrupted run.
+void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<RawFrame>& frames,
+                                                      const std::vector<size_t>& cuts) {
   std::vector<std::string> reference;
   {
     ChangePipeline p(mapping_, detection_);
-    run(p, 0, frames_->size(), &reference);
+    runFrames(p, frames, 0, frames.size(), &reference);
     finish(p, &reference);
   }
   ASSERT_GE(reference.size(), 5u) << "the scene must give events for this test to mean much";
@@ -52,7 +67,7 @@ void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<size_t>&
     StateSnapshot saved;
     {
       ChangePipeline p(mapping_, detection_);
-      run(p, 0, cut, &got);
+      runFrames(p, frames, 0, cut, &got);
       saved = roundTrip(p.snapshot(StateMeta{}));
     }
     ASSERT_TRUE(saved.sections.count("detection")) << "cut " << cut;
@@ -61,7 +76,7 @@ void PipelineSnapshotTest::expectRestoredDecidesAlike(const std::vector<size_t>&
     EXPECT_EQ(restored.snapshot(StateMeta{}).sections.at("detection"),
               saved.sections.at("detection"))
         << "cut " << cut;
-    run(restored, cut, frames_->size(), &got);
+    runFrames(restored, frames, cut, frames.size(), &got);
     finish(restored, &got);
     EXPECT_EQ(got, reference) << "restored at frame " << cut;
     if (got != reference) {  // where the runs part, for whoever has to find out why
@@ -254,6 +269,53 @@ TEST_F(PipelineSnapshotTest, KnnRestoredMidScanDecidesLikeTheUninterruptedRun) {
   // In the first pass while it is the alignment reference, late in it, at the session change,
   // while the second pass is aligned, between and right after the k-NN decisions.
   expectRestoredDecidesAlike({5, 15, 70, 90, 95, 105, 115, 130, 150, 175});
+}
+
+// Two rigs re-scanning the room at once (as scripts/two_rigs.py makes them): the scene's rig
+// and "rig-2", which walks every pass backwards, its frames between the first rig's. Every part
+// of the state that is per rig (the aligner's sessions, the view history's keyframe decisions,
+// the map's and the detectors' passes) survives a restart: restored in either first pass, at
+// the session changes of both rigs and while both second passes are aligned, the pipeline
+// decides the rest as the uninterrupted run, for both detectors.
+std::vector<RawFrame> twoRigs(const std::vector<RawFrame>& frames) {
+  std::vector<RawFrame> out;
+  for (size_t begin = 0; begin < frames.size();) {
+    size_t end = begin;
+    while (end < frames.size() && frames[end].session_id == frames[begin].session_id) ++end;
+    for (size_t i = begin; i < end; ++i) {
+      out.push_back(frames[i]);
+      RawFrame other = frames[begin + end - 1 - i];
+      other.rig_id = "rig-2";
+      other.utime = frames[i].utime;
+      other.seq = frames[i].seq;
+      out.push_back(std::move(other));
+    }
+    begin = end;
+  }
+  return out;
+}
+
+TEST_F(PipelineSnapshotTest, TwoRigsRestoredMidScanDecideLikeTheUninterruptedRun) {
+  const std::vector<RawFrame> frames = twoRigs(*frames_);
+  ASSERT_EQ(frames.size(), 360u);
+  // The second rig's passes both decide something.
+  std::vector<std::string> events;
+  {
+    ChangePipeline p(mapping_, detection_);
+    runFrames(p, frames, 0, frames.size(), &events);
+    finish(p, &events);
+  }
+  std::set<std::string> rigs;
+  for (const std::string& e : events)
+    for (const char* rig : {"\"rig_id\":\"rig-2\"", "\"rig_id\":\"sim\""})
+      if (e.find(rig) != std::string::npos) rigs.insert(rig);
+  EXPECT_EQ(rigs.size(), 2u) << "both rigs' frames decide";
+  // The first passes, between the two rigs' session changes (frames 180 and 181), while both
+  // second passes are aligned (their first 20 frames: up to frame 221), and after.
+  expectRestoredDecidesAlike(frames, {30, 181, 205, 300});
+  detection_.detector = "knn";
+  detection_.knn_every_frames = 20;
+  expectRestoredDecidesAlike(frames, {181, 250});
 }
 
 }  // namespace
