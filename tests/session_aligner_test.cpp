@@ -776,6 +776,14 @@ TEST(SessionAligner, ASessionStartedBeforeAnyPassEndedIsNotAligned) {
   std::string twice = bytes;
   twice.replace(tail, 9, std::string("\x05\0\0\0rig-b", 9));
   rejects(twice, "alignment rig 'rig-b': listed twice");
+  // A version 6 section (the same without each rig's session) loads without them.
+  std::string v6 = bytes.substr(0, bytes.size() - rigSessionsSize(bytes));
+  const uint32_t six = 6;
+  std::memcpy(&v6[0], &six, sizeof six);
+  std::istringstream old(v6, std::ios::binary);
+  const SessionAligner::State state = SessionAligner::readState(old);
+  EXPECT_TRUE(state.rig_sessions.empty());
+  EXPECT_EQ(state.sessions.size(), 5u);
 }
 
 TEST(SessionAligner, ABrokenProgressSectionIsRejectedByName) {
