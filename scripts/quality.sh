@@ -85,6 +85,8 @@ case "$cmd" in
         --out "$target/dense/$preset-dense$seed" >/dev/null
     done
     # Two rigs at once: each default scene with a second rig walking its passes backwards.
+    command -v python3 >/dev/null ||
+      { echo "quality: OUT/two needs python3 (apt-get install -y python3)" >&2; exit 1; }
     for s in "$target"/bench/*-default; do
       mkdir -p "$target/two/$(basename "$s")"
       ln -sfn "../../bench/$(basename "$s")/ground_truth.json" "$target/two/$(basename "$s")/"

@@ -776,6 +776,10 @@ TEST(SessionAligner, ASessionStartedBeforeAnyPassEndedIsNotAligned) {
   std::string twice = bytes;
   twice.replace(tail, 9, std::string("\x05\0\0\0rig-b", 9));
   rejects(twice, "alignment rig 'rig-b': listed twice");
+  std::string many = bytes;
+  const uint32_t lots = 5000;
+  std::memcpy(&many[bytes.size() - rigSessionsSize(bytes)], &lots, sizeof lots);
+  rejects(many, "alignment rig count: implausible 5000");
   // A version 6 section (the same without each rig's session) loads without them.
   std::string v6 = bytes.substr(0, bytes.size() - rigSessionsSize(bytes));
   const uint32_t six = 6;

@@ -186,7 +186,7 @@ TEST(ViewHistory, AVersion3HistorysLastKeyframeGoesToTheFirstRigAndBadRigsAreNam
   EXPECT_EQ(before + keyframesTaken(resaved, rest), expected);
   EXPECT_EQ(old.size(), whole.size());
 
-  // Bad rig tables are named: an implausible count, a rig listed twice.
+  // Bad rig tables are named: an implausible count, a rig listed twice, a bad unnamed flag.
   ViewHistory two;
   two.observe(rigFrame("a", "a1", 1, 0.0));
   std::stringstream ss;
@@ -210,6 +210,11 @@ TEST(ViewHistory, AVersion3HistorysLastKeyframeGoesToTheFirstRigAndBadRigsAreNam
   std::string twice = bytes.substr(0, count_at) + std::string("\2\0\0\0", 4) +
                       bytes.substr(count_at + 4, entry) + bytes.substr(count_at + 4);
   EXPECT_NE(rejection(twice).find("rig 'a': listed twice"), std::string::npos) << rejection(twice);
+  // The flag of a version 3 history's last keyframe that no rig took is 0 or 1.
+  std::string flag = bytes;
+  ASSERT_EQ(flag.back(), 0);
+  flag.back() = 2;
+  EXPECT_NE(rejection(flag).find("unnamed rig: bad flag"), std::string::npos) << rejection(flag);
 }
 
 TEST(ViewHistory, EvictionKeepsOtherPlacesAndOlderSessions) {

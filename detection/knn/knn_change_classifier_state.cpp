@@ -129,16 +129,9 @@ std::vector<int32_t> getClasses(std::istream& is, const std::string& what, size_
   return c;
 }
 
-// A count checked against a bound, so a corrupt one is an error and not an allocation.
-uint64_t getCount(std::istream& is, const char* what, uint64_t max) {
-  const auto n = binio::get<uint64_t>(is, what);
-  if (n > max) throw std::runtime_error(std::string(what) + ": implausible " + std::to_string(n));
-  return n;
-}
-
 // The class names, ids 0..n-1 in order; returns n.
 uint64_t getClassTable(std::istream& is, std::unordered_map<std::string, int32_t>* ids) {
-  const uint64_t classes = getCount(is, "knn class count", kMaxClasses);
+  const uint64_t classes = binio::getCount(is, "knn class count", kMaxClasses);
   for (uint64_t i = 0; i < classes; ++i) {
     std::string name = binio::getString(is, "knn class name", 4096);
     if (name.empty() || !ids->emplace(name, static_cast<int32_t>(i)).second)
@@ -257,7 +250,7 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
   }
   const uint64_t classes = getClassTable(is, &r.class_ids_);
 
-  const uint64_t rigs = getCount(is, "knn pass count", kMaxRigs);
+  const uint64_t rigs = binio::getCount(is, "knn pass count", kMaxRigs);
   for (uint64_t i = 0; i < rigs; ++i) {
     std::string rig = binio::getString(is, "knn pass rig", 4096);
     const std::string what = "knn pass of rig '" + rig + "'";
@@ -273,7 +266,7 @@ void KnnChangeClassifier::readStateFrom(std::istream& is) {
       throw std::runtime_error(what + ": listed twice");
   }
 
-  const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
+  const uint64_t n = binio::getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
     std::string what;
     Instance inst = readInstanceHead(is, &what);
@@ -316,7 +309,7 @@ void KnnChangeClassifier::readVersion1(std::istream& is) {
 
   const uint64_t classes = getClassTable(is, &class_ids_);
 
-  const uint64_t n = getCount(is, "knn instance count", kMaxInstances);
+  const uint64_t n = binio::getCount(is, "knn instance count", kMaxInstances);
   for (uint64_t i = 0; i < n; ++i) {
     std::string what;
     Instance inst = readInstanceHead(is, &what);

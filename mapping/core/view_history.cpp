@@ -252,7 +252,6 @@ size_t ViewHistory::bytes() const {
 namespace {
 constexpr char kTag[4] = {'C', 'M', 'V', 'H'};
 constexpr uint32_t kMaxRigs = 4096;
-
 }  // namespace
 
 // Pose, session and frames since, as every version wrote them.
@@ -374,9 +373,7 @@ ViewHistory ViewHistory::readFrom(std::istream& is, ViewHistoryParams params) {
   }
   if (version >= 4) {
     h.evictions_ = binio::get<int64_t>(is, "evictions");
-    const uint32_t n_rigs = binio::get<uint32_t>(is, "view history rig count");
-    if (n_rigs > kMaxRigs)
-      throw std::runtime_error("view history rig count: implausible " + std::to_string(n_rigs));
+    const uint32_t n_rigs = binio::getCount(is, "view history rig count", kMaxRigs);
     for (uint32_t i = 0; i < n_rigs; ++i) {
       std::string rig = binio::getString(is, "view history rig", 4096);
       if (!h.rigs_.emplace(rig, getRigLast(is)).second)

@@ -32,6 +32,15 @@ T get(std::istream& is, const char* what) {
   return v;
 }
 
+// A count checked against a bound, so a corrupt one is an error naming it, not an allocation.
+template <class T>
+T getCount(std::istream& is, const char* what, T max) {
+  static_assert(std::is_unsigned<T>::value, "getCount() reads an unsigned count");
+  const T n = get<T>(is, what);
+  if (n > max) throw std::runtime_error(std::string(what) + ": implausible " + std::to_string(n));
+  return n;
+}
+
 inline void putString(std::ostream& os, const std::string& s) {
   put<uint32_t>(os, static_cast<uint32_t>(s.size()));
   os.write(s.data(), static_cast<std::streamsize>(s.size()));

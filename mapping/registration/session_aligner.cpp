@@ -234,9 +234,7 @@ SessionAligner::State SessionAligner::readState(std::istream& is) {
     if (!al.key.empty()) state.aligning.push_back(std::move(al));
   }
   if (version >= 7) {
-    const uint32_t rigs = binio::get<uint32_t>(is, "alignment rig count");
-    if (rigs > kMaxAligning)
-      throw std::runtime_error("alignment rig count: implausible " + std::to_string(rigs));
+    const uint32_t rigs = binio::getCount(is, "alignment rig count", kMaxAligning);
     for (uint32_t r = 0; r < rigs; ++r) {
       std::string rig = binio::getString(is, "alignment rig", 4096);
       std::string key = binio::getString(is, "alignment rig session", 4096);

@@ -161,13 +161,13 @@ class SessionAligner {
   // solve_points of them (every k-th, from `offset` modulo k) are matched again, the others keep
   // their last match.
   AlignmentStep solve(size_t offset, Context* ctx, Eigen::Isometry3d* correction) const;
+  // Whether some pass has ended: a session in sessions_ that is no rig's session now.
+  bool passEnded() const;
 
   SessionAlignerParams params_;
   std::map<std::string, SessionCorrection> sessions_;  // by "rig/session"
   std::map<std::string, Context> aligning_;            // by "rig/session": at most one per rig
   std::map<std::string, std::string> rig_sessions_;    // per rig, the key of its latest frame
-  // Whether some pass has ended: a session in sessions_ that is no rig's session now.
-  bool passEnded() const;
 };
 
 }  // namespace changemon
