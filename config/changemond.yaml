@@ -100,6 +100,13 @@ mapping:
   # second instance when seen from another side is too small a share of the chair's segment to
   # bridge by voxels (0: off) (0 .. 1)
   association_view_bridge_share: 0.8
+  # a segment whose claim by voxels is on a confirmed instance sits the frame out (no instance, no
+  # label votes) when another confirmed instance, cannot-linked with the claimed one, holds at least
+  # this many times the claimed one's share of the segment's sampled voxels (and
+  # association_min_overlap): the frame cannot tell which of two objects known to be distinct the
+  # mask shows (a book whose neighbour's instance took part of it), and a wrong join relabels the
+  # other's voxels, so the next frame leans further the same way (0: off) (0 .. 1)
+  association_ambiguous_ratio: 0.7
   # share of a tentative instance's voxels with a voxel of one same-class instance in their
   # 26-neighbourhood for the two to be united after the frame that saw it, unless cannot-linked
   # (seen apart in some frame): the fragment an unmatched mask started on a part of a known object

@@ -12,6 +12,7 @@ namespace {
 
 using test::Box;
 using test::lookAt;
+using test::oneSegmentFor;
 using test::renderBoxes;
 using test::rootsOfCategory;
 using test::tableBox;
@@ -30,19 +31,6 @@ Eigen::Isometry3d edgeOnView(int i) {
 
 DecodedFrame frameOf(const std::vector<Box>& boxes, int i) {
   return renderBoxes(boxes, edgeOnView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
-}
-
-// Every book pixel in one segment: the mask of the whole book except what a box left unlabelled.
-DecodedFrame oneBookSegment(DecodedFrame f) {
-  int16_t first = -1;
-  for (size_t s = 0; s < f.segments.size(); ++s)
-    if (f.segments[s].category == "book") {
-      first = int16_t(s);
-      break;
-    }
-  for (int16_t& s : f.segment_index)
-    if (s >= 0 && f.segments[size_t(s)].category == "book") s = first;
-  return f;
 }
 
 // Instances confirm at their third frame (and no point count), so the fragment a frame starts
@@ -82,7 +70,7 @@ IntegrationResult seeUpperRowsWithBottomFrom(LabelledMap* map, double edge, int 
   bottom_left.labelled = false;
   bottom_right.min.y() = edge;
   return map->integrate(
-      oneBookSegment(frameOf({tableBox(), bottom_left, bottom_right, kUpperRows}, i)));
+      oneSegmentFor(frameOf({tableBox(), bottom_left, bottom_right, kUpperRows}, i), "book"));
 }
 
 // The book instances of a fresh map with config `c` after knowBottomRow and then
@@ -168,8 +156,8 @@ TEST(FragmentUnion, AnInstanceOfAnotherClassBesideItIsNotItsObject) {
   Box keyboard_left = keyboard, bled_over = kBottomRow;
   keyboard_left.max.y() = bled_over.min.y() = -0.03;
   keyboard_left.labelled = false;
-  const IntegrationResult r = map.integrate(oneBookSegment(
-      frameOf({tableBox(), keyboard_left, bled_over, kUpperRows, other_keyboard}, 3)));
+  const IntegrationResult r = map.integrate(oneSegmentFor(
+      frameOf({tableBox(), keyboard_left, bled_over, kUpperRows, other_keyboard}, 3), "book"));
   EXPECT_EQ(r.merges, 0);
   EXPECT_EQ(rootsOfCategory(map.registry(), "book").size(), 1u);
   EXPECT_EQ(rootsOfCategory(map.registry(), "keyboard").size(), 2u);

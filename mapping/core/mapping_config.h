@@ -46,6 +46,9 @@ struct MappingConfig {
   double association_fallback_overlap = 0.8;   // ... beside it, when nothing matches on the ray
   double association_rendered_share = 0.8;     // of an instance's view in a segment, to join it
   double association_view_bridge_share = 0.8;  // ... of two instances' views, to unite them
+  // A segment's claim on a confirmed instance sits the frame out when a confirmed instance it
+  // can never join holds this many times as many of its voxels (0: off; segment_association.cpp)
+  double association_ambiguous_ratio = 0.7;
   // A tentative instance next to one it was never seen apart from (step 6) joins it with ...
   double association_fragment_touch_share = 0.3;  // ... this share of its voxels beside it
   double association_fragment_view_share = 0.5;   // ... and this share of its view in the segment
@@ -182,6 +185,15 @@ struct MappingConfig {
             "the two to be united, unless cannot-linked or one is claimed by a segment of its "
             "own: the part of a chair that got a second instance when seen from another side is "
             "too small a share of the chair's segment to bridge by voxels (0: off)",
+            "", 0.0, 1.0);
+    v.field("association_ambiguous_ratio", association_ambiguous_ratio,
+            "a segment whose claim by voxels is on a confirmed instance sits the frame out (no "
+            "instance, no label votes) when another confirmed instance, cannot-linked with the "
+            "claimed one, holds at least this many times the claimed one's share of the "
+            "segment's sampled voxels (and association_min_overlap): the frame cannot tell "
+            "which of two objects known to be distinct the mask shows (a book whose neighbour's "
+            "instance took part of it), and a wrong join relabels the other's voxels, so the "
+            "next frame leans further the same way (0: off)",
             "", 0.0, 1.0);
     v.field("association_fragment_touch_share", association_fragment_touch_share,
             "share of a tentative instance's voxels with a voxel of one same-class instance in "

@@ -206,15 +206,17 @@ class LabelledMap {
     std::vector<AssociationVote> votes;  // largest overlap first
     std::vector<uint32_t> claimed;       // instances a segment of this frame took
     std::vector<uint8_t> fragment;       // per segment: joined as a piece of a split mask
+    std::vector<uint8_t> abstain;        // per segment: ambiguous, sits this frame out
     bool isClaimed(uint32_t root) const;
   };
   void associate(const DecodedFrame& frame, IntegrationResult* result);
   void selectSegments(const DecodedFrame& frame, AssociationRound* round);
   void voteAlongRays(const DecodedFrame& frame, AssociationRound* round);  // step 1
   void renderInstancesInView(const DecodedFrame& frame, const AssociationRound& round);
-  void claimByVoxels(AssociationRound* round);    // steps 2 and 2b
-  void claimByView(AssociationRound* round);      // step 2c
-  void joinSplitPieces(AssociationRound* round);  // step 3
+  void claimByVoxels(AssociationRound* round);     // steps 2 and 2b
+  void abstainAmbiguous(AssociationRound* round);  // step 2x
+  void claimByView(AssociationRound* round);       // step 2c
+  void joinSplitPieces(AssociationRound* round);   // step 3
   void uniteBridged(const DecodedFrame& frame, AssociationRound* round,
                     IntegrationResult* result);  // step 4
   void uniteByView(const DecodedFrame& frame, AssociationRound* round,

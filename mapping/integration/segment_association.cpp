@@ -26,6 +26,7 @@ void LabelledMap::associate(const DecodedFrame& frame, IntegrationResult* result
     return;
   }
   claimByVoxels(&round);
+  abstainAmbiguous(&round);
   claimByView(&round);
   joinSplitPieces(&round);
   uniteBridged(frame, &round, result);
@@ -237,6 +238,43 @@ void LabelledMap::claimByVoxels(AssociationRound* round) {
   }
 }
 
+// 2x (after 2 and 2b, before 2c). An ambiguous claim sits the frame out: the segment's voxels
+// lie on two confirmed instances known to be distinct objects (cannot-linked), the other holding
+// association_ambiguous_ratio or more of the claimed one's share (a book whose neighbour's
+// instance took part of it earlier, a mask bled over the seam). The frame cannot tell which
+// object the mask shows, and a wrong join is not a one-frame error: its votes relabel the
+// other's voxels, so the next frame's shares lean further the same way (a denser pass, with
+// more such frames, over-merged more). Sitting out costs one frame of evidence: the segment
+// neither joins, nor starts an instance, nor votes on any voxel's label. Votes under
+// association_min_overlap are not listed, so a strip of a neighbour never makes a claim
+// ambiguous.
+void LabelledMap::abstainAmbiguous(AssociationRound* round) {
+  round->abstain.assign(segment_instance_.size(), 0);
+  const double ratio = config_.association_ambiguous_ratio;
+  if (ratio <= 0) return;
+  for (uint32_t s : round->order) {
+    const uint32_t mine = segment_instance_[s];
+    if (mine == 0) continue;
+    const uint32_t mine_root = registry_.find(mine);
+    const InstanceRecord* claimed = registry_.instance(mine_root);
+    if (!claimed || !claimed->confirmed()) continue;
+    double my_share = 0;
+    for (const AssociationVote& v : round->votes)
+      if (v.segment == s && v.root == mine) my_share = v.share;
+    for (const AssociationVote& v : round->votes) {
+      if (v.segment != s || v.root == mine || v.hits < 3 || v.share < ratio * my_share) continue;
+      const uint32_t other = registry_.find(v.root);
+      const InstanceRecord* rival = registry_.instance(other);
+      if (other == mine_root || !rival || !rival->confirmed() ||
+          !registry_.cannotLink(mine_root, other))
+        continue;
+      round->abstain[s] = 1;
+      segment_instance_[s] = 0;
+      break;
+    }
+  }
+}
+
 // 2c. Rendered overlap: a segment still without a match whose pixels hold most of an
 // unclaimed instance's visible surface in this frame is that instance, even when its sparse
 // samples missed the instance's voxels.
@@ -245,7 +283,7 @@ void LabelledMap::claimByView(AssociationRound* round) {
   std::vector<uint8_t> unmatched(n_seg, 0);
   bool any_unmatched = false;
   for (uint32_t s : round->order) {
-    if (segment_instance_[s] != 0) continue;
+    if (segment_instance_[s] != 0 || round->abstain[s]) continue;
     unmatched[s] = 1;
     any_unmatched = true;
   }
@@ -288,8 +326,8 @@ void LabelledMap::claimByView(AssociationRound* round) {
 void LabelledMap::joinSplitPieces(AssociationRound* round) {
   round->fragment.assign(segment_instance_.size(), 0);
   for (const AssociationVote& v : round->votes) {
-    if (segment_instance_[v.segment] != 0 || v.share < config_.association_fragment_overlap ||
-        v.hits < 3)
+    if (segment_instance_[v.segment] != 0 || round->abstain[v.segment] ||
+        v.share < config_.association_fragment_overlap || v.hits < 3)
       continue;
     segment_instance_[v.segment] = v.root;
     round->fragment[v.segment] = 1;
@@ -358,6 +396,10 @@ void LabelledMap::createAndCannotLink(const DecodedFrame& frame, const Associati
                                       IntegrationResult* result) {
   std::vector<uint32_t> frame_roots;
   for (uint32_t s : round.order) {
+    if (!round.abstain.empty() && round.abstain[s]) {
+      segment_class_[s] = 0;  // no label vote either
+      continue;
+    }
     if (segment_instance_[s] == 0) {
       segment_instance_[s] =
           registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);

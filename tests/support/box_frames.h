@@ -141,4 +141,20 @@ inline DecodedFrame frontFrame(const std::vector<Box>& boxes, int i) {
   return renderBoxes(boxes, frontView(i), i, 1000 * i, "t0", 128, 96, 106.0, 100 * i + 1);
 }
 
+// The index of the frame's first segment of `category`, -1 if none.
+inline int firstSegmentOf(const DecodedFrame& f, const std::string& category) {
+  for (size_t s = 0; s < f.segments.size(); ++s)
+    if (f.segments[s].category == category) return int(s);
+  return -1;
+}
+
+// The frame with every pixel of `category` in that category's first segment (the others keep no
+// pixel): one mask over objects the segmenter should have told apart.
+inline DecodedFrame oneSegmentFor(DecodedFrame f, const std::string& category) {
+  const int first = firstSegmentOf(f, category);
+  for (int16_t& s : f.segment_index)
+    if (s >= 0 && f.segments[size_t(s)].category == category) s = int16_t(first);
+  return f;
+}
+
 }  // namespace changemon::test
