@@ -26,7 +26,7 @@ AssociationOracle namesBySide(double split_y) {
 
 int64_t total(const AssociationAudit& a) {
   return a.unnamed + a.joined_own + a.joined_other_own_in_view + a.joined_other_none_in_view +
-         a.new_none_in_view + a.new_own_taken_by_same + a.new_own_taken_by_other +
+         a.sat_out + a.new_none_in_view + a.new_own_taken_by_same + a.new_own_taken_by_other +
          a.new_own_vetoed + a.new_own_unmatched;
 }
 
@@ -69,6 +69,25 @@ TEST(AssociationAudit, TwoBooksFirstSeenAsOneMaskPutTheSmallerOnTheLargersInstan
   EXPECT_EQ(a.joined_own, 3);
   EXPECT_EQ(a.joined_other_none_in_view, 1);
   EXPECT_EQ(total(a), 5);
+}
+
+TEST(AssociationAudit, AMaskOverTwoKnownBooksSatTheFrameOut) {
+  // Two touching books, seen apart (two instances, cannot-linked), then one mask over both: its
+  // claim on either is ambiguous (segment_association.cpp, step 2x), so it neither joined nor
+  // started an instance.
+  const Box left{Eigen::Vector3d(0, -0.12, 0.7), Eigen::Vector3d(0.15, 0.0, 0.92), "book"};
+  const Box right{Eigen::Vector3d(0, 0.0, 0.7), Eigen::Vector3d(0.15, 0.12, 0.92), "book"};
+  LabelledMap map(everyPixelConfig());
+  map.setAssociationAudit(namesBySide(0.0));
+  for (int i = 0; i < 3; ++i) map.integrate(frontFrame({tableBox(), left, right}, i));
+  const IntegrationResult r =
+      map.integrate(test::oneSegmentFor(frontFrame({tableBox(), left, right}, 3), "book"));
+  EXPECT_EQ(r.new_instances, 0);
+  const AssociationAudit& a = map.associationAudit();
+  EXPECT_EQ(a.new_none_in_view, 2);
+  EXPECT_EQ(a.joined_own, 4);
+  EXPECT_EQ(a.sat_out, 1);
+  EXPECT_EQ(total(a), 7);
 }
 
 TEST(AssociationAudit, APieceOfASplitMaskBeyondTheKnownPartStartsAnInstanceTakenBySame) {

@@ -109,6 +109,7 @@ void writeAuditJson(JsonWriter& w, const AssociationAudit& a) {
   w.field("joined_own", a.joined_own);
   w.field("joined_other_own_in_view", a.joined_other_own_in_view);
   w.field("joined_other_none_in_view", a.joined_other_none_in_view);
+  w.field("sat_out", a.sat_out);
   w.field("new_none_in_view", a.new_none_in_view);
   w.field("new_own_taken_by_same", a.new_own_taken_by_same);
   w.field("new_own_taken_by_other", a.new_own_taken_by_other);
@@ -125,13 +126,14 @@ void printAudit(const AssociationAudit& a) {
       "association audit (segments, judged by the ground truth's objects):\n"
       "  %lld joined an instance: %lld their object's, %lld another while theirs was in view, "
       "%lld another\n"
+      "  %lld sat the frame out (a claim as strong on a second, cannot-linked instance)\n"
       "  %lld started one: %lld with none of their object in view; %lld with it in view (taken "
       "by a segment of the same object %lld, of another object %lld; vetoed %lld; unmatched "
       "%lld)\n"
       "  %lld showed no object of the ground truth\n",
       static_cast<long long>(joined), static_cast<long long>(a.joined_own),
       static_cast<long long>(a.joined_other_own_in_view),
-      static_cast<long long>(a.joined_other_none_in_view),
+      static_cast<long long>(a.joined_other_none_in_view), static_cast<long long>(a.sat_out),
       static_cast<long long>(a.new_none_in_view + own_in_view),
       static_cast<long long>(a.new_none_in_view), static_cast<long long>(own_in_view),
       static_cast<long long>(a.new_own_taken_by_same),

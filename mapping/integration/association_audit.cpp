@@ -1,6 +1,6 @@
 // LabelledMap::auditAssociation (labelled_map.h, AssociationAudit): each monitored segment's
-// outcome after steps 1-4b, judged by outside names of the objects. Diagnosis only: it reads
-// the round and the map and changes neither.
+// outcome after steps 1-4b (and 2x), judged by outside names of the objects. Diagnosis only: it
+// reads the round and the map and changes neither.
 #include <algorithm>
 #include <map>
 
@@ -36,6 +36,10 @@ void LabelledMap::auditAssociation(const DecodedFrame& frame, const AssociationR
     const int64_t name = names[s];
     if (name < 0) {
       ++audit_.unnamed;
+      continue;
+    }
+    if (round.abstain[s]) {
+      ++audit_.sat_out;
       continue;
     }
     // Its object's instance among those the frame shows (rendered_ is ordered by root).

@@ -115,6 +115,7 @@ struct AssociationAudit {
   int64_t joined_own = 0;                 // joined its object's instance (or piece of a split mask)
   int64_t joined_other_own_in_view = 0;   // joined another instance while its own was in view
   int64_t joined_other_none_in_view = 0;  // joined another instance; none of its object in view
+  int64_t sat_out = 0;                    // an ambiguous claim: joined and started nothing
   int64_t new_none_in_view = 0;           // starts an instance; none of its object in view
   // Starts an instance while its object's instance is in view, because:
   int64_t new_own_taken_by_same = 0;   // a segment of the same object took it (a split mask)

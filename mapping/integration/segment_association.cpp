@@ -270,6 +270,7 @@ void LabelledMap::abstainAmbiguous(AssociationRound* round) {
         continue;
       round->abstain[s] = 1;
       segment_instance_[s] = 0;
+      segment_class_[s] = 0;  // so its voxels cast no label vote (integrate())
       break;
     }
   }
@@ -396,10 +397,7 @@ void LabelledMap::createAndCannotLink(const DecodedFrame& frame, const Associati
                                       IntegrationResult* result) {
   std::vector<uint32_t> frame_roots;
   for (uint32_t s : round.order) {
-    if (!round.abstain.empty() && round.abstain[s]) {
-      segment_class_[s] = 0;  // no label vote either
-      continue;
-    }
+    if (!round.abstain.empty() && round.abstain[s]) continue;  // sat the frame out (2x)
     if (segment_instance_[s] == 0) {
       segment_instance_[s] =
           registry_.createInstance(segment_class_[s], frame.utime, frame.session_id);
