@@ -174,6 +174,15 @@ detection:
   min_coverage: 0.5
   # frames contributing evidence before any decision (frames, 1 .. 100000)
   min_evidence_frames: 3
+  # a frame gives evidence only when its rig's camera moved at least this far, or turned
+  # evidence_min_turn_deg, since the rig's last frame that gave evidence in the pass: the evidence
+  # counts frames as independent views, and a frame from nearly the same view repeats that frame's
+  # rays through the same voxels (a rig at 60 Hz moves millimetres a frame; on the benchmark's
+  # default scenes at 600 frames a pass, 3 cm and 3 degrees raised removed precision from 0.853 to
+  # 0.884; 0 and 0: every frame) (m, 0 .. 1)
+  evidence_min_step: 0.03
+  # or turned at least this much (see evidence_min_step) (degrees, 0 .. 180)
+  evidence_min_turn_deg: 3.0
   # share of what the frames since an instance was last seen revealed at its footprint (support,
   # seen-through or other-class, and surface without a usable label, voxels summed over the frames)
   # that must be seen-through or other-class before it is reported removed: a present object the

@@ -162,7 +162,11 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
     splitGoneParts(visibility_->goneParts(), visibility_->passEndFrame(), &out);
     visibility_->startPass();
   }
-  if (visibility_ && !out.unsettled) {
+  // A frame from nearly the same view as the rig's last one with evidence counts its rays again;
+  // asked after endPassOf above, so a new pass's first frame always gives evidence.
+  out.repeated_view = visibility_ && !out.unsettled && visibility_->repeatsView(frame);
+  if (out.repeated_view) ++repeated_view_frames_;
+  if (visibility_ && !out.unsettled && !out.repeated_view) {
     const InstanceRegistry* registry = &map_->registry();
     for (ChangeEvent& e : visibility_->processFrame(
              frame, &map_->lastSegmentOwners(),

@@ -48,6 +48,9 @@ class DetectionLoop {
     // The frame's pass was still being registered (SessionAligner::settled): the visibility
     // detector took no evidence from it.
     bool unsettled = false;
+    // The frame saw from nearly where the rig's last frame with evidence did
+    // (VisibilityDetector::repeatsView): the visibility detector took no evidence from it.
+    bool repeated_view = false;
   };
   // Call right after map->integrate(frame) for the same frame.
   Events afterIntegrate(const DecodedFrame& frame);
@@ -58,6 +61,8 @@ class DetectionLoop {
   const KnnChangeClassifier* knn() const { return knn_.get(); }
   // Frames the visibility detector skipped because their pass's registration had not settled.
   int64_t unsettledFrames() const { return unsettled_frames_; }
+  // Frames it skipped because they repeated their rig's last view with evidence.
+  int64_t repeatedViewFrames() const { return repeated_view_frames_; }
 
   // The loop's own bookkeeping (which instances were synced at what size) and the visibility
   // detector's decision state, for snapshots taken between frames: a loop restored on the
@@ -95,6 +100,7 @@ class DetectionLoop {
   static constexpr uint64_t kNeverChecked = ~uint64_t{0};
   uint64_t records_erased_seen_ = kNeverChecked;
   int64_t unsettled_frames_ = 0;
+  int64_t repeated_view_frames_ = 0;
 };
 
 }  // namespace changemon

@@ -34,8 +34,9 @@ constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // Version 2 adds each instance's count of RETURNED events (the removal hysteresis); version 3
 // the count of positions (surface points or voxels) each footprint subsample was drawn from;
 // version 4 adds each instance's ray memory (RayChangeMemory); version 5 the last frame's utime,
-// rig and session (lastFrame()) and each rig's pass (session, start, last frame's utime).
-constexpr uint32_t kDetectorVersion = 5;
+// rig and session (lastFrame()) and each rig's pass (session, start, last frame's utime); version 6
+// each rig's pose of its last frame that gave evidence (repeatsView).
+constexpr uint32_t kDetectorVersion = 6;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
@@ -343,6 +344,7 @@ std::vector<ChangeEvent> VisibilityDetector::endPassOf(const DecodedFrame& frame
     pass.session = frame.session_id;
     pass.start_utime = frame.utime;
     pass.last_frame = DecodedFrame{};
+    pass.has_view = false;
   }
   current_session_ = pass.session;
   session_start_utime_ = pass.start_utime;
@@ -362,13 +364,27 @@ void VisibilityDetector::startPass() {
   }
 }
 
+bool VisibilityDetector::repeatsView(const DecodedFrame& frame) const {
+  if (config_.evidence_min_step <= 0 && config_.evidence_min_turn_deg <= 0) return false;
+  const auto it = rig_passes_.find(frame.rig_id);
+  if (it == rig_passes_.end() || !it->second.has_view || it->second.session != frame.session_id)
+    return false;
+  const Eigen::Isometry3d moved = it->second.view_pose.inverse() * frame.world_T_camera;
+  const double turned_deg = Eigen::AngleAxisd(moved.linear()).angle() * 180.0 / M_PI;
+  return moved.translation().norm() < config_.evidence_min_step &&
+         turned_deg < config_.evidence_min_turn_deg;
+}
+
 std::vector<ChangeEvent> VisibilityDetector::processFrame(
     const DecodedFrame& frame, const std::vector<uint32_t>* segment_instances,
     std::function<bool(uint32_t, uint32_t)> distinct) {
   std::vector<ChangeEvent> events = endPassOf(frame);
   startPass();
   last_frame_ = stampOf(frame);
-  rig_passes_[frame.rig_id].last_frame = last_frame_;
+  RigPass& rig_pass = rig_passes_[frame.rig_id];
+  rig_pass.last_frame = last_frame_;
+  rig_pass.has_view = true;
+  rig_pass.view_pose = frame.world_T_camera;
   stats_ = FrameStats{};
   stats_.tracked = static_cast<int32_t>(tracked_.size());
   EvidenceFrame ef(frame, evidence_params_, segment_instances, std::move(distinct));
@@ -678,6 +694,10 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
     binio::putString(os, pass.session);
     binio::put(os, pass.start_utime);
     binio::put(os, pass.last_frame.utime);
+    binio::put<uint8_t>(os, pass.has_view);
+    const Eigen::Matrix4d pose = pass.view_pose.matrix();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) binio::put(os, pose(r, c));
   }
   binio::put<uint64_t>(os, tracked_.size());
   for (const auto& [id, t] : tracked_) {
@@ -721,6 +741,16 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
       pass.last_frame.rig_id = rig;
       // A rig whose pass has had no frame checked yet (its registration still settles) has none.
       if (pass.last_frame.utime != 0) pass.last_frame.session_id = pass.session;
+      // Before version 6 no view was kept: the next frame gives evidence.
+      if (version >= 6) {
+        pass.has_view = binio::get<uint8_t>(is, "detector rig has view") != 0;
+        Eigen::Matrix4d pose = Eigen::Matrix4d::Identity();
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 4; ++c) pose(r, c) = binio::get<double>(is, "detector rig view pose");
+        if (!pose.allFinite())
+          throw std::runtime_error("visibility detector: rig view pose not finite");
+        pass.view_pose.matrix() = pose;
+      }
       if (!rig_passes.emplace(std::move(rig), std::move(pass)).second)
         throw std::runtime_error("visibility detector: rig listed twice");
     }

@@ -151,6 +151,12 @@ class VisibilityDetector {
   // the stamp of what the end of the input decides.
   const DecodedFrame& lastFrame() const { return last_frame_; }
 
+  // Whether `frame` sees from nearly where its rig's last frame that gave evidence in this pass
+  // did (less than evidence_min_step and evidence_min_turn_deg away): it would count the same
+  // rays again, so the caller gives it no evidence (DetectionLoop, as for an unsettled frame).
+  // False for a pass's first frame and when both limits are 0.
+  bool repeatsView(const DecodedFrame& frame) const;
+
   // Checks every tracked instance in view of `frame` (and runs the ADDED checks that are due);
   // returns the events it decided.
   // `segment_instances`: per segment, the map instance it was associated with (see
@@ -272,6 +278,9 @@ class VisibilityDetector {
     std::string session;
     int64_t start_utime = 0;
     DecodedFrame last_frame;
+    // The camera pose of the pass's last frame that gave evidence (repeatsView; version 6).
+    bool has_view = false;
+    Eigen::Isometry3d view_pose = Eigen::Isometry3d::Identity();
   };
   std::map<std::string, RigPass> rig_passes_;
   // The pass of the rig of the frame in hand (the last one's between frames).

@@ -275,5 +275,68 @@ TEST(DetectionLoop, AnInstanceConfirmedAtAPassEndIsMonitoredWithoutASegmentOnIt)
   EXPECT_EQ(loop.visibility()->status(id)->state, MonitoredState::kRemoved);
 }
 
+// A later pass that stands still: every frame after the first sees from where it did, so it
+// repeats that frame's rays (DetectionConfig::evidence_min_step, VisibilityDetector::
+// repeatsView). One frame of evidence is not min_evidence_frames: the gone cup is not reported
+// however many such frames come, nor after a restart between them (the view is in the saved
+// state). With the gate off, or a camera that moves, the same pass reports it.
+TEST(DetectionLoop, FramesRepeatingTheLastViewGiveNoEvidenceAlsoAfterARestart) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box cup{Eigen::Vector3d(0.02, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.8), "cup"};
+  struct Case {
+    const char* name;
+    double min_step;  // m (the turn limit is 3 degrees, or 0 with it)
+    bool moving;      // the later pass walks 5 cm a frame; else it stands still
+    bool restart;     // the loop's state saved and read back after the later pass's first frame
+    size_t removed;   // REMOVED events expected
+  };
+  for (const Case& c :
+       {Case{"still", 0.03, false, false, 0}, Case{"still, restart", 0.03, false, true, 0},
+        Case{"still, gate off", 0.0, false, false, 1}, Case{"moving", 0.03, true, false, 1}}) {
+    SCOPED_TRACE(c.name);
+    DetectionConfig config;
+    config.evidence_min_step = c.min_step;
+    config.evidence_min_turn_deg = c.min_step > 0 ? 3.0 : 0.0;
+    LabelledMap map(everyPixelConfig());
+    DetectionLoop loop(config, &map, {true, false});
+    std::vector<ChangeEvent> events;
+    int64_t t = 0;
+    int repeated = 0;
+    const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
+                          const Eigen::Isometry3d& pose) {
+      const DecodedFrame f =
+          renderBoxes(boxes, pose, t, t * 33333, session, 128, 96, 106.0, 100 * t + 1);
+      ++t;
+      map.integrate(f);
+      const DetectionLoop::Events out = loop.afterIntegrate(f);
+      repeated += out.repeated_view ? 1 : 0;
+      events.insert(events.end(), out.visibility.begin(), out.visibility.end());
+    };
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, cup}, "t0", test::frontView(i));
+    ASSERT_EQ(loop.visibility()->statuses().size(), 1u);
+    const int64_t id = loop.visibility()->statuses()[0].id;
+    const int earlier_repeated = repeated;
+    for (int i = 0; i < 12; ++i) {
+      Eigen::Isometry3d pose = test::frontView(0);
+      if (c.moving) pose.translation().y() += 0.05 * i;
+      step({tableBox(), wall}, "t1", pose);
+      if (i == 0 && c.restart) {
+        std::stringstream state;
+        loop.writeStateTo(state);
+        loop.readStateFrom(state);
+      }
+    }
+    const DetectionLoop::Events last = loop.finish();
+    events.insert(events.end(), last.visibility.begin(), last.visibility.end());
+    // The later pass's first frame is a new pass's: it always gives evidence.
+    EXPECT_EQ(repeated - earlier_repeated, c.min_step > 0 && !c.moving ? 11 : 0);
+    EXPECT_EQ(loop.repeatedViewFrames(), repeated);
+    ASSERT_EQ(events.size(), c.removed);
+    if (c.removed == 0) continue;
+    EXPECT_EQ(events[0].kind, ChangeKind::kRemoved);
+    EXPECT_EQ(events[0].instance_id, id);
+  }
+}
+
 }  // namespace
 }  // namespace changemon

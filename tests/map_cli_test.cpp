@@ -54,6 +54,29 @@ TEST(MapCli, MapsASimulatedScanScoresItAndContinuesFromState) {
             std::string::npos)
       << bad_scoring.output;
 
+  // The objects scored: at least --min-observed-points (200 by default). None reach a million;
+  // every object the scan observed at all reaches 0, more than at the default.
+  const auto scoredWith = [&](const std::string& n) {
+    return runCommand(bin + " map " + log +
+                      " --format lcmlog --set mapping.n_discard=100 --ground-truth " + gt +
+                      " --json --min-observed-points " + n);
+  };
+  const auto none = scoredWith("1000000");
+  ASSERT_EQ(none.exit_code, 0) << none.output;
+  EXPECT_EQ(parseJson(none.output)["objects_evaluated"].as<int>(), 0);
+  const auto all = scoredWith("0");
+  ASSERT_EQ(all.exit_code, 0) << all.output;
+  EXPECT_GT(parseJson(all.output)["objects_evaluated"].as<int>(), j["objects_evaluated"].as<int>());
+  const auto at_default = scoredWith("200");
+  ASSERT_EQ(at_default.exit_code, 0) << at_default.output;
+  EXPECT_EQ(parseJson(at_default.output)["objects_evaluated"].as<int>(),
+            j["objects_evaluated"].as<int>());
+  for (const char* bad : {"-1", "x", "nan", "inf"}) {
+    const auto refused = scoredWith(bad);
+    EXPECT_NE(refused.exit_code, 0) << bad;
+    EXPECT_NE(refused.output.find("min-observed-points"), std::string::npos) << refused.output;
+  }
+
   // The diagnosis with the ground truth as association oracle: scored like any map, and said so.
   const auto oracle = runCommand(bin + " map " + log +
                                  " --format lcmlog --set mapping.n_discard=100 --ground-truth " +

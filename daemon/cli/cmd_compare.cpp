@@ -300,10 +300,12 @@ int run(int argc, char** argv) {
 
     std::printf(
         "before: session %s, %lld frames; after: session %s, %lld frames (%lld while its "
-        "registration settled, no evidence); %lld rejected\n",
+        "registration settled, no evidence); %lld rejected; frames of either repeating their "
+        "rig's last view (no evidence): %lld\n",
         totals.before_session.c_str(), static_cast<long long>(totals.before_frames),
         totals.after_sessions.c_str(), static_cast<long long>(totals.after_frames),
-        static_cast<long long>(loop.unsettledFrames()), static_cast<long long>(totals.rejected));
+        static_cast<long long>(loop.unsettledFrames()), static_cast<long long>(totals.rejected),
+        static_cast<long long>(loop.repeatedViewFrames()));
     std::printf("%zu confirmed instances; events: ", map.registry().confirmedCount());
     if (which.visibility) std::printf("visibility %zu ", vis_events.size());
     if (which.knn) std::printf("knn %zu", knn_events.size());

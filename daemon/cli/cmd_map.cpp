@@ -1,5 +1,6 @@
 // `changemon map SCAN --format arkit|frames|lcmlog [--state DIR] [--config FILE] [--set k=v]
-//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan] [--association-oracle]]`:
+//  [--ground-truth gt.json [--json] [--scoring per-pass|whole-scan] [--min-observed-points N]
+//  [--association-oracle]]`:
 // integrates a scan offline into the labelled map, prints the instance table and the integration
 // time per frame, optionally continues from and saves to a state directory, and with ground truth
 // prints how well the instances match the objects (split-free fraction, over-merge fraction,
@@ -142,7 +143,8 @@ void printAudit(const AssociationAudit& a) {
 }
 
 int runMap(int argc, char** argv) {
-  std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig;
+  std::string scan_path, format = "auto", state_dir, gt_path, fps_text, session, rig,
+                         min_observed_text;
   bool json = false, tentative = false, quiet = false, explain = false, oracle = false,
        audit = false;
   std::string scoring = "per-pass";
@@ -182,8 +184,28 @@ int runMap(int argc, char** argv) {
               "last pass it was in, against that pass's objects (per-pass, default), or the final "
               "map against every pass's objects at once (whole-scan)",
               &scoring);
+  args.option("min-observed-points", "N",
+              "with --ground-truth: score the objects with at least N observed points "
+              "(sample-equivalent, as n_discard counts them; default 200, issue 4's). A denser "
+              "pass observes each object in more frames: scale N with the frames a pass to score "
+              "the same objects",
+              &min_observed_text);
   config_options.addTo(args);
   if (auto code = args.parse(argc, argv)) return *code;
+  InstanceMetricsParams metric_params;
+  if (!min_observed_text.empty()) {
+    if (!parseOptionNumber("min-observed-points", min_observed_text,
+                           &metric_params.min_observed_points))
+      return 2;
+    if (!std::isfinite(metric_params.min_observed_points) ||
+        metric_params.min_observed_points < 0) {
+      std::fprintf(stderr,
+                   "changemon map: --min-observed-points must be a finite number, 0 or more, "
+                   "not '%s'\n",
+                   min_observed_text.c_str());
+      return 2;
+    }
+  }
   if (scoring != "per-pass" && scoring != "whole-scan") {
     std::fprintf(stderr, "changemon map: --scoring must be per-pass or whole-scan, not '%s'\n",
                  scoring.c_str());
@@ -353,7 +375,7 @@ int runMap(int argc, char** argv) {
 
     if (!gt_path.empty()) {
       if (!pass.empty()) snapshots.push_back({pass, metricInstances(true)});
-      InstanceMetricsParams params;
+      InstanceMetricsParams params = metric_params;
       params.voxel = config.mapping.resolution;
       const std::vector<MetricInstance> unconfirmed = metricInstances(false);
       const InstanceMetrics m =
