@@ -4,7 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "mapping/integration/labelled_map.h"
 #include "tests/support/box_frames.h"
@@ -323,6 +326,20 @@ TEST(DetectionLoop, FramesRepeatingTheLastViewGiveNoEvidenceAlsoAfterARestart) {
       if (i == 0 && c.restart) {
         std::stringstream state;
         loop.writeStateTo(state);
+        // A saved view whose pose is not finite is refused, naming it (the eye's x, -0.8 m,
+        // is the first such double in the state).
+        std::string bad = state.str();
+        const double eye_x = pose.translation().x(), nan = std::nan("");
+        const size_t at = bad.find(std::string(reinterpret_cast<const char*>(&eye_x), 8));
+        ASSERT_NE(at, std::string::npos);
+        bad.replace(at, 8, std::string(reinterpret_cast<const char*>(&nan), 8));
+        std::istringstream corrupt(bad);
+        try {
+          DetectionLoop(config, &map, {true, false}).readStateFrom(corrupt);
+          ADD_FAILURE() << "a non-finite view pose was read";
+        } catch (const std::runtime_error& e) {
+          EXPECT_NE(std::string(e.what()).find("view pose"), std::string::npos) << e.what();
+        }
         loop.readStateFrom(state);
       }
     }
