@@ -8,6 +8,7 @@
 
 #include "detection/core/linked_components.h"
 #include "detection/core/monitored_instance_io.h"
+#include "mapping/core/pose_motion.h"
 #include "mapping/core/view_frustum.h"
 #include "mapping/io/binary_stream.h"
 
@@ -369,10 +370,9 @@ bool VisibilityDetector::repeatsView(const DecodedFrame& frame) const {
   const auto it = rig_passes_.find(frame.rig_id);
   if (it == rig_passes_.end() || !it->second.has_view || it->second.session != frame.session_id)
     return false;
-  const Eigen::Isometry3d moved = it->second.view_pose.inverse() * frame.world_T_camera;
-  const double turned_deg = Eigen::AngleAxisd(moved.linear()).angle() * 180.0 / M_PI;
-  return moved.translation().norm() < config_.evidence_min_step &&
-         turned_deg < config_.evidence_min_turn_deg;
+  const PoseMotion moved = motionBetween(it->second.view_pose, frame.world_T_camera);
+  return moved.distance < config_.evidence_min_step &&
+         moved.turn_deg < config_.evidence_min_turn_deg;
 }
 
 std::vector<ChangeEvent> VisibilityDetector::processFrame(

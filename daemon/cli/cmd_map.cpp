@@ -21,6 +21,7 @@
 #include "daemon/lcm/scan_source.h"
 #include "daemon/util/arg_parser.h"
 #include "mapping/core/frame_decoder.h"
+#include "mapping/core/pose_motion.h"
 #include "mapping/integration/labelled_map.h"
 #include "mapping/io/map_state.h"
 #include "mapping/io/state_store.h"
@@ -368,8 +369,7 @@ int runMap(int argc, char** argv) {
       // Each later pass's correction (a first pass has none): what the aligner moved it by.
       for (const auto& [key, c] : map->aligner().corrections())
         std::printf("registration %s: %.1f mm, %.2f deg over %lld frames%s\n", key.c_str(),
-                    c.pose.translation().norm() * 1e3,
-                    Eigen::AngleAxisd(c.pose.rotation()).angle() * 180.0 / M_PI,
+                    c.pose.translation().norm() * 1e3, rotationDeg(c.pose),
                     static_cast<long long>(c.frames), c.converged ? ", fixed" : "");
     }
 

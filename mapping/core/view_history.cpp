@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "mapping/core/pose_motion.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -60,10 +61,9 @@ bool ViewHistory::observe(const DecodedFrame& frame) {
     ++last.frames_since;
     take = frame.session_id != last.session || last.frames_since >= params_.max_interval_frames;
     if (!take) {
-      const Eigen::Isometry3d delta = last.pose.inverse() * frame.world_T_camera;
-      const double angle = Eigen::AngleAxisd(delta.rotation()).angle() * 180.0 / M_PI;
-      take = delta.translation().norm() >= params_.min_translation ||
-             angle >= params_.min_rotation_deg;
+      const PoseMotion moved = motionBetween(last.pose, frame.world_T_camera);
+      take =
+          moved.distance >= params_.min_translation || moved.turn_deg >= params_.min_rotation_deg;
     }
   }
   if (take) addKeyframe(frame);

@@ -9,6 +9,7 @@
 
 #include "mapping/core/frame_decoder.h"
 #include "mapping/core/point_kdtree.h"
+#include "mapping/core/pose_motion.h"
 #include "mapping/io/binary_stream.h"
 
 namespace changemon {
@@ -17,10 +18,6 @@ namespace {
 
 constexpr int kNormalNeighbours = 40;  // a surface is 1-3 voxels thick: look wide enough
 constexpr double kHuberDelta = 0.01;   // m
-
-double rotationDeg(const Eigen::Isometry3d& t) {
-  return Eigen::AngleAxisd(t.linear()).angle() * 180.0 / M_PI;
-}
 
 }  // namespace
 
