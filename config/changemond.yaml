@@ -191,6 +191,17 @@ detection:
   removed_min_contradicted_share: 0.55
   # probability of absence at which an instance is reported removed (0.5 .. 0.9999)
   removed_confidence: 0.95
+  # frames a tentative instance of the pass that ended must have been seen in for the next passes to
+  # watch it for REMOVED (0: off) (frames, 0 .. 100000)
+  watch_tentative_min_frames: 3
+  # points (sample-equivalent, as n_discard) such an instance must have (0 .. 1000000000)
+  watch_tentative_min_points: 25.0
+  # largest share of what the frames that contradicted a watched instance showed at its footprint
+  # that may be another object of its class, for its REMOVED (0 .. 1)
+  watch_tentative_max_other_object: 0.25
+  # smallest share of a watched instance's contradiction that must be seen through, for its REMOVED
+  # (0 .. 1)
+  watch_tentative_min_seen_through: 0.5
   # share of a frame's evidence that must be support to count the instance as seen (a removed
   # instance seen that way is reported returned) (0 .. 1)
   returned_support: 0.6

@@ -24,6 +24,20 @@ struct DetectionConfig {
   double evidence_min_step = 0.03;     // m
   double evidence_min_turn_deg = 3.0;  // degrees
   double removed_confidence = 0.95;    // P(absent) that decides REMOVED
+  // A tentative instance of the pass that just ended, seen in at least this many frames with at
+  // least this many points (sample-equivalent, as n_discard counts them), is watched by the next
+  // passes for REMOVED only (0 frames: off). A pass that shows a book in a few frames leaves too
+  // little to confirm it; the next pass, seeing it gone, reports it. The map is not sure such an
+  // instance is an object of its class, so its REMOVED asks more (below).
+  int watch_tentative_min_frames = 3;
+  double watch_tentative_min_points = 25;
+  // ... at most this share of what its contradicted frames showed at its footprint may be the
+  // surface of another object of its class (a halo of mask bleed in front of a bottle) ...
+  double watch_tentative_max_other_object = 0.25;
+  // ... and at least this share of their contradiction must be seen through: where an object
+  // was, the camera now sees past it; a surface still there under another class is a wrong
+  // label the map never confirmed (a picture segmented as a laptop in three frames).
+  double watch_tentative_min_seen_through = 0.5;
   // Share of what the absent episode revealed at the footprint (support, contradiction and
   // surface without a usable label, voxels summed over its frames) that must be contradiction
   // before REMOVED (see InstanceEvidenceParams).
@@ -106,6 +120,20 @@ struct DetectionConfig {
             "", 0.0, 1.0);
     v.field("removed_confidence", removed_confidence,
             "probability of absence at which an instance is reported removed", "", 0.5, 0.9999);
+    v.field("watch_tentative_min_frames", watch_tentative_min_frames,
+            "frames a tentative instance of the pass that ended must have been seen in for the "
+            "next passes to watch it for REMOVED (0: off)",
+            "frames", 0, 100000);
+    v.field("watch_tentative_min_points", watch_tentative_min_points,
+            "points (sample-equivalent, as n_discard) such an instance must have", "", 0.0, 1e9);
+    v.field("watch_tentative_max_other_object", watch_tentative_max_other_object,
+            "largest share of what the frames that contradicted a watched instance showed at its "
+            "footprint that may be another object of its class, for its REMOVED",
+            "", 0.0, 1.0);
+    v.field("watch_tentative_min_seen_through", watch_tentative_min_seen_through,
+            "smallest share of a watched instance's contradiction that must be seen through, for "
+            "its REMOVED",
+            "", 0.0, 1.0);
     v.field("returned_support", returned_support,
             "share of a frame's evidence that must be support to count the instance as seen "
             "(a removed instance seen that way is reported returned)",

@@ -53,10 +53,26 @@ void DetectionLoop::monitorOnTheMapsWord(uint32_t id) {
   if (visibility_) visibility_->creditMapSupport(id);
 }
 
+void DetectionLoop::watchTentativeOf(const std::string& ended, int64_t now) {
+  if (config_.watch_tentative_min_frames <= 0 || ended.empty()) return;
+  const InstanceRegistry& reg = map_->registry();
+  for (const auto& [id, r] : reg.records())
+    if (!r.confirmed() && !r.footprint.empty() &&
+        // Last seen in that pass, or in this frame (just integrated) after an earlier one.
+        (r.last_session == ended || (r.last_seen_utime == now && r.first_seen_utime < now)) &&
+        r.frames_seen >= config_.watch_tentative_min_frames &&
+        r.equivalent_points >= config_.watch_tentative_min_points && !synced_voxels_.count(id)) {
+      visibility_->watchTentative(monitoredInstanceOf(reg, id));
+      synced_voxels_[id] = r.footprint.size();
+    }
+}
+
 void DetectionLoop::sync(uint32_t id) {
   const InstanceRegistry& reg = map_->registry();
   const InstanceRecord* r = reg.instance(id);
   if (!r || !r->confirmed() || r->footprint.empty()) return;
+  // A watched tentative instance the map has now confirmed is decided as any other.
+  if (visibility_ && visibility_->watchesTentative(r->id)) visibility_->confirmWatched(r->id);
   auto it = synced_voxels_.find(r->id);
   const size_t n = r->footprint.size();
   if (it != synced_voxels_.end() && n * 10 < it->second * 11) return;  // grown < 10 %
@@ -148,6 +164,9 @@ DetectionLoop::Events DetectionLoop::afterIntegrate(const DecodedFrame& frame) {
   seen.erase(std::unique(seen.begin(), seen.end()), seen.end());
   for (uint32_t raw : seen)
     if (raw != 0) sync(reg.root(raw));
+  // A new pass: what the pass before left tentative but nearly confirmed is watched for REMOVED
+  // (the map confirmed what it could as it integrated this frame).
+  if (visibility_) watchTentativeOf(visibility_->passEndedBy(frame), frame.utime);
   // Confirmed at a pass end, without a segment of this frame on them.
   for (uint32_t id : map_->takeConfirmedAtPassEnd()) monitorOnTheMapsWord(reg.root(id));
   // While a later pass's correction still moves, its pose can be centimetres off: a present

@@ -84,6 +84,11 @@ class DetectionLoop {
   // pass end): monitored from now on, with the map's frames standing for the detector's own
   // support (VisibilityDetector::creditMapSupport).
   void monitorOnTheMapsWord(uint32_t id);
+  // At the first frame (utime `now`) of a rig's new pass: the tentative instances last seen in
+  // `ended` (the pass it ends), or in that frame after an earlier one, that were seen in
+  // watch_tentative_min_frames frames with watch_tentative_min_points points are watched for
+  // REMOVED (VisibilityDetector:: watchTentative). One walk over the records per pass end.
+  void watchTentativeOf(const std::string& ended, int64_t now);
   void dropMerged();
   void applyStates(const std::vector<ChangeEvent>& events);
   // Splits the visibility detector's gone parts off their instances in the map; their REMOVED

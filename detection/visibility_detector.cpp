@@ -36,8 +36,9 @@ constexpr char kDetectorTag[4] = {'C', 'M', 'V', 'D'};
 // the count of positions (surface points or voxels) each footprint subsample was drawn from;
 // version 4 adds each instance's ray memory (RayChangeMemory); version 5 the last frame's utime,
 // rig and session (lastFrame()) and each rig's pass (session, start, last frame's utime); version 6
-// each rig's pose of its last frame that gave evidence (repeatsView).
-constexpr uint32_t kDetectorVersion = 6;
+// each rig's pose of its last frame that gave evidence (repeatsView); version 7 whether each
+// instance is a watched tentative one, and its watched evidence (watchTentative).
+constexpr uint32_t kDetectorVersion = 7;
 // A REMOVED after k RETURNED events of the same instance needs 2^k times min_evidence_frames
 // frames of absent evidence (k capped here).
 constexpr int kMaxReturnsDoubling = 4;
@@ -182,6 +183,34 @@ void VisibilityDetector::upsertInstance(const MonitoredInstance& instance) {
 void VisibilityDetector::creditMapSupport(int64_t id) {
   auto it = tracked_.find(id);
   if (it != tracked_.end() && it->second.supported_frames == 0) it->second.supported_frames = 1;
+}
+
+void VisibilityDetector::watchTentative(const MonitoredInstance& instance) {
+  if (tracked_.count(instance.id)) return;
+  upsertInstance(instance);
+  Tracked& t = tracked_.at(instance.id);
+  t.watched = true;
+  t.supported_frames = 1;  // the map's frames, as creditMapSupport
+  t.added_pending = false;
+}
+
+bool VisibilityDetector::watchesTentative(int64_t id) const {
+  auto it = tracked_.find(id);
+  return it != tracked_.end() && it->second.watched;
+}
+
+void VisibilityDetector::confirmWatched(int64_t id) {
+  auto it = tracked_.find(id);
+  if (it != tracked_.end()) it->second.watched = false;
+}
+
+bool VisibilityDetector::watchedRemovalAllows(const Tracked& t) const {
+  if (!t.watched) return true;
+  return t.watched_shown > 0 &&
+         double(t.watched_other_object) <=
+             config_.watch_tentative_max_other_object * double(t.watched_shown) &&
+         double(t.watched_seen_through) >=
+             config_.watch_tentative_min_seen_through * double(t.watched_contradicted);
 }
 
 void VisibilityDetector::eraseInstance(int64_t id) {
@@ -365,6 +394,16 @@ void VisibilityDetector::startPass() {
   }
 }
 
+std::string VisibilityDetector::passEndedBy(const DecodedFrame& frame) const {
+  std::string session;
+  auto it = rig_passes_.find(frame.rig_id);
+  if (it != rig_passes_.end())
+    session = it->second.session;
+  else if (rig_passes_.empty())
+    session = current_session_;  // a state from before version 5 (endPassOf)
+  return session == frame.session_id ? std::string() : session;
+}
+
 bool VisibilityDetector::repeatsView(const DecodedFrame& frame) const {
   if (config_.evidence_min_step <= 0 && config_.evidence_min_turn_deg <= 0) return false;
   const auto it = rig_passes_.find(frame.rig_id);
@@ -425,9 +464,16 @@ std::vector<ChangeEvent> VisibilityDetector::processFrame(
         t.evidence.update(e, withoutEarlierGone(t, &e), frame.utime, state_params_);
     bool rays_recorded = false;
     if (verdict == FrameVerdict::kSupported) ++t.supported_frames;
+    if (t.watched && verdict == FrameVerdict::kContradicted) {
+      t.watched_shown += e.observed() + e.other_object;
+      t.watched_other_object += e.other_object;
+      t.watched_contradicted += e.contradicted();
+      t.watched_seen_through += e.seen_through;
+    }
     if (t.decided == MonitoredState::kPresent) {
       if (t.supported_frames > 0 && t.evidence.removalDecided(state_params_) &&
-          t.evidence.absentEpisode().frames >= afterReturns(state_params_.min_evidence_frames, t))
+          t.evidence.absentEpisode().frames >= afterReturns(state_params_.min_evidence_frames, t) &&
+          watchedRemovalAllows(t))
         reportRemoved(t, frame, &events);
     } else if (t.split_part) {
       recordRays(t, ef);
@@ -478,9 +524,10 @@ void VisibilityDetector::decideParts(int64_t utime) {
     // A visit that ended, the camera having looked elsewhere that long; the end of the input
     // only cuts one short (measured: as many false REMOVED as true ones decided there).
     if (utime != std::numeric_limits<int64_t>::max() && visitSawItGone(t)) {
-      gone_visits_.push_back(t.info.id);
+      if (watchedRemovalAllows(t)) gone_visits_.push_back(t.info.id);
       continue;
     }
+    if (t.watched) continue;  // the map is not sure it is one object: no part of it
     if (config_.part_min_positions <= 0 ||
         std::find(config_.part_categories.begin(), config_.part_categories.end(),
                   t.info.category) == config_.part_categories.end())
@@ -513,6 +560,7 @@ int32_t VisibilityDetector::afterReturns(int32_t frames, const Tracked& t) {
 void VisibilityDetector::reportRemoved(Tracked& t, const DecodedFrame& frame,
                                        std::vector<ChangeEvent>* events) {
   t.decided = MonitoredState::kRemoved;
+  t.watched = false;  // its REMOVED confirms it (DetectionLoop sets its state in the map)
   t.evidence.markRemoved();
   events->push_back(makeEvent(t, ChangeKind::kRemoved, frame));
   recheckAddedAround(t);
@@ -672,6 +720,7 @@ std::optional<InstanceDecisionStatus> VisibilityDetector::status(int64_t id) con
   s.supported_frames = t.supported_frames;
   s.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
   s.added = t.added;
+  s.watched = t.watched;
   return s;
 }
 
@@ -716,6 +765,10 @@ void VisibilityDetector::writeStateTo(std::ostream& os) const {
     binio::put(os, t.last_ray_utime);
     binio::put<uint8_t>(os, t.part_due);
     binio::put<uint8_t>(os, t.split_part);
+    binio::put<uint8_t>(os, t.watched);
+    for (int64_t n :
+         {t.watched_shown, t.watched_other_object, t.watched_contradicted, t.watched_seen_through})
+      binio::put(os, n);
   }
 }
 
@@ -792,6 +845,20 @@ void VisibilityDetector::readStateFrom(std::istream& is) {
       t.last_ray_utime = binio::get<int64_t>(is, "tracked instance last ray utime");
       t.part_due = binio::get<uint8_t>(is, "tracked instance part flag") != 0;
       t.split_part = binio::get<uint8_t>(is, "tracked instance part flag") != 0;
+    }
+    if (version >= 7) {  // before, no tentative instance was watched
+      t.watched = binio::get<uint8_t>(is, "tracked instance watched flag") != 0;
+      for (int64_t* n : {&t.watched_shown, &t.watched_other_object, &t.watched_contradicted,
+                         &t.watched_seen_through}) {
+        *n = binio::get<int64_t>(is, "tracked instance watched evidence");
+        if (*n < 0)
+          throw std::runtime_error("tracked instance " + std::to_string(t.info.id) +
+                                   ": negative watched evidence count");
+      }
+      if (t.watched_other_object > t.watched_shown ||
+          t.watched_seen_through > t.watched_contradicted)
+        throw std::runtime_error("tracked instance " + std::to_string(t.info.id) +
+                                 ": watched evidence counts do not add up");
     }
     if (!tracked.emplace(t.info.id, std::move(t)).second)
       throw std::runtime_error("visibility detector: instance listed twice");

@@ -8,7 +8,9 @@
 //    instance that was mapped from a few frames and never looked at again is never removed; after k
 //    RETURNED events of the instance, the absent evidence must span 2^k times min_evidence_frames
 //    (up to 16 times), so an instance that one viewpoint sees through and the next supports (one
-//    that spans two books) cannot flip on every revisit;
+//    that spans two books) cannot flip on every revisit; also for a tentative instance that the
+//    pass before showed in a few frames (watchTentative), on stricter evidence: the REMOVED
+//    confirms it, announcing its id;
 //  - RETURNED: a removed instance supported again;
 //  - ADDED: a newly confirmed instance whose footprint earlier views (PriorViews, before its
 //    first_seen) saw empty: seen through or another class there, hardly ever its own class; at
@@ -66,7 +68,8 @@ struct InstanceDecisionStatus {
   int32_t evidence_frames = 0;
   int32_t supported_frames = 0;  // frames this detector saw it supported, ever
   int64_t last_seen_utime = 0;
-  bool added = false;  // reported ADDED
+  bool added = false;    // reported ADDED
+  bool watched = false;  // a tentative instance watched for REMOVED (watchTentative)
 };
 
 // What the detector made of one instance in one frame it was in view of: for diagnosis tools
@@ -128,6 +131,17 @@ class VisibilityDetector {
   // stand for that support, so a later pass that sees it gone can report it. Only for a tracked
   // instance this detector has no support for yet.
   void creditMapSupport(int64_t id);
+  // A tentative instance of the pass that just ended (DetectionLoop, config
+  // watch_tentative_min_frames): tracked for REMOVED only, with the map's frames standing for
+  // support as in creditMapSupport. Its REMOVED also needs the evidence watchedRemovalAllows
+  // asks for; it is never a candidate for ADDED, and no part of it is split off. Nothing when
+  // the instance is tracked already.
+  void watchTentative(const MonitoredInstance& instance);
+  // Whether `id` is watched so (not yet confirmed by the map, nor reported REMOVED).
+  bool watchesTentative(int64_t id) const;
+  // The map confirmed a watched instance: from now on it is decided as any confirmed one, on
+  // the evidence gathered so far.
+  void confirmWatched(int64_t id);
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
 
@@ -156,6 +170,9 @@ class VisibilityDetector {
   // rays again, so the caller gives it no evidence (DetectionLoop, as for an unsettled frame).
   // False for a pass's first frame and when both limits are 0.
   bool repeatsView(const DecodedFrame& frame) const;
+  // The session `frame` ends for its rig (the one its rig's last checked frame was in, when that
+  // differs from the frame's), or empty: asked before endPassOf, which starts the new pass.
+  std::string passEndedBy(const DecodedFrame& frame) const;
 
   // Checks every tracked instance in view of `frame` (and runs the ADDED checks that are due);
   // returns the events it decided.
@@ -227,6 +244,12 @@ class VisibilityDetector {
     // along the rays that saw it gone, not on the whole-instance evidence (from the side, the
     // neighbour that stays supports it).
     bool split_part = false;
+    // A tentative instance watched for REMOVED (watchTentative; version 7), and what the frames
+    // that contradicted it showed at its footprint (FootprintEvidence counts, summed): surface
+    // revealed or another object's, of it another object's, contradicted, of it seen through.
+    bool watched = false;
+    int64_t watched_shown = 0, watched_other_object = 0;
+    int64_t watched_contradicted = 0, watched_seen_through = 0;
   };
   // Folds the frame's per-position evidence on `t` into its ray memory, and marks a part check
   // due for when this visit is over.
@@ -248,6 +271,10 @@ class VisibilityDetector {
   // frames in its absent episode, almost all of their evidence contradictions, over min_coverage
   // of it.
   bool visitSawItGone(const Tracked& t) const;
+  // True for an instance that is not watched (watchTentative); for a watched one, whether its
+  // contradicted frames saw through it (watch_tentative_min_seen_through) and seldom saw another
+  // object of its class there (watch_tentative_max_other_object).
+  bool watchedRemovalAllows(const Tracked& t) const;
   // The REMOVED of the instances decideParts found so (gone_visits_), stamped with `frame`.
   std::vector<ChangeEvent> removeGoneVisits(const DecodedFrame& frame);
 

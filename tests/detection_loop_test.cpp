@@ -355,5 +355,90 @@ TEST(DetectionLoop, FramesRepeatingTheLastViewGiveNoEvidenceAlsoAfterARestart) {
   }
 }
 
+// A cup the earlier pass showed in three frames: too few to confirm it (min_frames 6, no pass-end
+// confirmation), so no event can name it, and the later pass sees it gone. The detection loop
+// watches it from the later pass's first frame (DetectionConfig::watch_tentative_min_frames,
+// VisibilityDetector::watchTentative) and reports it REMOVED, which confirms it in the map. The
+// same cup relabelled (a bottle's mask on the same surface: nothing seen through) or still
+// there is not reported, nor with the watch off; the watch is in the saved state, so a restart
+// does not turn the relabelled cup into a confirmed instance's REMOVED.
+TEST(DetectionLoop, ATentativeInstanceOfThePassBeforeIsReportedRemovedWhenSeenThrough) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box cup{Eigen::Vector3d(0.0, -0.05, 0.7), Eigen::Vector3d(0.1, 0.05, 0.82), "cup"};
+  Box bottle = cup;
+  bottle.category = "bottle";
+  struct Case {
+    const char* name;
+    int min_frames;                // watch_tentative_min_frames
+    std::vector<Box> later_boxes;  // besides the table and the wall
+    bool restart;                  // the loop's state saved and read back after t1's first frame
+    bool removed;                  // REMOVED of the cup expected
+  };
+  for (const Case& c :
+       {Case{"gone", 3, {}, false, true}, Case{"gone, restart", 3, {}, true, true},
+        Case{"watch off", 0, {}, false, false}, Case{"watched from 4 frames", 4, {}, false, false},
+        Case{"relabelled", 3, {bottle}, false, false},
+        Case{"relabelled, restart", 3, {bottle}, true, false},
+        Case{"still there", 3, {cup}, false, false}}) {
+    SCOPED_TRACE(c.name);
+    MappingConfig mapping = everyPixelConfig();
+    mapping.min_frames = 6;
+    mapping.n_discard = 100;
+    mapping.confirm_apart_points_share = 0;
+    mapping.confirm_apart_large_points_share = 0;
+    LabelledMap map(mapping);
+    DetectionConfig config;
+    config.watch_tentative_min_frames = c.min_frames;
+    DetectionLoop loop(config, &map, {true, false});
+    std::vector<ChangeEvent> events;
+    int64_t t = 0;
+    const auto step = [&](std::vector<Box> boxes, const std::string& session) {
+      boxes.push_back(tableBox());
+      boxes.push_back(wall);
+      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t)), t, t * 33333, session, 128,
+                                         96, 106.0, 100 * t + 1);
+      ++t;
+      map.integrate(f);
+      const DetectionLoop::Events out = loop.afterIntegrate(f);
+      events.insert(events.end(), out.visibility.begin(), out.visibility.end());
+    };
+    for (int i = 0; i < 3; ++i) step({cup}, "t0");
+    uint32_t id = 0;
+    for (const auto& [root, rec] : map.registry().records())
+      if (map.registry().category(rec.class_id).name == "cup") id = root;
+    ASSERT_NE(id, 0u);
+    ASSERT_GE(map.registry().instance(id)->equivalent_points, config.watch_tentative_min_points);
+    for (int i = 0; i < 10; ++i) {
+      step(c.later_boxes, "t1");
+      if (i == 0) {
+        ASSERT_FALSE(map.registry().instance(id)->confirmed());
+        EXPECT_EQ(loop.visibility()->watchesTentative(id), c.min_frames == 3) << "from t1 on";
+      }
+      if (i == 0 && c.restart) {
+        std::stringstream state;
+        loop.writeStateTo(state);
+        loop.readStateFrom(state);
+        EXPECT_TRUE(loop.visibility()->watchesTentative(id));
+      }
+    }
+    const DetectionLoop::Events last = loop.finish();
+    events.insert(events.end(), last.visibility.begin(), last.visibility.end());
+    size_t cup_removed = 0;
+    for (const ChangeEvent& e : events) {
+      if (e.instance_id != int64_t(id)) continue;  // the bottle's ADDED where the cup stood
+      EXPECT_NE(e.kind, ChangeKind::kAdded) << "a watched instance is no candidate for ADDED";
+      if (e.kind == ChangeKind::kRemoved) ++cup_removed;
+    }
+    EXPECT_EQ(cup_removed, c.removed ? 1u : 0u);
+    if (!c.removed) continue;
+    ASSERT_EQ(events.size(), 1u);
+    EXPECT_EQ(events[0].session_id, "t1");
+    EXPECT_EQ(events[0].last_seen_utime, 2 * 33333) << "the last frame of t0";
+    EXPECT_EQ(map.registry().instance(id)->state, InstanceState::kRemoved) << "confirmed so";
+    EXPECT_FALSE(loop.visibility()->watchesTentative(id));
+    EXPECT_EQ(loop.visibility()->status(id)->state, MonitoredState::kRemoved);
+  }
+}
+
 }  // namespace
 }  // namespace changemon

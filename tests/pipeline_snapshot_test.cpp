@@ -221,9 +221,11 @@ TEST(VisibilityDetectorStateTest, NegativeReturnedCountIsRejectedByName) {
   // Where the field is, from the layout of VisibilityDetector::writeStateTo: each tracked
   // instance ends with  i32 returns | u8 added_pending | u8 added_recheck | i32 added_checks |
   // u8 added | ray memory (8-byte header, u64 count: empty here) | i64 last ray utime |
-  // u8 part due | u8 split part,  and the only tracked instance (the first) is also the last
+  // u8 part due | u8 split part | u8 watched | i64 x 4 watched evidence (shown, other object,
+  // contradicted, seen through),  and the only tracked instance (the first) is also the last
   // thing in the state.
-  const size_t returns_at = good.size() - (4 + 1 + 1 + 4 + 1) - (8 + 8 + 8 + 1 + 1);
+  const size_t watched_at = good.size() - (1 + 4 * 8);
+  const size_t returns_at = watched_at - (4 + 1 + 1 + 4 + 1) - (8 + 8 + 8 + 1 + 1);
   auto withReturns = [&](int32_t returns) {
     std::string bytes = good;
     std::memcpy(&bytes[returns_at], &returns, sizeof returns);
@@ -254,6 +256,27 @@ TEST(VisibilityDetectorStateTest, NegativeReturnedCountIsRejectedByName) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("negative RETURNED count"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("tracked instance 7"), std::string::npos) << e.what();
+  }
+  // The watched evidence counts: a negative one, or more of a kind than the whole they are
+  // part of, is refused by name too.
+  auto withWatchedCount = [&](int index, int64_t n) {
+    std::string bytes = good;
+    std::memcpy(&bytes[watched_at + 1 + 8 * index], &n, sizeof n);
+    return bytes;
+  };
+  for (const auto& [bytes, what] :
+       {std::pair<std::string, std::string>{withWatchedCount(0, -1),
+                                            "negative watched evidence count"},
+        {withWatchedCount(1, 5), "watched evidence counts do not add up"},
+        {withWatchedCount(3, 5), "watched evidence counts do not add up"}}) {
+    std::istringstream is(bytes);
+    try {
+      restored.readStateFrom(is);
+      ADD_FAILURE() << "a state with bad watched evidence was accepted: " << what;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("tracked instance 7"), std::string::npos) << e.what();
+    }
   }
   // ... and the detector is left as it was.
   std::ostringstream after;

@@ -119,6 +119,50 @@ TEST(VisibilityDetector, RemovesOnlyTheRemovedOfTwoTouchingBooks) {
   EXPECT_EQ(d.status(2)->state, MonitoredState::kPresent);
 }
 
+// A tentative instance where book A stood (watchTentative), which the map never confirmed. The
+// later pass sees through two thirds of it and shows another book's instance (cannot-linked
+// with it) over the rest: a third of what those frames showed is another object of its class,
+// more than watch_tentative_max_other_object 0.25 (a halo of mask bleed in front of an object
+// that stays). It is not reported; with that limit at 1, or as a confirmed instance, it is.
+TEST(VisibilityDetector, AWatchedInstanceMostlyShowingAnotherObjectIsNotReportedRemoved) {
+  struct Case {
+    const char* name;
+    double max_other_object;
+    bool watched;
+    bool removed;
+  };
+  for (const Case& c : {Case{"watched", 0.25, true, false}, Case{"limit 1", 1.0, true, true},
+                        Case{"confirmed", 0.25, false, true}}) {
+    SCOPED_TRACE(c.name);
+    DetectionConfig config;
+    config.watch_tentative_max_other_object = c.max_other_object;
+    VisibilityDetector d{config};
+    Session t0("t0", 1000000), t1("t1", 9000000);
+    d.processFrame(t0.frame({}));  // t0 is a pass before t1
+    if (c.watched) {
+      d.watchTentative(instanceOf(kBookA));
+    } else {
+      d.upsertInstance(instanceOf(kBookA));
+      d.creditMapSupport(kBookA.id);
+    }
+    const std::vector<uint32_t> segment_instances = {0, 9};  // the book segment: instance 9
+    const auto distinct = [](uint32_t, uint32_t) { return true; };
+    std::vector<ChangeEvent> events;
+    for (int i = 0; i < 30; ++i) {
+      // The other book covers the columns of A's left voxels (x = -0.06 m: u 71.5).
+      const DecodedFrame f =
+          t1.frame({}, [](SyntheticFrame& s) { s.paint(70, 72, kV0, kV1, 1.5f, "book"); });
+      const auto ev = d.processFrame(f, &segment_instances, distinct);
+      events.insert(events.end(), ev.begin(), ev.end());
+    }
+    ASSERT_EQ(events.size(), c.removed ? 1u : 0u);
+    if (c.removed) {
+      EXPECT_EQ(events[0].instance_id, kBookA.id);
+    }
+    EXPECT_EQ(d.watchesTentative(kBookA.id), c.watched && !c.removed);
+  }
+}
+
 TEST(VisibilityDetector, ANewPassStartsFromTheNeutralPriorNotFromTheLastPassesSupport) {
   // Within a pass, a few frames seeing through a book just seen (a moment's misregistration)
   // start from the lower clamp and remove nothing; the next pass starts from P(absent) = 1/2,
