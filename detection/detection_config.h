@@ -36,7 +36,8 @@ struct DetectionConfig {
   double watch_tentative_max_other_object = 0.25;
   // ... and at least this share of their contradiction must be seen through: where an object
   // was, the camera now sees past it; a surface still there under another class is a wrong
-  // label the map never confirmed (a picture segmented as a laptop in three frames).
+  // label the map never confirmed (a present object the segmenter called a laptop in three
+  // frames).
   double watch_tentative_min_seen_through = 0.5;
   // Share of what the absent episode revealed at the footprint (support, contradiction and
   // surface without a usable label, voxels summed over its frames) that must be contradiction

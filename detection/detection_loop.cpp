@@ -72,7 +72,7 @@ void DetectionLoop::sync(uint32_t id) {
   const InstanceRecord* r = reg.instance(id);
   if (!r || !r->confirmed() || r->footprint.empty()) return;
   // A watched tentative instance the map has now confirmed is decided as any other.
-  if (visibility_ && visibility_->watchesTentative(r->id)) visibility_->confirmWatched(r->id);
+  if (visibility_) visibility_->confirmWatched(r->id);
   auto it = synced_voxels_.find(r->id);
   const size_t n = r->footprint.size();
   if (it != synced_voxels_.end() && n * 10 < it->second * 11) return;  // grown < 10 %

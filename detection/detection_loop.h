@@ -87,7 +87,7 @@ class DetectionLoop {
   // At the first frame (utime `now`) of a rig's new pass: the tentative instances last seen in
   // `ended` (the pass it ends), or in that frame after an earlier one, that were seen in
   // watch_tentative_min_frames frames with watch_tentative_min_points points are watched for
-  // REMOVED (VisibilityDetector:: watchTentative). One walk over the records per pass end.
+  // REMOVED (VisibilityDetector::watchTentative). One walk over the records per pass end.
   void watchTentativeOf(const std::string& ended, int64_t now);
   void dropMerged();
   void applyStates(const std::vector<ChangeEvent>& events);

@@ -720,7 +720,6 @@ std::optional<InstanceDecisionStatus> VisibilityDetector::status(int64_t id) con
   s.supported_frames = t.supported_frames;
   s.last_seen_utime = std::max(t.evidence.lastSeenUtime(), t.info.last_seen_utime);
   s.added = t.added;
-  s.watched = t.watched;
   return s;
 }
 

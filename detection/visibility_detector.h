@@ -68,8 +68,7 @@ struct InstanceDecisionStatus {
   int32_t evidence_frames = 0;
   int32_t supported_frames = 0;  // frames this detector saw it supported, ever
   int64_t last_seen_utime = 0;
-  bool added = false;    // reported ADDED
-  bool watched = false;  // a tentative instance watched for REMOVED (watchTentative)
+  bool added = false;  // reported ADDED
 };
 
 // What the detector made of one instance in one frame it was in view of: for diagnosis tools
@@ -139,8 +138,8 @@ class VisibilityDetector {
   void watchTentative(const MonitoredInstance& instance);
   // Whether `id` is watched so (not yet confirmed by the map, nor reported REMOVED).
   bool watchesTentative(int64_t id) const;
-  // The map confirmed a watched instance: from now on it is decided as any confirmed one, on
-  // the evidence gathered so far.
+  // The map confirmed `id`: if it was watched, it is decided from now on as any confirmed one,
+  // on the evidence gathered so far (nothing otherwise).
   void confirmWatched(int64_t id);
   // The instance is gone from the map (merged into another): forget it.
   void eraseInstance(int64_t id);
