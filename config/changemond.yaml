@@ -249,6 +249,11 @@ detection:
   # (a shelf's front seen a few millimetres off), smaller than any monitored object's face
   # (voxels, 1 .. 100000)
   part_min_voxels: 3
+  # positions of the rest of the instance the pass saw present, per position of such a part, at
+  # least: a part is split off only from an instance that is still there, and an instance holding a
+  # removed book and a strip of its neighbour is mostly the part (1: the rest no smaller than the
+  # part) (0 .. 100)
+  part_min_kept_share: 0.25
   # rays within this angle of a ray on which an earlier pass saw a position present look at the same
   # side of it: only evidence along them compares the passes (deg, 1 .. 90)
   part_max_angle_deg: 30.0
@@ -302,6 +307,17 @@ detection:
   # lies at an occluder's edge, where mixed pixels and the occluder's bleeding mask put its depth
   # and label at the voxel (0: off) (0 .. 100)
   other_class_edge_share: 0.5
+  # a voxel whose pixels of the instance's class lie on average more than this behind it sees the
+  # layer under or behind the instance within the depth tolerance (the next book of a stack under
+  # the one taken): when more than support_behind_share of a frame's supported voxels are so, they
+  # count as seen through (0: off) (m, 0 .. 1)
+  support_behind_shift: 0.015
+  # or this many sigmas of the depth noise at the voxel, where that is more: a noisier sensor's
+  # systematic depth error is not averaged away over a few pixels (0 .. 100)
+  support_behind_sigmas: 1.0
+  # share of a frame's supported voxels that must lie so far behind for the frame to show the layer
+  # below; fewer are mixed pixels and noise along the instance's edges (0 .. 1)
+  support_behind_share: 0.5
 
 # LCM transport: where frames come from and results go
 lcm:

@@ -58,10 +58,11 @@ struct DetectionConfig {
   // --- visibility detector: a part of an instance gone (ray_change_memory.h) ---
   // Classes whose instances may lose a part: objects that stand in touching rows (books).
   std::vector<std::string> part_categories = {"book"};
-  int part_min_positions = 5;      // evidence positions of the smallest part split off (0: off)
-  int part_min_gone_frames = 2;    // frames that saw each of them gone
-  int part_min_voxels = 3;         // voxels they lie in, at least (fewer: a sliver)
-  double part_max_angle_deg = 30;  // along rays this close to the earlier passes' support
+  int part_min_positions = 5;         // evidence positions of the smallest part split off (0: off)
+  int part_min_gone_frames = 2;       // frames that saw each of them gone
+  int part_min_voxels = 3;            // voxels they lie in, at least (fewer: a sliver)
+  double part_min_kept_share = 0.25;  // the rest seen present, per position of the part
+  double part_max_angle_deg = 30;     // along rays this close to the earlier passes' support
   // A support judged at a depth tolerance wider than this is coarse (ray_change_memory.h): it
   // does not cancel a position's gone frames; the position needs part_gone_per_coarse_support
   // gone frames per coarse support instead. 0.055 m: beyond about 2.1 m at the default noise.
@@ -81,6 +82,9 @@ struct DetectionConfig {
   double other_class_max_tolerance = 0.12;  // m: beyond, another class at a voxel is no evidence
   double other_class_front_share = 0.3;     // of the tolerance: farther in front, it occludes
   double other_class_edge_share = 0.5;      // nearer pixels per other-class one: an edge, occluded
+  double support_behind_shift = 0.015;      // m: support this far behind is the layer below
+  double support_behind_sigmas = 1.0;       // or this many sigmas of depth noise, if more
+  double support_behind_share = 0.5;        // of a frame's support, for it to count so
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -193,6 +197,12 @@ struct DetectionConfig {
             "along an edge (a shelf's front seen a few millimetres off), smaller than any "
             "monitored object's face",
             "voxels", 1, 100000);
+    v.field("part_min_kept_share", part_min_kept_share,
+            "positions of the rest of the instance the pass saw present, per position of such a "
+            "part, at least: a part is split off only from an instance that is still there, and "
+            "an instance holding a removed book and a strip of its neighbour is mostly the part "
+            "(1: the rest no smaller than the part)",
+            "", 0.0, 100.0);
     v.field("part_max_angle_deg", part_max_angle_deg,
             "rays within this angle of a ray on which an earlier pass saw a position present look "
             "at the same side of it: only evidence along them compares the passes",
@@ -263,6 +273,20 @@ struct DetectionConfig {
         "contradicting it: it lies at an occluder's edge, where mixed pixels and the "
         "occluder's bleeding mask put its depth and label at the voxel (0: off)",
         "", 0.0, 100.0);
+    v.field("support_behind_shift", support_behind_shift,
+            "a voxel whose pixels of the instance's class lie on average more than this "
+            "behind it sees the layer under or behind the instance within the depth tolerance "
+            "(the next book of a stack under the one taken): when more than support_behind_share "
+            "of a frame's supported voxels are so, they count as seen through (0: off)",
+            "m", 0.0, 1.0);
+    v.field("support_behind_sigmas", support_behind_sigmas,
+            "or this many sigmas of the depth noise at the voxel, where that is more: a noisier "
+            "sensor's systematic depth error is not averaged away over a few pixels",
+            "", 0.0, 100.0);
+    v.field("support_behind_share", support_behind_share,
+            "share of a frame's supported voxels that must lie so far behind for the frame to "
+            "show the layer below; fewer are mixed pixels and noise along the instance's edges",
+            "", 0.0, 1.0);
   }
 };
 

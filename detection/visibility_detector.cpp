@@ -542,9 +542,12 @@ void VisibilityDetector::decideParts(int64_t utime) {
     std::vector<RayChangeMemory::Key> kept;
     for (const RayChangeMemory::Key& k : t.rays.presentNowKeys())
       if (!std::binary_search(part.begin(), part.end(), k)) kept.push_back(k);
-    // The rest of the instance must be seen there, and be no smaller: a mostly gone instance is
-    // the whole-instance evidence's to decide.
-    if (kept.size() < part.size()) continue;
+    // The rest of the instance must be seen there, and not much smaller: a gone instance is the
+    // whole-instance evidence's to decide. An instance that holds a removed book and a strip of
+    // its neighbour is mostly the part, and the strip's support keeps the whole-instance
+    // evidence from deciding it (dense_shelf-default book 122: 58 positions gone, 18 present).
+    if (kept.empty() || double(kept.size()) < config_.part_min_kept_share * double(part.size()))
+      continue;
     GonePart g;
     g.instance_id = t.info.id;
     for (const auto& k : part) g.gone.push_back(RayChangeMemory::positionOf(k));

@@ -133,6 +133,47 @@ TEST(DetectionLoop, ABookTakenFromARowItsInstanceAlsoCoveredIsSplitOffAndReporte
   }
 }
 
+// Two of the row's three books taken: the part seen gone is larger than the rest of the
+// instance, whose support keeps the whole-instance evidence from deciding it. The part is
+// split off when the rest is at least part_min_kept_share of it (here about half).
+TEST(DetectionLoop, APartLargerThanTheRestIsSplitOffWhileTheRestIsSeenThere) {
+  const Box wall{Eigen::Vector3d(0.5, -2, 0), Eigen::Vector3d(0.6, 2, 2), "wall", false};
+  const Box row{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  const Box stays{Eigen::Vector3d(0, 0.05, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
+  for (double kept_share : {0.25, 1.0}) {
+    LabelledMap map(everyPixelConfig());
+    DetectionConfig config;
+    config.part_decision_delay_s = 0.005;
+    config.part_min_kept_share = kept_share;
+    DetectionLoop loop(config, &map, {true, false});
+    int64_t t = 0;
+    std::vector<ChangeEvent> events;
+    const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
+                          double target_y = 0) {
+      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 1000,
+                                         session, 128, 96, 106.0);
+      ++t;
+      map.integrate(f);
+      DetectionLoop::Events ev = loop.afterIntegrate(f);
+      events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
+    };
+    for (int i = 0; i < 8; ++i) step({tableBox(), wall, row}, "t0");
+    for (int i = 0; i < 10; ++i) step({tableBox(), wall, stays}, "t1");
+    for (int i = 0; i < 8; ++i) step({tableBox(), wall, stays}, "t1", 5.0);  // looks away
+    if (kept_share > 0.5) {
+      EXPECT_TRUE(events.empty()) << "the rest smaller than the part: no part";
+      continue;
+    }
+    ASSERT_EQ(events.size(), 1u);
+    const ChangeEvent& e = events[0];
+    EXPECT_EQ(e.kind, ChangeKind::kRemoved);
+    // Where the taken books were: left of y = 0.05.
+    EXPECT_GE(e.bbox_min[1], -0.16);
+    EXPECT_LE(e.bbox_max[1], 0.07);
+    EXPECT_GT(e.bbox_max[1] - e.bbox_min[1], 0.1) << "both books";
+  }
+}
+
 // The same book taken away, with the visit still going on when the pass ends: the next pass's
 // first frame decides the part on t1's evidence, and the REMOVED is t1's, stamped with its last
 // frame, though that next frame is one the detector takes no evidence from (its pose unsettled

@@ -49,9 +49,14 @@ TEST(FootprintEvidence, SurfaceOfTheSameClassIsSupport) {
 
 TEST(FootprintEvidence, DepthNoiseWithinToleranceIsStillSupport) {
   SyntheticFrame s = wallFrame();
-  // 2 cm behind the voxel centres: within noise + half a voxel + registration tolerance.
-  s.paint(kU0, kU1, kV0, kV1, 1.52f, "cup");
+  // 1 cm behind the voxel centres, and 2 cm (where a surface the whole footprint sees that far
+  // behind is the layer below, off here): within noise + half a voxel + registration tolerance.
+  s.paint(kU0, kU1, kV0, kV1, 1.51f, "cup");
   EXPECT_EQ(evaluate(s.frame()).support, 25);
+  s.paint(kU0, kU1, kV0, kV1, 1.52f, "cup");
+  FootprintEvidenceParams no_layer;
+  no_layer.support_behind_shift = 0;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, no_layer).support, 25);
   // 30 cm behind is clearly behind: seen through (the wall-like surface carries the cup label
   // here, which must not matter: it is not at the voxel).
   s.paint(kU0, kU1, kV0, kV1, 1.8f, "cup");
@@ -253,6 +258,50 @@ TEST(FootprintEvidence, HalfRemovedSplitsIntoSupportAndSeenThrough) {
               voxels[i].x() < 0.01f ? VoxelEvidence::kSupport : VoxelEvidence::kSeenThrough);
 }
 
+TEST(FootprintEvidence, TheLayerBelowWithinToleranceIsSeenThrough) {
+  // The top book of a stack taken: the camera sees the next one, of the same class, 2.2 cm
+  // behind every voxel, well within the 4 cm tolerance at 1.5 m.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.522f, "cup");
+  std::vector<VoxelEvidence> per_voxel;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel);
+  EXPECT_EQ(e.support, 0);
+  EXPECT_EQ(e.seen_through, 25);
+  for (VoxelEvidence v : per_voxel) EXPECT_EQ(v, VoxelEvidence::kSeenThrough);
+  FootprintEvidenceParams off;
+  off.support_behind_shift = 0;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, off).support, 25);
+  // A noisier sensor configured (sigma 2 mm + 10 mm d^2, 24.5 mm at 1.5 m): 2.2 cm behind is
+  // within one sigma of its depth error.
+  DetectionConfig noisy;
+  noisy.depth_noise_base = 0.002;
+  noisy.depth_noise_quadratic = 0.01;
+  EXPECT_EQ(evaluate(s.frame(), nullptr, FootprintEvidenceParams::fromConfig(noisy)).support, 25);
+  // 1 cm behind is the surface itself, seen with a little registration error.
+  s.paint(kU0, kU1, kV0, kV1, 1.51f, "cup");
+  EXPECT_EQ(evaluate(s.frame()).support, 25);
+}
+
+TEST(FootprintEvidence, AFewVoxelsWithTheirSurfaceBehindStaySupport) {
+  // The cup is there; only the pixels around its right voxel column (u = 84.8) read 2.2 cm
+  // behind, as mixed pixels along an edge do: 5 of 25 supported voxels, under the share.
+  SyntheticFrame s = wallFrame();
+  s.paint(kU0, kU1, kV0, kV1, 1.5f, "cup");
+  s.paint(84, kU1, kV0, kV1, 1.522f, "cup");
+  std::vector<VoxelEvidence> per_voxel;
+  EXPECT_EQ(evaluate(s.frame(), &per_voxel).support, 25);
+  // Asked for a fifth only, the frame shows that column's layer behind it.
+  FootprintEvidenceParams fifth;
+  fifth.support_behind_share = 0.15;
+  FootprintEvidence e = evaluate(s.frame(), &per_voxel, fifth);
+  EXPECT_EQ(e.support, 20);
+  EXPECT_EQ(e.seen_through, 5);
+  auto voxels = cupVoxels();
+  for (size_t i = 0; i < voxels.size(); ++i)
+    EXPECT_EQ(per_voxel[i],
+              voxels[i].x() > 0.03f ? VoxelEvidence::kSeenThrough : VoxelEvidence::kSupport);
+}
+
 TEST(FootprintEvidence, WorksFromAnyPose) {
   // The same scene seen by a camera 1 m to the right, rotated to look back at the cup.
   Eigen::Isometry3d world_T_camera = Eigen::Isometry3d::Identity();
@@ -333,10 +382,13 @@ TEST(FootprintEvidence, ToleranceGrowsWithDepth) {
 TEST(FootprintEvidence, TheConfiguredSensorNoiseSetsTheTolerance) {
   // A surface 6 cm behind the voxels at 1.5 m: beyond the tolerance of the default (LiDAR-like)
   // noise, 4.2 cm, so seen through; within that of a noisier RGB-D camera configured as
-  // sigma(d) = 2 mm + 10 mm d^2 (8.6 cm), so support.
+  // sigma(d) = 2 mm + 10 mm d^2 (8.6 cm), so support. (A surface the whole footprint sees that
+  // far behind would be the layer below: off here, see TheLayerBelowWithinToleranceIsSeenThrough.)
   SyntheticFrame s = wallFrame();
   s.paint(kU0, kU1, kV0, kV1, 1.56f, "cup");
   DetectionConfig config;
+  config.support_behind_shift = 0;
+  config.support_behind_sigmas = 0;
   FootprintEvidence lidar =
       evaluate(s.frame(), nullptr, FootprintEvidenceParams::fromConfig(config));
   EXPECT_EQ(lidar.seen_through, 25);

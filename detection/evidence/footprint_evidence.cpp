@@ -21,6 +21,9 @@ FootprintEvidenceParams FootprintEvidenceParams::fromConfig(const DetectionConfi
   p.other_class_max_tolerance = config.other_class_max_tolerance;
   p.other_class_front_share = config.other_class_front_share;
   p.other_class_edge_share = config.other_class_edge_share;
+  p.support_behind_shift = config.support_behind_shift;
+  p.support_behind_share = config.support_behind_share;
+  p.support_behind_sigmas = config.support_behind_sigmas;
   return p;
 }
 
@@ -102,6 +105,7 @@ struct Neighbourhood {
   int at_other_instance = 0;  // the class, but a segment of another instance
   bool class_near = false;    // the instance's class somewhere in the neighbourhood, any depth
   bool centre_valid = false;
+  double at_class_behind = 0;  // summed depth of the at_class pixels behind the voxel (m)
 };
 
 VoxelEvidence classify(const Neighbourhood& n, bool other_class_is_evidence, double edge_share) {
@@ -138,6 +142,7 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
   const int r = std::max(0, params.max_neighbourhood_px);
 
   FootprintEvidence out;
+  std::vector<size_t> support_behind;  // supported voxels whose surface lies behind them
   std::vector<uint8_t> segment_kind(f.segments.size(), 0);
   if (per_voxel) per_voxel->assign(voxels.size(), VoxelEvidence::kUnobserved);
   for (size_t i = 0; i < voxels.size(); ++i) {
@@ -151,6 +156,10 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
         const double z = p.z();
         const double tol = surfaceTolerance(params, z, voxel_size);
         const double other_front = params.other_class_front_share * tol;
+        const double behind_limit =
+            std::max(params.support_behind_shift,
+                     params.support_behind_sigmas *
+                         depthNoiseSigma(params.depth_noise_base, params.depth_noise_quadratic, z));
         Neighbourhood n;
         for (int y = std::max(0, iv - r); y <= std::min(h - 1, iv + r); ++y) {
           for (int x = std::max(0, iu - r); x <= std::min(w - 1, iu + r); ++x) {
@@ -172,10 +181,12 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
               uint8_t& kind = segment_kind[size_t(seg)];
               if (kind == 0)
                 kind = instance_id && frame.segmentIsOtherObject(seg, instance_id) ? 2 : 1;
-              if (kind == 2)
+              if (kind == 2) {
                 ++n.at_other_instance;
-              else
+              } else {
                 ++n.at_class;
+                n.at_class_behind += diff;
+              }
             } else if (seg >= 0) {
               if (diff < -other_front)
                 ++n.front;  // another object in front of it (see the header)
@@ -187,6 +198,9 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
           }
         }
         e = classify(n, tol <= params.other_class_max_tolerance, params.other_class_edge_share);
+        if (e == VoxelEvidence::kSupport && params.support_behind_shift > 0 &&
+            n.at_class_behind > behind_limit * n.at_class)
+          support_behind.push_back(i);
       }
     }
     switch (e) {
@@ -213,6 +227,15 @@ FootprintEvidence evaluateFootprint(const EvidenceFrame& frame, const std::strin
         break;
     }
     if (per_voxel) (*per_voxel)[i] = e;
+  }
+  // Most of the support lies behind the instance: the frame sees the layer under it, not it.
+  if (!support_behind.empty() &&
+      double(support_behind.size()) > params.support_behind_share * double(out.support)) {
+    const auto n = static_cast<int32_t>(support_behind.size());
+    out.support -= n;
+    out.seen_through += n;
+    if (per_voxel)
+      for (size_t i : support_behind) (*per_voxel)[i] = VoxelEvidence::kSeenThrough;
   }
   return out;
 }

@@ -68,6 +68,18 @@ struct FootprintEvidenceParams {
   // of the later pass, read 11-41 of its 167 positions per frame as another class (the rest
   // occluded), until it was nearly reported removed. 0: off.
   double other_class_edge_share = 0.5;
+  // A supported voxel whose pixels of the instance's class lie on average more than
+  // this (or support_behind_sigmas of the depth noise, where that is more) behind it sees what
+  // lay under or behind the instance, within the tolerance: the next book of a stack, 2 cm
+  // below the top one that was taken (lab-default book 67: 180 of its 256 positions read as
+  // support). When more than support_behind_share of a frame's supported voxels are so, the
+  // frame shows that layer, and they count as seen through; fewer are the mixed pixels and
+  // noise along the instance's edges. The limit is above what the pass aligner leaves (2-11 mm
+  // on the benchmark) and grows with the sensor's noise. A pass misregistered by more (a
+  // rotation left over, at range) reads as a layer too: see README "Session 49". 0: off.
+  double support_behind_shift = 0.015;  // m
+  double support_behind_sigmas = 1.0;
+  double support_behind_share = 0.5;
 
   static FootprintEvidenceParams fromConfig(const DetectionConfig& config);
 };
