@@ -24,6 +24,25 @@ DecodedFrame frontFrame(const std::vector<Box>& boxes, int64_t t) {
   return renderBoxes(boxes, test::frontView(int(t)), t, t * 1000, "t0", 128, 96, 106.0);
 }
 
+// A map and a detection loop fed the front view's frames of boxes, one a millisecond, keeping
+// the visibility detector's events (the row-of-books tests below).
+struct RowRun {
+  explicit RowRun(const DetectionConfig& config) : loop(config, &map, {true, false}) {}
+  // One frame of `boxes`, looking at y = target_y (5: away from the row).
+  void step(const std::vector<Box>& boxes, const std::string& session, double target_y = 0) {
+    const DecodedFrame f =
+        renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 1000, session, 128, 96, 106.0);
+    ++t;
+    map.integrate(f);
+    DetectionLoop::Events ev = loop.afterIntegrate(f);
+    events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
+  }
+  LabelledMap map{everyPixelConfig()};
+  DetectionLoop loop;
+  int64_t t = 0;
+  std::vector<ChangeEvent> events;
+};
+
 TEST(DetectionLoop, AnInstanceAbsorbedByAMergeIsForgottenAlsoAfterARestore) {
   // A keyboard seen first as its two ends (two instances), then whole (one, the older id).
   const Box left{Eigen::Vector3d(0, -0.25, 0.7), Eigen::Vector3d(0.15, -0.1, 0.73), "keyboard"};
@@ -67,22 +86,15 @@ TEST(DetectionLoop, ABookTakenFromARowItsInstanceAlsoCoveredIsSplitOffAndReporte
   const Box stays{Eigen::Vector3d(0, -0.05, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
   const Box taken{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, -0.05, 0.9), "book"};
   for (bool at_end : {false, true}) {
-    LabelledMap map(everyPixelConfig());
     DetectionConfig config;
     // Decided 5 frames (5 ms here) after the row left the view, or at the end of input.
     config.part_decision_delay_s = at_end ? 1.0 : 0.005;
-    DetectionLoop loop(config, &map, {true, false});
-    int64_t t = 0;
-    std::vector<ChangeEvent> events;
+    RowRun run(config);
+    LabelledMap& map = run.map;
+    DetectionLoop& loop = run.loop;
+    std::vector<ChangeEvent>& events = run.events;
     const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
-                          double target_y = 0) {
-      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 1000,
-                                         session, 128, 96, 106.0);
-      ++t;
-      map.integrate(f);
-      DetectionLoop::Events ev = loop.afterIntegrate(f);
-      events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
-    };
+                          double target_y = 0) { run.step(boxes, session, target_y); };
     for (int i = 0; i < 8; ++i) step({tableBox(), wall, row}, "t0");
     uint32_t id = 0;
     for (const auto& [root, rec] : map.registry().records())
@@ -141,31 +153,19 @@ TEST(DetectionLoop, APartLargerThanTheRestIsSplitOffWhileTheRestIsSeenThere) {
   const Box row{Eigen::Vector3d(0, -0.15, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
   const Box stays{Eigen::Vector3d(0, 0.05, 0.7), Eigen::Vector3d(0.15, 0.15, 0.9), "book"};
   for (double kept_share : {0.25, 1.0}) {
-    LabelledMap map(everyPixelConfig());
     DetectionConfig config;
     config.part_decision_delay_s = 0.005;
     config.part_min_kept_share = kept_share;
-    DetectionLoop loop(config, &map, {true, false});
-    int64_t t = 0;
-    std::vector<ChangeEvent> events;
-    const auto step = [&](const std::vector<Box>& boxes, const std::string& session,
-                          double target_y = 0) {
-      const DecodedFrame f = renderBoxes(boxes, test::frontView(int(t), target_y), t, t * 1000,
-                                         session, 128, 96, 106.0);
-      ++t;
-      map.integrate(f);
-      DetectionLoop::Events ev = loop.afterIntegrate(f);
-      events.insert(events.end(), ev.visibility.begin(), ev.visibility.end());
-    };
-    for (int i = 0; i < 8; ++i) step({tableBox(), wall, row}, "t0");
-    for (int i = 0; i < 10; ++i) step({tableBox(), wall, stays}, "t1");
-    for (int i = 0; i < 8; ++i) step({tableBox(), wall, stays}, "t1", 5.0);  // looks away
+    RowRun run(config);
+    for (int i = 0; i < 8; ++i) run.step({tableBox(), wall, row}, "t0");
+    for (int i = 0; i < 10; ++i) run.step({tableBox(), wall, stays}, "t1");
+    for (int i = 0; i < 8; ++i) run.step({tableBox(), wall, stays}, "t1", 5.0);  // looks away
     if (kept_share > 0.5) {
-      EXPECT_TRUE(events.empty()) << "the rest smaller than the part: no part";
+      EXPECT_TRUE(run.events.empty()) << "the rest smaller than the part: no part";
       continue;
     }
-    ASSERT_EQ(events.size(), 1u);
-    const ChangeEvent& e = events[0];
+    ASSERT_EQ(run.events.size(), 1u);
+    const ChangeEvent& e = run.events[0];
     EXPECT_EQ(e.kind, ChangeKind::kRemoved);
     // Where the taken books were: left of y = 0.05.
     EXPECT_GE(e.bbox_min[1], -0.16);

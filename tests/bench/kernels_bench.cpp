@@ -164,6 +164,7 @@ BENCHMARK(BM_OctreeUpdate)
 
 // Projection of one instance footprint (256 voxel centres on the surfaces the frame sees, the
 // detector's per-instance cap) into the frame: the visibility detector's per-instance kernel.
+// Second argument: the layer-below rule (support_behind_shift) on (1) or off (0), side by side.
 void BM_FootprintProjection(benchmark::State& state) {
   MappingConfig m;
   m.n_sample = 0;
@@ -175,7 +176,8 @@ void BM_FootprintProjection(benchmark::State& state) {
   const size_t count = size_t(state.range(0));
   for (size_t i = 0; i < count && !points.empty(); ++i)
     voxels.push_back(points[(i * points.size()) / count].position);
-  const FootprintEvidenceParams params = FootprintEvidenceParams::fromConfig(DetectionConfig{});
+  FootprintEvidenceParams params = FootprintEvidenceParams::fromConfig(DetectionConfig{});
+  if (state.range(1) == 0) params.support_behind_shift = 0;
   const EvidenceFrame evidence(frame, params);
   for (auto _ : state) {
     FootprintEvidence e = evaluateFootprint(evidence, "book", voxels, m.resolution);
@@ -183,7 +185,12 @@ void BM_FootprintProjection(benchmark::State& state) {
   }
   state.counters["voxels"] = double(voxels.size());
 }
-BENCHMARK(BM_FootprintProjection)->Arg(256)->Arg(4096)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FootprintProjection)
+    ->Args({256, 0})
+    ->Args({256, 1})
+    ->Args({4096, 0})
+    ->Args({4096, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 // The sensor check's work on one sampled frame: the noise estimate's plane fits over every
 // 5 x 5 tile of a full 256 x 192 frame (the daemon samples every 4th frame of a session).
