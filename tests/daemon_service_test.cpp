@@ -87,22 +87,13 @@ class DaemonServiceTest : public ::testing::Test {
     // queue, saves and exits 0).
     int signal = SIGKILL;
     int kills = 20;
-    int min_delay_ms = 150;          // a kill this long after the start, at the least ...
-    int max_delay_ms = 1500;         // ... and at the most
     double snapshot_period_s = 0.3;  // of the killed runs
-    // > 0: three kills in four wait until the run has saved a snapshot of its own, then at most
-    // this long; so every such kill finds the scan further on, and the kills spread over all of
-    // it even when a snapshot takes longer than integrating a frame.
-    int after_own_snapshot_max_ms = 0;
-    // The snapshot period of the runs killed without waiting (when after_own_snapshot_max_ms >
-    // 0): long, so that the restart replays, and decides again, everything that run decided
-    // (an instance removed and returned in that stretch included).
-    double ungated_snapshot_period_s = 0.3;
-    // > 0: kill k of `kills` waits until the run's status (published every 10 ms) reports a
-    // frame drawn from the k-th of `kills` equal parts of the scan, then at most this long; so
+    // Kill k of `kills` waits until the run's status (published every 10 ms) reports a frame
+    // drawn from the k-th of `kills` equal parts of the scan, then at most this long (> 0); so
     // the kills land all over the scan however fast a run integrates it (a fixed delay lands
-    // after the end of a scan integrated in 150 ms). Between these come targeted kills:
-    int after_frame_max_ms = 0;
+    // after the end of a scan integrated in 150 ms, and one gated on the run's own snapshots
+    // landed by the machine's speed). Between these come targeted kills:
+    int after_frame_max_ms = 5;
     // after every this many, one the moment the run starts writing a snapshot (inotify) once it
     // has reached a frame of the same part ...
     int snapshot_kill_every = 0;
@@ -116,7 +107,7 @@ class DaemonServiceTest : public ::testing::Test {
                           const KillSchedule& schedule);
   // One kill: what it waits for.
   struct KillMoment {
-    enum Kind { kDelay, kOwnSnapshot, kFrame, kSnapshotWrite, kJournalWrite } kind = kDelay;
+    enum Kind { kFrame, kSnapshotWrite, kJournalWrite } kind = kFrame;
     size_t frame = 0;  // kFrame, kSnapshotWrite: the scan frame the run must have reached
   };
   // The scan's frames: capture times in order, and where the second session starts.
@@ -130,8 +121,7 @@ class DaemonServiceTest : public ::testing::Test {
     }
   };
   static ScanFrames scanFrames();
-  // The kill moments of a schedule with after_frame_max_ms > 0; empty otherwise (then each is
-  // drawn when it comes).
+  // The kill moments of a schedule, in order (none without after_frame_max_ms > 0).
   static std::vector<KillMoment> killPlan(const KillSchedule& schedule, const ScanFrames& scan,
                                           const std::vector<ChangeEvent>& expected,
                                           std::mt19937_64& rng);
@@ -508,36 +498,20 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
     return a;
   };
   std::mt19937_64 rng(20261213);
-  std::uniform_int_distribution<int> delay_ms(schedule.min_delay_ms, schedule.max_delay_ms);
-  std::uniform_int_distribution<int> after_snapshot_ms(0, schedule.after_own_snapshot_max_ms);
   std::uniform_int_distribution<int> after_frame_ms(0, schedule.after_frame_max_ms);
-  std::bernoulli_distribution gated(0.75);
   const ScanFrames scan = scanFrames();
   const std::vector<KillMoment> plan = killPlan(schedule, scan, expected, rng);
-  const int planned = plan.empty() ? schedule.kills : static_cast<int>(plan.size());
+  ASSERT_FALSE(plan.empty()) << "a kill schedule needs after_frame_max_ms > 0";
+  const int planned = static_cast<int>(plan.size());
   test::StatusWatch watch(bus);
   ASSERT_TRUE(watch.good());
   int kills = 0, journal_kills = 0, snapshot_kills = 0;
   std::vector<size_t> journaled_at_kill;
   std::vector<int64_t> reached;  // per killed run, the frame utime of its last status (-1: none)
   std::string moments;           // per run, what its kill waited for (KillMoment::Kind's initial)
-  for (int attempt = 0; attempt < 3 * planned && kills < planned; ++attempt) {
-    // The planned moment, or (without a plan) one drawn now: then a failed kill (the run was
-    // done already) is drawn again, a planned one is not.
-    KillMoment moment;
-    if (!plan.empty()) {
-      if (static_cast<size_t>(attempt) >= plan.size()) break;
-      moment = plan[attempt];
-    } else {
-      // (No draw without gating: the kill moments of the tests without it stay what they were.)
-      moment.kind = schedule.after_own_snapshot_max_ms > 0 && gated(rng) ? KillMoment::kOwnSnapshot
-                                                                         : KillMoment::kDelay;
-    }
-    const int64_t generation = newestGeneration(run / "state");
-    std::vector<std::string> run_args =
-        args(moment.kind == KillMoment::kDelay && schedule.after_own_snapshot_max_ms > 0
-                 ? schedule.ungated_snapshot_period_s
-                 : schedule.snapshot_period_s);
+  for (int attempt = 0; attempt < planned; ++attempt) {
+    const KillMoment moment = plan[size_t(attempt)];  // a failed one (the run was done) is lost
+    std::vector<std::string> run_args = args(schedule.snapshot_period_s);
     run_args.insert(run_args.end(), {"--set", "service.status_period_s=0.01"});
     StateWriteWatch writes(run / "state");
     watch.forget();
@@ -562,25 +536,12 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
           writes.waitForWrite(".chm.tmp.", 20, exited);
         }
         break;
-      case KillMoment::kOwnSnapshot: {
-        // The run made progress of its own (a snapshot newer than the one it loaded) or the scan
-        // is done (it exited, or it has nothing to save): then a moment in what comes next.
-        auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-        while (newestGeneration(run / "state") <= generation && !hasExited(pid) &&
-               std::chrono::steady_clock::now() < deadline)
-          std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        std::this_thread::sleep_for(std::chrono::milliseconds(after_snapshot_ms(rng)));
-        break;
-      }
-      case KillMoment::kDelay:
-        std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(rng)));
-        break;
     }
     // A run that is done before its moment is not interrupted (it exits 0 too).
     const bool done = hasExited(pid);
     const int rc = !done && kill(pid, schedule.signal) == 0 ? waitFor(pid, 30) : -1000;
     const int interrupted = schedule.signal == SIGKILL ? -SIGKILL : 0;
-    moments += std::string(" ") + "dofsj"[moment.kind];
+    moments += std::string(" ") + "fsj"[moment.kind];
     if (rc != interrupted || done) moments += "(exited " + std::to_string(rc) + ")";
     if (rc == interrupted && !done) {
       ++kills;
@@ -646,13 +607,10 @@ void DaemonServiceTest::killNineRun(const std::vector<std::string>& settings, co
     ++republished;
   std::printf(
       "kill -9 [%s]: %d kills at a journal write, %d during a snapshot; %d events re-published "
-      "after a restart; kill moments (d delay, o own snapshot, f frame, s snapshot write, j "
-      "journal write):%s\n",
+      "after a restart; kill moments (f frame, s snapshot write, j journal write):%s\n",
       test_name, journal_kills, snapshot_kills, republished, moments.c_str());
-  if (!plan.empty()) {
-    EXPECT_GE(spread.before_session_change, schedule.kills / 4) << "kills not spread over pass 1";
-    EXPECT_GE(spread.after_session_change, schedule.kills / 4) << "kills not spread over pass 2";
-  }
+  EXPECT_GE(spread.before_session_change, schedule.kills / 4) << "kills not spread over pass 1";
+  EXPECT_GE(spread.after_session_change, schedule.kills / 4) << "kills not spread over pass 2";
   if (schedule.journal_kill_every > 0) {
     EXPECT_GE(republished, 1) << "no kill landed between a journal write and its publish";
   }
@@ -740,7 +698,6 @@ TEST_F(DaemonServiceTest, KillNineAtRandomMomentsLosesNoEventAndRepeatsNone) {
   KillSchedule schedule;
   schedule.kills = 24;
   schedule.snapshot_period_s = 0.1;
-  schedule.after_frame_max_ms = 5;
   schedule.snapshot_kill_every = 4;
   schedule.journal_kill_every = 2;
   schedule.min_decision_frames = 5;
@@ -757,7 +714,6 @@ TEST_F(DaemonServiceTest, SigtermAtRandomFramesDecidesWhatAnUninterruptedRunDeci
   schedule.signal = SIGTERM;
   schedule.kills = 16;
   schedule.snapshot_period_s = 0.1;
-  schedule.after_frame_max_ms = 5;
   schedule.min_decision_frames = 5;
   // A short queue: a stopped run drains only the frames it had read ahead.
   killNineRun({"service.queue_capacity=2"},
@@ -769,17 +725,17 @@ TEST_F(DaemonServiceTest, SigtermAtRandomFramesDecidesWhatAnUninterruptedRunDeci
 // decides at frames 20, 40, 60 and 80 of the second pass (the first has nothing to compare
 // with) and, since 20 does not divide the pass's 90 frames, once more at the end of input
 // (with the session-end-only ADDED check); at session end only, all its decisions would come at
-// one moment, after the last frame, and kills during the scan would test none of them. Kills
-// mostly wait for the run's own snapshot (snapshots take longer than frames here, so fixed
-// delays would kill every run before it got further than the last), and one in four comes
-// after a stretch without a snapshot, so that the restart decides a removal and a return
-// again that it had journalled already.
+// one moment, after the last frame, and kills during the scan would test none of them. Each kill
+// waits for a frame drawn from its 24th of the scan, as in the test above, so the kills land all
+// over both passes however fast the machine is. (Kills that waited for the run's own snapshot
+// and then up to 700 ms landed by the machine's speed: on a loaded one all 24 in the first pass,
+// where the classifier decides nothing; on an idle one the scan was done after 23.) A snapshot
+// every 0.25 s leaves decisions journalled after the last snapshot, which a restart decides
+// again.
 TEST_F(DaemonServiceTest, KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone) {
   KillSchedule schedule;
   schedule.kills = 24;
   schedule.snapshot_period_s = 0.25;
-  schedule.after_own_snapshot_max_ms = 700;
-  schedule.ungated_snapshot_period_s = 2.0;
   schedule.min_decision_frames = 5;
   killNineRun({"detection.detector=knn", "detection.knn_every_frames=20"},
               "KillNineWithTheKnnDetectorLosesNoEventAndRepeatsNone", schedule);
